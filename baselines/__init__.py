@@ -1,0 +1,1 @@
+"""The paper's analytic controllers (installed as ``rn_gym.baselines``)."""

@@ -1,0 +1,1 @@
+"""Configuration files shipped with rn-gym (installed as ``rn_gym.configs``)."""

@@ -1,0 +1,55 @@
+"""The `rn-gym` command: analyze, reproduce, bench."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+
+def _analyze(args: argparse.Namespace) -> None:
+    from rn_gym.analysis import run
+
+    run(args.out)
+
+
+def _reproduce(args: argparse.Namespace) -> None:
+    from rn_gym.reproduce import run
+
+    run(args.out)
+
+
+def _bench(args: argparse.Namespace) -> None:
+    from rn_gym import bench
+
+    {"model": bench.bench_model, "env": bench.bench_env}[args.what](args)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="rn-gym", description=__doc__)
+    sub = parser.add_subparsers(dest="command", required=True)
+    analyze = sub.add_parser("analyze", help="reaction analysis of the paper's Figs. 3 and 4")
+    analyze.add_argument("--out", type=Path, default=Path("out/analysis"), help="output folder")
+    analyze.set_defaults(func=_analyze)
+    reproduce = sub.add_parser("reproduce", help="run the paper's three scenarios and redraw its figures")
+    reproduce.add_argument("--out", type=Path, default=Path("out/reproduce"), help="output folder")
+    reproduce.set_defaults(func=_reproduce)
+    bench = sub.add_parser("bench", help="micro-benchmarks (figures printed, nothing asserted)")
+    bench.add_argument("what", choices=["model", "env"], help="model: per-call costs; env: env steps/s")
+    bench.add_argument("--seconds", type=float, default=3.0, help="time spent on each measurement")
+    bench.set_defaults(func=_bench)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        args.func(args)
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,155 @@
+"""Analytic momentum model of the free-floating robot (pinocchio), independent of the simulator.
+
+Conventions, kept throughout rn-gym:
+- every vector and matrix is in **base-frame** coordinates (the base link's principal axes,
+  origin at the base CoM), so the model never needs the base pose;
+- the base's translation is eliminated with zero linear momentum (p = 0), as in eq. (2);
+  after that the angular momentum no longer depends on the reference point;
+- ``q`` and ``qdot`` are the 7 joint angles (rad) and rates (rad/s), joint 1 first.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from rn_gym.params import DEFAULT_ROBOT, RobotParams
+from rn_gym.urdf import write_urdf
+
+_NB = 6  # free-flyer velocity size (pinocchio: linear first, then angular)
+_LIN, _ANG = slice(0, 3), slice(3, 6)
+
+
+def check_vector(x: object, n: int, name: str) -> np.ndarray:
+    """``x`` as a float array of shape (n,); ``ValueError`` naming what was wrong otherwise."""
+    try:
+        arr = np.asarray(x, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name} must be {n} numbers, got {type(x).__name__}: {exc}") from None
+    if arr.shape != (n,):
+        raise ValueError(f"{name} must have shape ({n},), got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite, got {arr}")
+    return arr
+
+
+def skew(v: np.ndarray) -> np.ndarray:
+    """The cross-product matrix [v x]."""
+    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+
+
+class SpaceRobotModel:
+    """Momentum, interference inertia and Jacobians of the free-floating robot (eqs. 1-3, 6)."""
+
+    def __init__(self, params: RobotParams = DEFAULT_ROBOT) -> None:
+        self.params = params
+        self.urdf_path: Path = write_urdf(params)
+        self.model = pin.buildModelFromUrdf(str(self.urdf_path), pin.JointModelFreeFlyer())
+        self.data = self.model.createData()
+        self.dof = params.dof
+        self._q_full = pin.neutral(self.model)
+        self._joint_ids = [self.model.getJointId(j.name) for j in params.joints]
+        tool = pin.SE3(np.eye(3), np.array(params.tool_xyz_link7))
+        self._tool_frame = self.model.addFrame(
+            pin.Frame("tool", self._joint_ids[-1], tool, pin.FrameType.OP_FRAME))
+        self.data = self.model.createData()
+
+    @classmethod
+    def default(cls) -> SpaceRobotModel:
+        """The model of the default robot of :mod:`rn_gym.params`."""
+        return cls(DEFAULT_ROBOT)
+
+    # ------------------------------------------------------------------ inertia
+    def mass_matrix(self, q: np.ndarray) -> np.ndarray:
+        """Full (6+7)x(6+7) inertia of eq. (1), velocity order [v_base, w_base, qdot], base frame."""
+        self._q_full[7:] = check_vector(q, self.dof, "q")
+        mass = pin.crba(self.model, self.data, self._q_full)
+        return np.triu(mass) + np.triu(mass, 1).T
+
+    def interference_inertia(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(M~w 3x3, M~wm 3x7) of eq. (2): l = M~w w_base + M~wm qdot with p = 0, base frame."""
+        mass = self.mass_matrix(q)
+        m_total = mass[0, 0]  # the linear block is m_total * E in the base frame
+        m_wv = mass[_ANG, _LIN]
+        m_w = mass[_ANG, _ANG] - m_wv @ mass[_LIN, _ANG] / m_total
+        m_wm = mass[_ANG, _NB:] - m_wv @ mass[_LIN, _NB:] / m_total
+        return m_w, m_wm
+
+    def base_angular_velocity(self, q: np.ndarray, qdot: np.ndarray) -> np.ndarray:
+        """Base angular velocity in the base frame with zero momentum, eq. (3): -M~w^-1 M~wm qdot."""
+        m_w, m_wm = self.interference_inertia(q)
+        return -np.linalg.solve(m_w, m_wm @ check_vector(qdot, self.dof, "qdot"))
+
+    def free_floating_joint_inertia(self, q: np.ndarray) -> np.ndarray:
+        """H* (7x7): joint-space inertia with the base free and the momentum zero (Schur complement)."""
+        mass = self.mass_matrix(q)
+        m_bb, m_bm = mass[:_NB, :_NB], mass[:_NB, _NB:]
+        return mass[_NB:, _NB:] - m_bm.T @ np.linalg.solve(m_bb, m_bm)
+
+    # ------------------------------------------------------------------ kinematics
+    def _kinematics(self, q: np.ndarray) -> None:
+        self._q_full[7:] = check_vector(q, self.dof, "q")
+        pin.computeJointJacobians(self.model, self.data, self._q_full)
+        pin.updateFramePlacements(self.model, self.data)
+
+    def tool_pose(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Tool (hand camera) position from the base CoM and rotation matrix, base frame."""
+        self._q_full[7:] = check_vector(q, self.dof, "q")
+        pin.framesForwardKinematics(self.model, self.data, self._q_full)
+        placement = self.data.oMf[self._tool_frame]
+        return placement.translation.copy(), placement.rotation.copy()
+
+    def joint_origins(self, q: np.ndarray) -> np.ndarray:
+        """7x3 positions of the joint origins from the base CoM, base frame."""
+        self._q_full[7:] = check_vector(q, self.dof, "q")
+        pin.forwardKinematics(self.model, self.data, self._q_full)
+        return np.array([self.data.oMi[j].translation for j in self._joint_ids])
+
+    def tool_jacobian(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(Jv, Jw), 3x7 each: tool linear and angular velocity per joint rate, base held still."""
+        self._kinematics(q)
+        jac = pin.getFrameJacobian(self.model, self.data, self._tool_frame,
+                                   pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+        return jac[_LIN, _NB:].copy(), jac[_ANG, _NB:].copy()
+
+    def generalized_jacobian(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(Jv*, Jw*), 3x7 each: tool velocity per joint rate of the free-floating system (p = l = 0)."""
+        mass = self.mass_matrix(q)
+        self._kinematics(q)
+        jac = pin.getFrameJacobian(self.model, self.data, self._tool_frame,
+                                   pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+        base_per_joint = -np.linalg.solve(mass[:_NB, :_NB], mass[:_NB, _NB:])
+        jac_star = jac[:, _NB:] + jac[:, :_NB] @ base_per_joint
+        return jac_star[_LIN].copy(), jac_star[_ANG].copy()
+
+    # ------------------------------------------------------------------ eq. (6)
+    def interference_split(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Eq. (6): M~wm = rotational + translational, each 3x7 in the base frame.
+
+        rotational = sum_i I_i Jw_i (the links' own rotation); translational =
+        sum_i m_i [r_i x] Jv_i - (m_Cm^2 / m_Cs) [r_Cm x] J_Cm (the moment of the links'
+        translational momentum, with the base's reaction translation folded in), where r_i runs
+        from the base CoM to link i's CoM and Cm is the manipulator's CoM.
+        """
+        self._kinematics(q)
+        rotational = np.zeros((3, self.dof))
+        moment = np.zeros((3, self.dof))
+        m_r_cm, m_j_cm = np.zeros(3), np.zeros((3, self.dof))
+        for link, jid in zip(self.params.links, self._joint_ids, strict=True):
+            placement = self.data.oMi[jid]
+            jac = pin.getJointJacobian(self.model, self.data, jid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+            jw = jac[_ANG, _NB:]
+            com_offset = placement.rotation @ np.array(link.com_xyz)
+            r_i = placement.translation + com_offset
+            jv = jac[_LIN, _NB:] - skew(com_offset) @ jw
+            inertia = placement.rotation @ np.diag(link.inertia_diag) @ placement.rotation.T
+            rotational += inertia @ jw
+            moment += link.mass * skew(r_i) @ jv
+            m_r_cm += link.mass * r_i
+            m_j_cm += link.mass * jv
+        m_cm, m_cs = self.params.manipulator_mass, self.params.system_mass
+        r_cm, j_cm = m_r_cm / m_cm, m_j_cm / m_cm
+        translational = moment - (m_cm**2 / m_cs) * skew(r_cm) @ j_cm
+        return rotational, translational

@@ -1,0 +1,134 @@
+"""The space robot's parameters: the one readable source of the satellite and its arm.
+
+Everything the URDF, the analytic model and the simulator know of the robot comes from here.
+
+Base: an ETS-VII-like satellite, 2,500 kg (ETS-VII's chaser was about 2,500 kg), principal
+inertia diag(1700, 1900, 2100) kg m^2 (a 2 m cube of 2,500 kg would give 1,667 kg m^2 on each
+axis; the spread keeps the three axes distinct), drawn as a 2 m cube centred on its CoM.
+
+Arm: 7 revolute joints with offsets between joints, SSRMS/ETS-VII-like, mounted off-centre on
+the base's +z face. Masses and principal inertias are the paper's Table 1 exactly; each link's
+box has the length those inertias imply for a uniform rod. The geometry (axis order, offsets,
+mount point, zero pose) is the reference geometry of issue 2, calibrated so that the paper's
+reaction analysis (Figs. 3 and 4) and its reactionless tasks hold for this robot.
+
+Frames: the base link's frame is its inertial (principal) frame, origin at the base CoM; the
+"base frame" is this frame in pybullet and pinocchio alike. Each link frame sits at its joint.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+Vec3 = tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class LinkParams:
+    """One rigid link: inertia about its CoM in its own frame's axes, and its box shape."""
+
+    name: str
+    mass: float
+    inertia_diag: Vec3
+    com_xyz: Vec3
+    box_size: Vec3
+    box_xyz: Vec3 | None = None  # box centre in the link frame; None: at the CoM
+
+    @property
+    def box_centre(self) -> Vec3:
+        return self.com_xyz if self.box_xyz is None else self.box_xyz
+
+    def __post_init__(self) -> None:
+        ix, iy, iz = self.inertia_diag
+        if self.mass <= 0 or min(self.inertia_diag) <= 0:
+            raise ValueError(f"link {self.name}: mass and inertias must be positive")
+        tol = 1e-12 * (ix + iy + iz)
+        if ix + iy < iz - tol or iy + iz < ix - tol or iz + ix < iy - tol:
+            raise ValueError(f"link {self.name}: inertia {self.inertia_diag} breaks the triangle inequality")
+
+
+@dataclass(frozen=True)
+class JointParams:
+    """A revolute joint: its origin in the parent link's frame and its axis in its own frame."""
+
+    name: str
+    origin_xyz: Vec3
+    origin_rpy: Vec3
+    axis: Vec3
+
+
+@dataclass(frozen=True)
+class RobotParams:
+    """The whole free-floating robot: base, 7 links, 7 joints, tool point and joint limits."""
+
+    base: LinkParams
+    links: tuple[LinkParams, ...]
+    joints: tuple[JointParams, ...]
+    tool_xyz_link7: Vec3 = (0.0, 0.0, 0.20)
+    joint_position_limit: float = 4.0 * math.pi
+    joint_velocity_limit: tuple[float, ...] = field(default=(1.0,) * 7)
+    joint_torque_limit: tuple[float, ...] = field(default=(3000.0,) * 7)
+
+    @property
+    def dof(self) -> int:
+        return len(self.joints)
+
+    @property
+    def manipulator_mass(self) -> float:
+        return sum(link.mass for link in self.links)
+
+    @property
+    def system_mass(self) -> float:
+        return self.base.mass + self.manipulator_mass
+
+    def scaled(self, link_mass_scale: float = 1.0, base_mass_scale: float = 1.0,
+               com_offsets: tuple[Vec3, ...] | None = None) -> RobotParams:
+        """A perturbed copy: masses and inertias scaled together, CoMs moved (for model error)."""
+        offsets = com_offsets or ((0.0, 0.0, 0.0),) * self.dof
+        links = tuple(
+            replace(link, mass=link.mass * link_mass_scale,
+                    inertia_diag=_scale3(link.inertia_diag, link_mass_scale),
+                    com_xyz=_add3(link.com_xyz, offset), box_xyz=link.box_centre)
+            for link, offset in zip(self.links, offsets, strict=True)
+        )
+        base = replace(self.base, mass=self.base.mass * base_mass_scale,
+                       inertia_diag=_scale3(self.base.inertia_diag, base_mass_scale))
+        return replace(self, base=base, links=links)
+
+
+def _scale3(v: Vec3, s: float) -> Vec3:
+    return (v[0] * s, v[1] * s, v[2] * s)
+
+
+def _add3(a: Vec3, b: Vec3) -> Vec3:
+    return (a[0] + b[0], a[1] + b[1], a[2] + b[2])
+
+
+_Q = math.pi / 4
+_H = math.pi / 2
+
+#: Table 1 of the paper (mass kg; Ix, Iy, Iz kg m^2 about the CoM), with the reference geometry.
+DEFAULT_LINKS: tuple[LinkParams, ...] = (
+    LinkParams("link1", 30.0, (0.0671, 0.0671, 0.0851), (0.0, 0.0, 0.065), (0.15, 0.15, 0.13)),
+    LinkParams("link2", 30.0, (0.0843, 0.267, 0.267), (0.15, 0.0, 0.0), (0.30, 0.12, 0.12)),
+    LinkParams("link3", 45.0, (3.81, 3.81, 0.127), (0.0, 0.0, 0.5), (0.12, 0.12, 1.00)),
+    LinkParams("link4", 40.0, (0.113, 2.19, 2.19), (0.4, 0.0, 0.0), (0.80, 0.10, 0.10)),
+    LinkParams("link5", 20.0, (0.213, 0.213, 0.0250), (0.0, 0.0, 0.175), (0.08, 0.08, 0.35)),
+    LinkParams("link6", 20.0, (0.0250, 0.0292, 0.0292), (0.065, 0.0, 0.0), (0.13, 0.06, 0.06)),
+    LinkParams("link7", 25.0, (0.0990, 0.0990, 0.0313), (0.0, 0.0, 0.10), (0.06, 0.06, 0.20)),
+)
+
+DEFAULT_JOINTS: tuple[JointParams, ...] = (
+    JointParams("joint1", (0.5, 0.3, 1.0), (0.0, 0.0, 0.0), (0.0, 0.0, 1.0)),
+    JointParams("joint2", (0.0, 0.0, 0.13), (0.0, 0.0, 0.0), (0.0, 1.0, 0.0)),
+    JointParams("joint3", (0.30, 0.0, 0.0), (0.0, _Q, 0.0), (0.0, 0.0, 1.0)),
+    JointParams("joint4", (0.0, 0.15, 1.00), (0.0, _Q, 0.0), (0.0, 1.0, 0.0)),
+    JointParams("joint5", (0.80, 0.0, 0.0), (0.0, _H, 0.0), (0.0, 0.0, 1.0)),
+    JointParams("joint6", (0.0, 0.0, 0.35), (0.0, 0.0, _H), (1.0, 0.0, 0.0)),
+    JointParams("joint7", (0.13, 0.0, 0.0), (-_H, 0.0, 0.0), (0.0, 0.0, 1.0)),
+)
+
+DEFAULT_BASE = LinkParams("base", 2500.0, (1700.0, 1900.0, 2100.0), (0.0, 0.0, 0.0), (2.0, 2.0, 2.0))
+
+DEFAULT_ROBOT = RobotParams(base=DEFAULT_BASE, links=DEFAULT_LINKS, joints=DEFAULT_JOINTS)

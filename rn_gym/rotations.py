@@ -1,0 +1,27 @@
+"""Rotation helpers: pybullet quaternions [x, y, z, w], rotation matrices and rotation vectors."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+
+def quaternion_to_matrix(quat_xyzw: tuple[float, ...] | np.ndarray) -> np.ndarray:
+    """Rotation matrix of a unit quaternion in pybullet's [x, y, z, w] order."""
+    x, y, z, w = quat_xyzw
+    return pin.Quaternion(w, x, y, z).normalized().toRotationMatrix()
+
+
+def matrix_to_quaternion(rotation: np.ndarray) -> np.ndarray:
+    """Unit quaternion [x, y, z, w] of a rotation matrix."""
+    return pin.Quaternion(rotation).coeffs().copy()
+
+
+def rotation_vector(rotation: np.ndarray) -> np.ndarray:
+    """Rotation vector (axis * angle, rad) of a rotation matrix: the SO(3) log."""
+    return pin.log3(rotation)
+
+
+def axis_angle_matrix(axis: np.ndarray, angle: float) -> np.ndarray:
+    """Rotation by ``angle`` rad about the unit vector ``axis``: the SO(3) exp."""
+    return pin.exp3(np.asarray(axis, dtype=float) * angle)

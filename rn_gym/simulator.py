@@ -1,0 +1,219 @@
+"""Free-floating pybullet simulator of the space robot, with a joint-velocity servo.
+
+pybullet traps handled here (see ``shared/guides/physics-notes.md``): zero gravity; the hidden
+linear/angular damping of 0.04 switched off on the base and every link; inertia read from the
+URDF (``URDF_USE_INERTIA_FROM_FILE``); the default velocity motors disabled. pybullet's base
+frame is the base's inertial frame, which our URDF makes the base link's frame.
+
+The joint-velocity servo models the arm's joint-level hardware. It is a dead-beat torque servo
+on the free-floating joint-space inertia H* of the *simulated* robot,
+``tau = H* (qdot_cmd - qdot) / dt``, with H* refreshed once per :meth:`step` call (it changes
+slowly). It tracks commands far better than pybullet's velocity motors, whose residual error
+would otherwise set the residual reaction. Commands above the joint speed limit, and torques
+above the torque limit, are scaled down as a whole vector, which keeps a reactionless command
+reactionless. Controllers must never use this class's internals: they read the analytic model.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+import pybullet as p
+from pybullet_utils.bullet_client import BulletClient
+
+from rn_gym.limits import scale_to_limit
+from rn_gym.model import check_vector
+from rn_gym.params import DEFAULT_ROBOT, RobotParams
+from rn_gym.rotations import matrix_to_quaternion, quaternion_to_matrix, rotation_vector
+from rn_gym.urdf import write_urdf
+
+BASE = -1  # pybullet's link index of the base
+
+
+class FreeFloatingSimulator:
+    """A pybullet world holding one free-floating space robot, owning its own client.
+
+    Args:
+        params: robot parameters (the simulated, possibly perturbed, robot).
+        physics_hz: physics rate; each :meth:`step` substep is ``1 / physics_hz`` s.
+        mode: ``"direct"`` (headless, default) or ``"gui"``.
+    """
+
+    def __init__(self, params: RobotParams = DEFAULT_ROBOT, physics_hz: float = 1000.0,
+                 mode: Literal["direct", "gui"] = "direct") -> None:
+        if not np.isfinite(physics_hz) or physics_hz <= 0:
+            raise ValueError(f"physics_hz must be positive, got {physics_hz}")
+        if mode not in ("direct", "gui"):
+            raise ValueError(f"mode must be 'direct' or 'gui', got {mode!r}")
+        self.params = params
+        self.dt = 1.0 / physics_hz
+        self.dof = params.dof
+        self.velocity_limit = np.array(params.joint_velocity_limit, dtype=float)
+        self.torque_limit = np.array(params.joint_torque_limit, dtype=float)
+        self._client: BulletClient | None = BulletClient(p.GUI if mode == "gui" else p.DIRECT)
+        self._client.setGravity(0, 0, 0)
+        self._client.setTimeStep(self.dt)
+        self._joints = list(range(self.dof))
+        self.body = self._load(params)
+        self._clearance_pairs = self._non_adjacent_pairs()
+        self.last_command_scale = 1.0
+        self.last_torque_scale = 1.0
+
+    # ------------------------------------------------------------------ set-up
+    @property
+    def client(self) -> BulletClient:
+        if self._client is None:
+            raise RuntimeError("the simulator is closed")
+        return self._client
+
+    def _load(self, params: RobotParams) -> int:
+        flags = p.URDF_USE_INERTIA_FROM_FILE | p.URDF_USE_SELF_COLLISION
+        body = self.client.loadURDF(str(write_urdf(params)), useFixedBase=False, flags=flags)
+        self.client.changeDynamics(body, BASE, linearDamping=0.0, angularDamping=0.0)
+        for j in self._joints:
+            self.client.changeDynamics(body, j, linearDamping=0.0, angularDamping=0.0, jointDamping=0.0)
+        self.client.setJointMotorControlArray(body, self._joints, p.VELOCITY_CONTROL, forces=[0.0] * self.dof)
+        return body
+
+    def _non_adjacent_pairs(self) -> list[tuple[int, int]]:
+        """Link pairs the clearance query watches: base with links 2..7, and arm links not adjacent."""
+        links = [BASE, *self._joints]
+        return [(a, b) for i, a in enumerate(links) for b in links[i + 2:]]
+
+    def reset(self, q: np.ndarray, qdot: np.ndarray | None = None,
+              base_rotation: np.ndarray | None = None) -> None:
+        """Put the base at the origin (rotation ``base_rotation``, default identity) at rest and
+        the joints at ``q`` with rates ``qdot`` (default zero). The base is at rest, so a nonzero
+        ``qdot`` gives the system nonzero momentum."""
+        q = check_vector(q, self.dof, "q")
+        qdot = np.zeros(self.dof) if qdot is None else check_vector(qdot, self.dof, "qdot")
+        quat = [0, 0, 0, 1] if base_rotation is None else matrix_to_quaternion(base_rotation)
+        self.client.resetBasePositionAndOrientation(self.body, [0, 0, 0], quat)
+        self.client.resetBaseVelocity(self.body, [0, 0, 0], [0, 0, 0])
+        for j in self._joints:
+            self.client.resetJointState(self.body, j, q[j], qdot[j])
+
+    # ------------------------------------------------------------------ stepping
+    def joint_space_inertia(self) -> np.ndarray:
+        """H* (7x7) of the simulated robot: Schur complement of the base block of pybullet's
+        mass matrix (whose velocity order is [w_base, v_base, qdot])."""
+        q, _ = self.joint_states()
+        mass = np.array(self.client.calculateMassMatrix(self.body, q.tolist()))
+        m_bb, m_bm = mass[:6, :6], mass[:6, 6:]
+        return mass[6:, 6:] - m_bm.T @ np.linalg.solve(m_bb, m_bm)
+
+    def step(self, qdot_cmd: np.ndarray, substeps: int = 1) -> None:
+        """Servo the joints to ``qdot_cmd`` (rad/s) for ``substeps`` physics steps."""
+        cmd, self.last_command_scale = scale_to_limit(check_vector(qdot_cmd, self.dof, "qdot_cmd"),
+                                                      self.velocity_limit)
+        inertia = self.joint_space_inertia()
+        torque_scale = 1.0
+        for _ in range(substeps):
+            _, qdot = self.joint_states()
+            tau, scale = scale_to_limit(inertia @ (cmd - qdot) / self.dt, self.torque_limit)
+            torque_scale = min(torque_scale, scale)
+            self.client.setJointMotorControlArray(self.body, self._joints, p.TORQUE_CONTROL, forces=tau.tolist())
+            self.client.stepSimulation()
+        self.last_torque_scale = torque_scale
+
+    # ------------------------------------------------------------------ state readers
+    def joint_states(self) -> tuple[np.ndarray, np.ndarray]:
+        """Joint angles (rad) and rates (rad/s)."""
+        states = self.client.getJointStates(self.body, self._joints)
+        return np.array([s[0] for s in states]), np.array([s[1] for s in states])
+
+    def base_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """Base CoM position (world) and base rotation matrix (base frame to world)."""
+        pos, quat = self.client.getBasePositionAndOrientation(self.body)
+        return np.array(pos), quaternion_to_matrix(quat)
+
+    def base_twist(self) -> tuple[np.ndarray, np.ndarray]:
+        """Base CoM linear velocity and base angular velocity, both in world coordinates."""
+        v, w = self.client.getBaseVelocity(self.body)
+        return np.array(v), np.array(w)
+
+    def base_angular_velocity_base(self) -> np.ndarray:
+        """Base angular velocity in base-frame coordinates (what eq. 3 predicts)."""
+        _, rot = self.base_pose()
+        return rot.T @ self.base_twist()[1]
+
+    def attitude_deviation(self, rotation_ref: np.ndarray) -> np.ndarray:
+        """Base rotation since ``rotation_ref`` as a rotation vector (deg) on the reference base
+        frame's axes; its norm is the total deviation."""
+        _, rot = self.base_pose()
+        return np.degrees(rotation_vector(rotation_ref.T @ rot))
+
+    def tool_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """Tool (hand camera) position and rotation matrix, world coordinates."""
+        state = self.client.getLinkState(self.body, self.dof - 1, computeForwardKinematics=True)
+        rot = quaternion_to_matrix(state[5])
+        return np.array(state[4]) + rot @ np.array(self.params.tool_xyz_link7), rot
+
+    def link_frame_positions(self) -> np.ndarray:
+        """7x3 world positions of the link frames, i.e. of the joint origins."""
+        states = self.client.getLinkStates(self.body, self._joints, computeForwardKinematics=True)
+        return np.array([s[4] for s in states])
+
+    def momentum(self) -> tuple[np.ndarray, np.ndarray]:
+        """Total linear momentum and angular momentum about the world origin, world coordinates,
+        summed over the base and the links from their CoM states."""
+        pos, rot = self.base_pose()
+        v, w = self.base_twist()
+        bodies = [(self.params.base, pos, rot, v, w)]
+        states = self.client.getLinkStates(self.body, self._joints, computeLinkVelocity=True,
+                                           computeForwardKinematics=True)
+        for link, s in zip(self.params.links, states, strict=True):
+            bodies.append((link, np.array(s[0]), quaternion_to_matrix(s[1]), np.array(s[6]), np.array(s[7])))
+        linear, angular = np.zeros(3), np.zeros(3)
+        for link, r_com, r_mat, v_com, w_link in bodies:
+            inertia = r_mat @ np.diag(link.inertia_diag) @ r_mat.T
+            linear += link.mass * v_com
+            angular += inertia @ w_link + np.cross(r_com, link.mass * v_com)
+        return linear, angular
+
+    # ------------------------------------------------------------------ contact
+    def clearance(self, max_distance: float = 1.0) -> float:
+        """Smallest distance (m) between the base and the arm or two non-adjacent arm links;
+        negative when they penetrate, ``max_distance`` when nothing is that close."""
+        best = max_distance
+        for a, b in self._clearance_pairs:
+            points = self.client.getClosestPoints(self.body, self.body, max_distance, linkIndexA=a, linkIndexB=b)
+            for point in points:
+                best = min(best, point[8])
+        return best
+
+    def in_contact(self) -> bool:
+        """Whether the last physics step found contact between non-adjacent parts of the robot."""
+        return any(abs(c[3] - c[4]) > 1 for c in self.client.getContactPoints(self.body, self.body))
+
+    # ------------------------------------------------------------------ rendering, closing
+    def render(self, width: int = 320, height: int = 240, camera: Literal["external", "hand"] = "external",
+               target: tuple[float, float, float] = (0.6, 0.3, 1.0), distance: float = 6.0,
+               yaw: float = 40.0, pitch: float = -25.0) -> np.ndarray:
+        """An RGB image (height x width x 3, uint8) from an external camera aimed at ``target``
+        (world) or from the hand camera looking along the tool's z axis."""
+        if camera == "hand":
+            eye, rot = self.tool_pose()
+            view = self.client.computeViewMatrix(eye, eye + rot[:, 2], rot[:, 1])
+            fov, near = 60.0, 0.02
+        elif camera == "external":
+            view = self.client.computeViewMatrixFromYawPitchRoll(target, distance, yaw, pitch, 0.0, 2)
+            fov, near = 45.0, 0.1
+        else:
+            raise ValueError(f"camera must be 'external' or 'hand', got {camera!r}")
+        proj = self.client.computeProjectionMatrixFOV(fov, width / height, near, 50.0)
+        image = self.client.getCameraImage(width, height, view, proj, renderer=p.ER_TINY_RENDERER)
+        return np.reshape(image[2], (height, width, 4))[:, :, :3].astype(np.uint8)
+
+    def close(self) -> None:
+        """Disconnect; calling it again is harmless."""
+        if self._client is not None:
+            self._client.disconnect()
+            self._client = None
+
+    def __enter__(self) -> FreeFloatingSimulator:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
