@@ -1,4 +1,4 @@
-"""The `rn-gym` command: analyze, reproduce, bench."""
+"""The `rn-gym` command: analyze, reproduce, render, bench."""
 
 from __future__ import annotations
 
@@ -19,6 +19,22 @@ def _reproduce(args: argparse.Namespace) -> None:
     run(args.out)
 
 
+def _render(args: argparse.Namespace) -> None:
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    from rn_gym.model import check_vector
+    from rn_gym.simulator import FreeFloatingSimulator
+
+    q = np.radians(check_vector(args.q_deg, 7, "--q-deg"))
+    with FreeFloatingSimulator() as sim:
+        sim.reset(q)
+        image = sim.render(args.width, args.height, camera=args.camera)
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    plt.imsave(args.out, image)
+    print(f"wrote {args.out}")
+
+
 def _bench(args: argparse.Namespace) -> None:
     from rn_gym import bench
 
@@ -34,6 +50,14 @@ def build_parser() -> argparse.ArgumentParser:
     reproduce = sub.add_parser("reproduce", help="run the paper's three scenarios and redraw its figures")
     reproduce.add_argument("--out", type=Path, default=Path("out/reproduce"), help="output folder")
     reproduce.set_defaults(func=_reproduce)
+    render = sub.add_parser("render", help="picture of the robot at a configuration (offscreen)")
+    render.add_argument("--q-deg", type=float, nargs=7, default=[90, -20, 180, 110, 0, 20, 0],
+                        help="joint angles in degrees (default: the paper's inspection start)")
+    render.add_argument("--camera", choices=["external", "hand"], default="external")
+    render.add_argument("--width", type=int, default=640)
+    render.add_argument("--height", type=int, default=480)
+    render.add_argument("--out", type=Path, default=Path("out/robot.png"))
+    render.set_defaults(func=_render)
     bench = sub.add_parser("bench", help="micro-benchmarks (figures printed, nothing asserted)")
     bench.add_argument("what", choices=["model", "env"], help="model: per-call costs; env: env steps/s")
     bench.add_argument("--seconds", type=float, default=3.0, help="time spent on each measurement")

@@ -51,7 +51,9 @@ class FreeFloatingSimulator:
         self.dof = params.dof
         self.velocity_limit = np.array(params.joint_velocity_limit, dtype=float)
         self.torque_limit = np.array(params.joint_torque_limit, dtype=float)
+        self._torque_limit_list = self.torque_limit.tolist()
         self._client: BulletClient | None = BulletClient(p.GUI if mode == "gui" else p.DIRECT)
+        self._cid: int = self._client._client
         self._client.setGravity(0, 0, 0)
         self._client.setTimeStep(self.dt)
         self._joints = list(range(self.dof))
@@ -99,28 +101,36 @@ class FreeFloatingSimulator:
         """H* (7x7) of the simulated robot: Schur complement of the base block of pybullet's
         mass matrix (whose velocity order is [w_base, v_base, qdot])."""
         q, _ = self.joint_states()
-        mass = np.array(self.client.calculateMassMatrix(self.body, q.tolist()))
+        mass = np.array(p.calculateMassMatrix(self.body, q.tolist(), physicsClientId=self._cid))
         m_bb, m_bm = mass[:6, :6], mass[:6, 6:]
         return mass[6:, 6:] - m_bm.T @ np.linalg.solve(m_bb, m_bm)
 
     def step(self, qdot_cmd: np.ndarray, substeps: int = 1) -> None:
-        """Servo the joints to ``qdot_cmd`` (rad/s) for ``substeps`` physics steps."""
+        """Servo the joints to ``qdot_cmd`` (rad/s) for ``substeps`` physics steps.
+
+        The hot path of every env: raw pybullet calls with the client id (the BulletClient
+        wrapper costs about 1.5 us a call) and the torque limit checked on Python floats.
+        """
         cmd, self.last_command_scale = scale_to_limit(check_vector(qdot_cmd, self.dof, "qdot_cmd"),
                                                       self.velocity_limit)
-        inertia = self.joint_space_inertia()
+        gain = self.joint_space_inertia() / self.dt
+        body, joints, cid, limits = self.body, self._joints, self._cid, self._torque_limit_list
         torque_scale = 1.0
         for _ in range(substeps):
-            _, qdot = self.joint_states()
-            tau, scale = scale_to_limit(inertia @ (cmd - qdot) / self.dt, self.torque_limit)
-            torque_scale = min(torque_scale, scale)
-            self.client.setJointMotorControlArray(self.body, self._joints, p.TORQUE_CONTROL, forces=tau.tolist())
-            self.client.stepSimulation()
+            qdot = np.array([s[1] for s in p.getJointStates(body, joints, physicsClientId=cid)])
+            tau = (gain @ (cmd - qdot)).tolist()
+            ratio = max(abs(t) / lim for t, lim in zip(tau, limits, strict=True))
+            if ratio > 1.0:
+                tau = [t / ratio for t in tau]
+                torque_scale = min(torque_scale, 1.0 / ratio)
+            p.setJointMotorControlArray(body, joints, p.TORQUE_CONTROL, forces=tau, physicsClientId=cid)
+            p.stepSimulation(physicsClientId=cid)
         self.last_torque_scale = torque_scale
 
     # ------------------------------------------------------------------ state readers
     def joint_states(self) -> tuple[np.ndarray, np.ndarray]:
         """Joint angles (rad) and rates (rad/s)."""
-        states = self.client.getJointStates(self.body, self._joints)
+        states = p.getJointStates(self.body, self._joints, physicsClientId=self._cid)
         return np.array([s[0] for s in states]), np.array([s[1] for s in states])
 
     def base_pose(self) -> tuple[np.ndarray, np.ndarray]:

@@ -1,0 +1,73 @@
+"""Reactionless deployment from the stowed configuration (paper 4.2).
+
+Joints 1-4 move, the wrist is fixed. ``M~wm`` restricted to joints 1-4 (``M~wmD``, 3x4) has a
+1-D null space, so the reactionless joint velocity is unique up to scale and sign: the path is
+fixed by the stowed configuration alone. The follower keeps the sign consistent from step to
+step (``n . n_prev > 0``), picks the first sign that takes the tool away from the base centre,
+and stops for good when the tool distance stops growing (its maximum along the path) or when
+``M~wmD`` nears a rank drop (no single null direction: the documented fallback is a stop).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from rn_gym.baselines.controller import ControlInput, Controller
+from rn_gym.baselines.null_space import null_space_direction
+from rn_gym.model import SpaceRobotModel
+
+DEPLOY_JOINTS = (0, 1, 2, 3)  # joints 1-4, 0-based
+
+
+class RNSDeploy(Controller):
+    """Follow the 1-D reaction null space of joints 1-4 outward at ``joint_speed`` (rad/s, the
+    fastest joint's rate), until the tool is farthest from the base centre."""
+
+    name = "rns_deploy"
+
+    def __init__(self, model: SpaceRobotModel, joint_speed: float = 0.25) -> None:
+        super().__init__()
+        limit = min(model.params.joint_velocity_limit[j] for j in DEPLOY_JOINTS)
+        if not 0.0 < joint_speed <= limit:
+            raise ValueError(f"joint_speed must be in (0, {limit}] rad/s, got {joint_speed}")
+        self.model = model
+        self.joint_speed = joint_speed
+        self._direction_prev: np.ndarray | None = None
+        self.stopped: str | None = None
+
+    def reset(self, inp: ControlInput) -> None:
+        self._direction_prev = None
+        self.stopped = None
+        self.last_fallback = None
+
+    def command(self, inp: ControlInput) -> np.ndarray:
+        qdot = np.zeros(self.model.dof)
+        if self.stopped is None:
+            direction = self._direction(inp.q)
+            if direction is not None:
+                qdot[list(DEPLOY_JOINTS)] = direction * (self.joint_speed / np.max(np.abs(direction)))
+        return qdot
+
+    def _direction(self, q: np.ndarray) -> np.ndarray | None:
+        """The null-space direction with a consistent sign, ``None`` once stopped."""
+        _, m_wm = self.model.interference_inertia(q)
+        direction, sigma_min = null_space_direction(m_wm[:, list(DEPLOY_JOINTS)])
+        if direction is None:
+            self.stopped = self.last_fallback = f"M~wmD sigma_min {sigma_min:.3g} near singular: stop"
+            return None
+        outward_rate = self._tool_distance_rate(q, direction)
+        if self._direction_prev is None:
+            direction = direction if outward_rate >= 0 else -direction
+        elif direction @ self._direction_prev < 0:
+            direction, outward_rate = -direction, -outward_rate
+        if self._direction_prev is not None and outward_rate <= 0:
+            self.stopped = "maximum tool distance reached"
+            return None
+        self._direction_prev = direction
+        return direction
+
+    def _tool_distance_rate(self, q: np.ndarray, direction: np.ndarray) -> float:
+        """d|p_tool|/dt (m per unit rate along ``direction``), tool position from the base CoM."""
+        p_tool_base, _ = self.model.tool_pose(q)
+        jv, _ = self.model.tool_jacobian(q)
+        return float(p_tool_base @ jv[:, list(DEPLOY_JOINTS)] @ direction / np.linalg.norm(p_tool_base))

@@ -1,0 +1,139 @@
+"""Reaction null-space tools on the analytic model: eqs. (4), (5), (7) and (8) of the paper.
+
+All matrices are in base-frame coordinates, as :class:`rn_gym.model.SpaceRobotModel` gives them.
+
+Guarded inverses. Every matrix these laws invert goes through :func:`guarded_pinv`, which watches
+its smallest singular value ``sigma_min``. While ``sigma_min >= SIGMA_GUARD`` the exact
+Moore-Penrose pseudo-inverse is used, so the command is reactionless to rounding. Below it the
+inverse switches to damped least squares, ``A^T (A A^T + DLS_DAMPING^2 E)^-1``, which stays
+bounded (gain at most ``1 / (2 DLS_DAMPING)`` per singular direction) and is reported in
+``GuardedInverse.fallback``; the command then keeps a small reaction along the near-singular
+direction instead of blowing up. Controllers that follow a null-space *direction*
+(:func:`null_space_direction`) stop instead, since a degenerate null space has no direction.
+
+Units: ``M~wm`` is in N m s per rad/s, the Jacobians in (rad/s) per (rad/s); a single guard
+threshold serves both because every matrix inverted here is compared with its own scale of
+about 1 to 500 in those units at regular configurations (see ``rn-gym analyze``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+SIGMA_GUARD = 0.05
+"""Smallest singular value below which an inverse is treated as singular (matrix units)."""
+
+DLS_DAMPING = 0.05
+"""Damping (matrix units) of the damped-least-squares fallback."""
+
+N_DEPENDENT_MIN = 3  # eq. (5) cancels a 3-D reaction: at least 3 dependent joints
+
+
+@dataclass(frozen=True)
+class GuardedInverse:
+    """A pseudo-inverse, the smallest singular value of the matrix inverted, and the fallback
+    taken (``None``: exact pseudo-inverse; otherwise a text naming the matrix)."""
+
+    matrix: np.ndarray
+    sigma_min: float
+    fallback: str | None
+
+
+def guarded_pinv(a: np.ndarray, what: str, sigma_guard: float = SIGMA_GUARD,
+                 damping: float = DLS_DAMPING) -> GuardedInverse:
+    """Right pseudo-inverse of ``a`` (m x n, m <= n, full row rank expected), damped least
+    squares when its smallest singular value is below ``sigma_guard``."""
+    if a.shape[0] > a.shape[1]:
+        raise ValueError(f"guarded_pinv inverts square or wide matrices, got {a.shape}")
+    u, s, vt = np.linalg.svd(a, full_matrices=False)
+    sigma_min = float(s[-1])
+    if sigma_min >= sigma_guard:
+        return GuardedInverse(vt.T @ np.diag(1.0 / s) @ u.T, sigma_min, None)
+    gains = s / (s**2 + damping**2)
+    fallback = f"{what}: sigma_min {sigma_min:.3g} < {sigma_guard:g}, damped least squares ({damping:g})"
+    return GuardedInverse(vt.T @ np.diag(gains) @ u.T, sigma_min, fallback)
+
+
+@dataclass(frozen=True)
+class JointSplit:
+    """Independent joints ``I`` and dependent (compensating) joints ``D`` of eq. (5), 0-based.
+
+    Joints in neither set are held fixed (e.g. the wrist while the arm folds).
+    """
+
+    independent: tuple[int, ...]
+    dependent: tuple[int, ...]
+
+    def __post_init__(self) -> None:
+        if len(self.dependent) < N_DEPENDENT_MIN:
+            raise ValueError(f"eq. (5) needs at least {N_DEPENDENT_MIN} dependent joints, got {self.dependent}")
+        if set(self.independent) & set(self.dependent):
+            raise ValueError(f"joints {set(self.independent) & set(self.dependent)} are both independent and dependent")
+        if len({*self.independent, *self.dependent}) != len(self.independent) + len(self.dependent):
+            raise ValueError("a joint is listed twice")
+
+    def full(self, dof: int, qdot_independent: np.ndarray, qdot_dependent: np.ndarray) -> np.ndarray:
+        """The dof-vector with the independent and dependent rates in place, fixed joints zero."""
+        qdot = np.zeros(dof)
+        qdot[list(self.independent)] = qdot_independent
+        qdot[list(self.dependent)] = qdot_dependent
+        return qdot
+
+
+def reaction_null_space_projector(m_wm: np.ndarray) -> tuple[np.ndarray, GuardedInverse]:
+    """Eq. (4): ``P_RNS = E - M~wm^+ M~wm``; any ``P_RNS qdot_a`` is reactionless."""
+    inverse = guarded_pinv(m_wm, "M~wm (eq. 4)")
+    return np.eye(m_wm.shape[1]) - inverse.matrix @ m_wm, inverse
+
+
+def compensation_map(m_wm: np.ndarray, split: JointSplit) -> tuple[np.ndarray, GuardedInverse]:
+    """Eq. (5) as a matrix: ``qdot_D = K qdot_I`` with ``K = -M~wmD^+ M~wmI``."""
+    inverse = guarded_pinv(m_wm[:, list(split.dependent)], "M~wmD (eq. 5)")
+    return -inverse.matrix @ m_wm[:, list(split.independent)], inverse
+
+
+def partitioned_compensation(m_wm: np.ndarray, split: JointSplit, qdot_independent: np.ndarray
+                             ) -> tuple[np.ndarray, GuardedInverse]:
+    """Eq. (5): the full joint-rate vector whose dependent joints cancel the independent
+    joints' interference angular momentum."""
+    k, inverse = compensation_map(m_wm, split)
+    return split.full(m_wm.shape[1], qdot_independent, k @ qdot_independent), inverse
+
+
+def extended_jacobian_rates(jw: np.ndarray, m_wm: np.ndarray, w_ref_base: np.ndarray
+                            ) -> tuple[np.ndarray, GuardedInverse]:
+    """Eq. (7): ``qdot = [Jw; M~wm]^+ [w_ref; 0]``, tool angular velocity with zero reaction."""
+    inverse = guarded_pinv(np.vstack([jw, m_wm]), "[Jw; M~wm] (eq. 7)")
+    return inverse.matrix @ np.concatenate([w_ref_base, np.zeros(3)]), inverse
+
+
+def inspection_rates(jw: np.ndarray, m_wm: np.ndarray, split: JointSplit, w_ref_base: np.ndarray
+                     ) -> tuple[np.ndarray, tuple[GuardedInverse, GuardedInverse]]:
+    """Eq. (8): ``qdot_I = (JwI + JwD K)^-1 w_ref`` with K of eq. (5), then ``qdot_D = K qdot_I``.
+
+    ``split`` has 3 independent joints (the paper: the wrist, joints 5-7).
+    """
+    k, inverse_d = compensation_map(m_wm, split)
+    jw_effective = jw[:, list(split.independent)] + jw[:, list(split.dependent)] @ k
+    inverse_i = guarded_pinv(jw_effective, "JwI - JwD M~wmD^+ M~wmI (eq. 8)")
+    qdot_independent = inverse_i.matrix @ w_ref_base
+    return split.full(m_wm.shape[1], qdot_independent, k @ qdot_independent), (inverse_d, inverse_i)
+
+
+def null_space_direction(m_wm_d: np.ndarray) -> tuple[np.ndarray | None, float]:
+    """Unit basis vector of the 1-D null space of a 3x4 ``M~wmD`` (paper 4.2), and the smallest
+    nonzero singular value; ``None`` when that value is below ``SIGMA_GUARD`` (the null space
+    is then 2-D or nearly so and has no single direction: the caller stops)."""
+    if m_wm_d.shape[0] + 1 != m_wm_d.shape[1]:
+        raise ValueError(f"a 1-D null space needs a 3x4 matrix, got {m_wm_d.shape}")
+    _, s, vt = np.linalg.svd(m_wm_d)
+    sigma_min = float(s[-1])
+    return (vt[-1] if sigma_min >= SIGMA_GUARD else None), sigma_min
+
+
+def fallback_text(*inverses: GuardedInverse) -> str | None:
+    """The fallbacks taken by a step's inverses joined, ``None`` when all were exact."""
+    texts = [inv.fallback for inv in inverses if inv.fallback]
+    return "; ".join(texts) if texts else None

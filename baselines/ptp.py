@@ -1,0 +1,157 @@
+"""Point-to-point controllers (paper 4.3): a joint path planned at reset, tracked with feedback.
+
+- :class:`JointInterpolation`: quintic joint-space interpolation from start to goal, the
+  paper's conventional case.
+- :class:`ThreePhasePTP`: partial reactionless control. Phase 1 folds the arm reactionlessly
+  (joint 4 independent on a quintic to ``q4_fold``, joints 1-3 compensating by eq. 5, wrist
+  fixed); phase 2 moves in joint space between the two folded configurations; phase 3 unfolds
+  along the stored time-reverse of the reactionless fold *from the goal*, so it ends on the goal.
+
+Both track ``qdot = qdot_ref(t) + K_JOINT (q_ref(t) - q)``; the feedforward is the planned rate,
+the feedback removes the servo's small tracking error so the goal is reached.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from rn_gym.baselines.controller import ControlInput, Controller
+from rn_gym.baselines.null_space import JointSplit, fallback_text, partitioned_compensation
+from rn_gym.limits import scale_to_limit
+from rn_gym.model import SpaceRobotModel
+from rn_gym.time_scaling import quintic
+
+K_JOINT = 2.0
+"""Joint-space feedback gain (1/s) of the path trackers."""
+
+FOLD_SPLIT = JointSplit(independent=(3,), dependent=(0, 1, 2))  # joint 4 drives, joints 1-3 compensate
+FOLD_STEP_S = 0.01  # integration step of the planned fold paths (s)
+
+
+@dataclass(frozen=True)
+class JointPath:
+    """Sampled joint path: times (N,), angles (N, dof) and rates (N, dof), linearly
+    interpolated, and the fallback met while planning it (``None``: none)."""
+
+    t: np.ndarray
+    q: np.ndarray
+    qdot: np.ndarray
+    fallback: str | None = None
+
+    def at(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """(q_ref, qdot_ref) at time ``t``, held at the ends (where the planned rates are 0)."""
+        return self._interp(self.q, t), self._interp(self.qdot, t)
+
+    def _interp(self, values: np.ndarray, t: float) -> np.ndarray:
+        return np.array([np.interp(t, self.t, column) for column in values.T])
+
+    def reversed(self, t_start: float) -> JointPath:
+        """The same path run backwards, starting at ``t_start``."""
+        return JointPath(t_start + self.t[-1] - self.t[::-1], self.q[::-1], -self.qdot[::-1], self.fallback)
+
+
+def quintic_path(q_from: np.ndarray, q_to: np.ndarray, t_start: float, duration: float,
+                 step: float = FOLD_STEP_S) -> JointPath:
+    """Straight joint-space line with quintic time scaling, sampled every ``step`` s."""
+    times = np.linspace(0.0, duration, round(duration / step) + 1)
+    scaling = np.array([quintic(t, duration) for t in times])
+    delta = q_to - q_from
+    return JointPath(times + t_start, q_from + np.outer(scaling[:, 0], delta), np.outer(scaling[:, 1], delta))
+
+
+def reactionless_fold(model: SpaceRobotModel, q_from: np.ndarray, q4_fold: float, duration: float,
+                      step: float = FOLD_STEP_S) -> JointPath:
+    """Reactionless fold from ``q_from`` over [0, duration]: joint 4 on a quintic to
+    ``q4_fold``, joints 1-3 by eq. (5), wrist fixed; integrated on the analytic model (RK4)."""
+    j4 = FOLD_SPLIT.independent[0]
+    delta4 = q4_fold - q_from[j4]
+    fallbacks: set[str] = set()
+
+    def rate(t: float, q: np.ndarray) -> np.ndarray:
+        _, m_wm = model.interference_inertia(q)
+        qdot, inverse = partitioned_compensation(m_wm, FOLD_SPLIT, np.array([delta4 * quintic(t, duration)[1]]))
+        if inverse.fallback:
+            fallbacks.add(inverse.fallback.split(":")[0])
+        return qdot
+
+    times = np.linspace(0.0, duration, round(duration / step) + 1)
+    qs, rates = [np.array(q_from, dtype=float)], [rate(0.0, q_from)]
+    for t, h in zip(times[:-1], np.diff(times), strict=True):
+        q, k1 = qs[-1], rates[-1]
+        k2 = rate(t + h / 2, q + h / 2 * k1)
+        k3 = rate(t + h / 2, q + h / 2 * k2)
+        k4 = rate(t + h, q + h * k3)
+        qs.append(q + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4))
+        rates.append(rate(t + h, qs[-1]))
+    fallback = f"{', '.join(sorted(fallbacks))}: damped least squares while planning the fold" if fallbacks else None
+    return JointPath(times, np.array(qs), np.array(rates), fallback)
+
+
+class PathTracker(Controller):
+    """Tracks the phases planned by :meth:`plan` with joint feedback, within the speed limits.
+    A step reports the fallback met while planning its phase, if any."""
+
+    def __init__(self, model: SpaceRobotModel, duration: float = 30.0) -> None:
+        super().__init__()
+        self.model = model
+        self.duration = duration
+        self.velocity_limit = np.array(model.params.joint_velocity_limit, dtype=float)
+        self.phases: list[JointPath] = []
+
+    def reset(self, inp: ControlInput) -> None:
+        if inp.q_goal is None:
+            raise ValueError(f"{self.name} needs q_goal in its ControlInput")
+        self.phases = self.plan(np.asarray(inp.q, dtype=float), np.asarray(inp.q_goal, dtype=float))
+
+    def plan(self, q_start: np.ndarray, q_goal: np.ndarray) -> list[JointPath]:
+        """The phases, consecutive in time from 0 to ``duration``."""
+        return [quintic_path(q_start, q_goal, 0.0, self.duration)]
+
+    @property
+    def phase_ends(self) -> list[float]:
+        """End time (s) of each phase."""
+        return [float(path.t[-1]) for path in self.phases]
+
+    def command(self, inp: ControlInput) -> np.ndarray:
+        if not self.phases:
+            raise RuntimeError(f"{self.name}: call reset() before command()")
+        path = next((p for p in self.phases if inp.t < p.t[-1]), self.phases[-1])
+        self.last_fallback = path.fallback
+        q_ref, qdot_ref = path.at(inp.t)
+        return scale_to_limit(qdot_ref + K_JOINT * (q_ref - inp.q), self.velocity_limit)[0]
+
+
+class JointInterpolation(PathTracker):
+    """Conventional PTP: quintic joint-space interpolation from start to goal (paper 4.3)."""
+
+    name = "joint_interpolation"
+
+
+class ThreePhasePTP(PathTracker):
+    """PTP with partial reactionless control: reactionless fold, joint-space transfer between
+    the folded configurations, reactionless unfold (the time-reverse of folding from the goal).
+
+    Args:
+        q4_fold: joint 4's angle in the folded configurations (rad); 0 folds link 4 back
+            along link 3 for our geometry.
+        phase_durations: fold, transfer and unfold durations (s); the paper's 10 s each.
+    """
+
+    name = "three_phase"
+
+    def __init__(self, model: SpaceRobotModel, duration: float = 30.0, q4_fold: float = 0.0,
+                 phase_durations: tuple[float, float, float] | None = None) -> None:
+        super().__init__(model, duration)
+        self.q4_fold = q4_fold
+        self.phase_durations = phase_durations or (duration / 3,) * 3
+        if not np.isclose(sum(self.phase_durations), duration):
+            raise ValueError(f"phase durations {self.phase_durations} do not add up to {duration} s")
+
+    def plan(self, q_start: np.ndarray, q_goal: np.ndarray) -> list[JointPath]:
+        fold_s, transfer_s, unfold_s = self.phase_durations
+        fold = reactionless_fold(self.model, q_start, self.q4_fold, fold_s)
+        goal_fold = reactionless_fold(self.model, q_goal, self.q4_fold, unfold_s)
+        transfer = quintic_path(fold.q[-1], goal_fold.q[-1], fold_s, transfer_s)
+        return [fold, transfer, goal_fold.reversed(fold_s + transfer_s)]

@@ -1,0 +1,197 @@
+"""Step a :class:`~rn_gym.baselines.controller.Controller` on the simulator and score the run.
+
+A *reference* is the task's side: what the controller is told at each control step
+(:class:`~rn_gym.baselines.controller.ControlInput`) and the task error. :func:`run_episode`
+records the base attitude, tool, wrist, clearance and fallbacks at every control step; the
+metric functions below turn a :class:`Recording` into the figures of ``rn-gym reproduce``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import numpy as np
+
+from rn_gym.baselines.controller import ControlInput, Controller
+from rn_gym.model import SpaceRobotModel
+from rn_gym.rotations import axis_angle_matrix, rotation_vector
+from rn_gym.simulator import FreeFloatingSimulator
+from rn_gym.time_scaling import quintic
+
+CONTROL_HZ = 100.0
+"""Control rate of the scenarios (Hz); the simulator's physics runs faster (1 kHz)."""
+
+WRIST_JOINT = 4  # joint 5, 0-based: its origin is "the wrist" of paper 4.1
+
+
+class Reference(Protocol):
+    """The task's side of an episode."""
+
+    def control_input(self, t: float, q: np.ndarray, qdot: np.ndarray, base_rotation_world: np.ndarray,
+                      tool_rotation_world: np.ndarray) -> ControlInput:
+        """What the controller may read at time ``t``."""
+
+    def task_error_deg(self, t: float, q: np.ndarray, tool_rotation_world: np.ndarray) -> float:
+        """The task error at time ``t`` (deg); NaN when the task has none."""
+
+
+@dataclass(frozen=True)
+class AttitudeReference:
+    """Inspection (paper 4.1): the tool turns by ``angle`` about the fixed world axis
+    ``axis_world`` on a quintic over ``duration`` from its attitude ``tool_rotation_start_world``."""
+
+    tool_rotation_start_world: np.ndarray
+    axis_world: np.ndarray
+    angle: float
+    duration: float
+
+    def rotation_world(self, t: float) -> np.ndarray:
+        """Reference tool rotation (tool frame to world) at time ``t``."""
+        s, _ = quintic(t, self.duration)
+        return axis_angle_matrix(self.axis_world, self.angle * s) @ self.tool_rotation_start_world
+
+    def error_world(self, t: float, tool_rotation_world: np.ndarray) -> np.ndarray:
+        """Rotation vector (rad, world) taking the tool's attitude to the reference."""
+        return rotation_vector(self.rotation_world(t) @ tool_rotation_world.T)
+
+    def control_input(self, t: float, q: np.ndarray, qdot: np.ndarray, base_rotation_world: np.ndarray,
+                      tool_rotation_world: np.ndarray) -> ControlInput:
+        _, s_rate = quintic(t, self.duration)
+        w_ref_world = self.axis_world * self.angle * s_rate
+        return ControlInput(t, q, qdot, orientation_error_base=base_rotation_world.T @ self.error_world(
+            t, tool_rotation_world), angular_velocity_ref_base=base_rotation_world.T @ w_ref_world)
+
+    def task_error_deg(self, t: float, q: np.ndarray, tool_rotation_world: np.ndarray) -> float:
+        return float(np.degrees(np.linalg.norm(self.error_world(t, tool_rotation_world))))
+
+
+@dataclass(frozen=True)
+class GoalReference:
+    """Point-to-point (paper 4.3): reach ``q_goal``; the error is the worst joint's (deg)."""
+
+    q_goal: np.ndarray
+
+    def control_input(self, t: float, q: np.ndarray, qdot: np.ndarray, base_rotation_world: np.ndarray,
+                      tool_rotation_world: np.ndarray) -> ControlInput:
+        return ControlInput(t, q, qdot, q_goal=self.q_goal)
+
+    def task_error_deg(self, t: float, q: np.ndarray, tool_rotation_world: np.ndarray) -> float:
+        return float(np.degrees(np.max(np.abs(q - self.q_goal))))
+
+
+class FreeReference:
+    """Deployment (paper 4.2): no reference; the path is the controller's own."""
+
+    def control_input(self, t: float, q: np.ndarray, qdot: np.ndarray, base_rotation_world: np.ndarray,
+                      tool_rotation_world: np.ndarray) -> ControlInput:
+        return ControlInput(t, q, qdot)
+
+    def task_error_deg(self, t: float, q: np.ndarray, tool_rotation_world: np.ndarray) -> float:
+        return float("nan")
+
+
+@dataclass
+class Recording:
+    """One episode sampled at every control step (and at its end); positions in the base frame
+    (from the base CoM), base deviation as a rotation vector (deg) on the initial base axes."""
+
+    t: list[float] = field(default_factory=list)
+    q: list[np.ndarray] = field(default_factory=list)
+    base_rotation_world: list[np.ndarray] = field(default_factory=list)
+    base_deviation_deg: list[np.ndarray] = field(default_factory=list)
+    tool_position_base: list[np.ndarray] = field(default_factory=list)
+    tool_rotation_world: list[np.ndarray] = field(default_factory=list)
+    wrist_position_base: list[np.ndarray] = field(default_factory=list)
+    clearance_m: list[float] = field(default_factory=list)
+    task_error_deg: list[float] = field(default_factory=list)
+    fallbacks: list[tuple[float, str]] = field(default_factory=list)
+
+    def sample(self, sim: FreeFloatingSimulator, reference: Reference, t: float) -> None:
+        """Append the simulator's state at time ``t``."""
+        q, _ = sim.joint_states()
+        base_position, base_rotation = sim.base_pose()
+        tool_position, tool_rotation = sim.tool_pose()
+        wrist_position = sim.link_frame_positions()[WRIST_JOINT]
+        rotation_start = self.base_rotation_world[0] if self.base_rotation_world else base_rotation
+        self.t.append(t)
+        self.q.append(q)
+        self.base_rotation_world.append(base_rotation)
+        self.base_deviation_deg.append(sim.attitude_deviation(rotation_start))
+        self.tool_position_base.append(base_rotation.T @ (tool_position - base_position))
+        self.tool_rotation_world.append(tool_rotation)
+        self.wrist_position_base.append(base_rotation.T @ (wrist_position - base_position))
+        self.clearance_m.append(sim.clearance())
+        self.task_error_deg.append(reference.task_error_deg(t, q, tool_rotation))
+
+
+def run_episode(sim: FreeFloatingSimulator, controller: Controller, reference: Reference, q_start: np.ndarray,
+                duration: float, control_hz: float = CONTROL_HZ) -> Recording:
+    """Reset the robot at rest at ``q_start`` (base at the origin, unrotated), then apply the
+    controller's command, held for ``1 / control_hz`` s, until ``duration``."""
+    substeps = round(1.0 / (control_hz * sim.dt))
+    if substeps < 1 or not np.isclose(substeps * sim.dt * control_hz, 1.0):
+        raise ValueError(f"control rate {control_hz} Hz must divide the physics rate {1 / sim.dt} Hz")
+    sim.reset(q_start)
+    recording = Recording()
+    n_steps = round(duration * control_hz)
+    for k in range(n_steps + 1):
+        t = k / control_hz
+        recording.sample(sim, reference, t)
+        if k == n_steps:
+            break
+        q, qdot = sim.joint_states()
+        _, base_rotation = sim.base_pose()
+        inp = reference.control_input(t, q, qdot, base_rotation, recording.tool_rotation_world[-1])
+        if k == 0:
+            controller.reset(inp)
+        qdot_cmd = controller.command(inp)
+        if controller.last_fallback:
+            recording.fallbacks.append((t, controller.last_fallback))
+        sim.step(qdot_cmd, substeps)
+    return recording
+
+
+# ---------------------------------------------------------------------- metrics
+def common_metrics(recording: Recording) -> dict[str, float | list[float] | None]:
+    """The metrics of every controller: peak base deviation (total and per initial base axis),
+    final task error (``None`` when the task has none) and minimum clearance."""
+    deviation = np.array(recording.base_deviation_deg)
+    final_error = recording.task_error_deg[-1]
+    return {
+        "peak_base_deviation_deg": float(np.max(np.linalg.norm(deviation, axis=1))),
+        "peak_base_deviation_deg_xyz": np.max(np.abs(deviation), axis=0).tolist(),
+        "final_task_error_deg": None if np.isnan(final_error) else final_error,
+        "min_clearance_m": float(np.min(recording.clearance_m)),
+    }
+
+
+def wrist_displacement_m(recording: Recording) -> float:
+    """Largest displacement of the wrist (joint-5 origin) from its start, base frame."""
+    wrist = np.array(recording.wrist_position_base)
+    return float(np.max(np.linalg.norm(wrist - wrist[0], axis=1)))
+
+
+def tool_distance_gain_m(recording: Recording) -> float:
+    """Tool distance from the base centre at the end minus at the start."""
+    distance = np.linalg.norm(recording.tool_position_base, axis=1)
+    return float(distance[-1] - distance[0])
+
+
+def min_singular_value(model: SpaceRobotModel, recording: Recording, joints: tuple[int, ...]) -> float:
+    """Smallest singular value (N m s) of ``M~wm`` restricted to ``joints`` along the path."""
+    return float(min(np.linalg.svd(model.interference_inertia(q)[1][:, list(joints)], compute_uv=False)[-1]
+                     for q in recording.q))
+
+
+def phase_base_change_deg(recording: Recording, phase_ends: list[float]) -> list[float]:
+    """For each phase, the largest base rotation (deg) relative to the base at the phase's start."""
+    t = np.array(recording.t)
+    changes, start = [], 0.0
+    for end in phase_ends:
+        inside = np.flatnonzero((t >= start - 1e-9) & (t <= end + 1e-9))
+        rotation_start = recording.base_rotation_world[inside[0]]
+        changes.append(max(float(np.degrees(np.linalg.norm(rotation_vector(
+            rotation_start.T @ recording.base_rotation_world[i])))) for i in inside))
+        start = end
+    return changes

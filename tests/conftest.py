@@ -1,0 +1,27 @@
+"""Shared fixtures: one analytic model per session, a fresh simulator per test."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+
+import numpy as np
+import pytest
+
+from rn_gym.model import SpaceRobotModel
+from rn_gym.simulator import FreeFloatingSimulator
+
+
+@pytest.fixture(scope="session")
+def model() -> SpaceRobotModel:
+    return SpaceRobotModel.default()
+
+
+@pytest.fixture
+def sim_240() -> Iterator[FreeFloatingSimulator]:
+    with FreeFloatingSimulator(physics_hz=240.0) as sim:
+        yield sim
+
+
+@pytest.fixture
+def rng() -> np.random.Generator:
+    return np.random.default_rng(20261213)

@@ -1,0 +1,87 @@
+"""The analytic model against the simulator's mass matrix, and its own consistency."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from rn_gym.model import SpaceRobotModel
+from rn_gym.rotations import axis_angle_matrix, matrix_to_quaternion
+from rn_gym.simulator import FreeFloatingSimulator
+
+
+def random_q(rng: np.random.Generator) -> np.ndarray:
+    return rng.uniform(-np.pi, np.pi, 7)
+
+
+def pybullet_reduced_inertia(sim: FreeFloatingSimulator, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """M~w, M~wm from pybullet's mass matrix (velocity order [w, v, qdot], base frame)."""
+    mass = np.array(sim.client.calculateMassMatrix(sim.body, q.tolist()))
+    w, v, m = slice(0, 3), slice(3, 6), slice(6, 13)
+    m_wv_over_vv = mass[w, v] @ np.linalg.inv(mass[v, v])
+    return mass[w, w] - m_wv_over_vv @ mass[v, w], mass[w, m] - m_wv_over_vv @ mass[v, m]
+
+
+def test_interference_inertia_matches_pybullet(model: SpaceRobotModel, sim_240: FreeFloatingSimulator,
+                                               rng: np.random.Generator) -> None:
+    worst = 0.0
+    for _ in range(120):
+        q = random_q(rng)
+        axis = rng.normal(size=3)
+        attitude = axis_angle_matrix(axis / np.linalg.norm(axis), rng.uniform(0, np.pi))
+        sim_240.reset(q, base_rotation=attitude)
+        sim_240.client.resetBasePositionAndOrientation(sim_240.body, rng.normal(size=3), matrix_to_quaternion(attitude))
+        m_w_pb, m_wm_pb = pybullet_reduced_inertia(sim_240, q)
+        m_w, m_wm = model.interference_inertia(q)
+        worst = max(worst, np.abs(m_w - m_w_pb).max() / np.abs(m_w_pb).max(),
+                    np.abs(m_wm - m_wm_pb).max() / np.abs(m_wm_pb).max())
+    assert worst < 1e-8
+
+
+def test_eq6_split_adds_up_to_the_interference_inertia(model: SpaceRobotModel, rng: np.random.Generator) -> None:
+    for _ in range(20):
+        q = random_q(rng)
+        rotational, translational = model.interference_split(q)
+        _, m_wm = model.interference_inertia(q)
+        np.testing.assert_allclose(rotational + translational, m_wm, atol=1e-9 * np.abs(m_wm).max())
+
+
+def test_tool_jacobian_matches_finite_differences(model: SpaceRobotModel, rng: np.random.Generator) -> None:
+    q, h = random_q(rng), 1e-6
+    jv, jw = model.tool_jacobian(q)
+    pos0, rot0 = model.tool_pose(q)
+    for i in range(7):
+        dq = np.zeros(7)
+        dq[i] = h
+        pos1, rot1 = model.tool_pose(q + dq)
+        np.testing.assert_allclose((pos1 - pos0) / h, jv[:, i], atol=1e-5)
+        skew_w = (rot1 - rot0) @ rot0.T / h
+        np.testing.assert_allclose([skew_w[2, 1], skew_w[0, 2], skew_w[1, 0]], jw[:, i], atol=1e-5)
+
+
+def test_generalized_jacobian_folds_in_the_base_reaction_of_eq3(model: SpaceRobotModel,
+                                                                 rng: np.random.Generator) -> None:
+    q = random_q(rng)
+    _, jw = model.tool_jacobian(q)
+    _, jw_star = model.generalized_jacobian(q)
+    m_w, m_wm = model.interference_inertia(q)
+    np.testing.assert_allclose(jw_star, jw - np.linalg.solve(m_w, m_wm), atol=1e-12)
+
+
+def test_free_floating_joint_inertia_matches_pybullet(model: SpaceRobotModel, sim_240: FreeFloatingSimulator,
+                                                      rng: np.random.Generator) -> None:
+    q = random_q(rng)
+    sim_240.reset(q)
+    np.testing.assert_allclose(model.free_floating_joint_inertia(q), sim_240.joint_space_inertia(), rtol=1e-9)
+
+
+@pytest.mark.parametrize("bad, match", [
+    (np.zeros(6), "shape"), ([0.0] * 8, "shape"), (np.full(7, np.nan), "finite"), ("abcdefg", "7 numbers"),
+    (None, "finite|shape"), ([[0.0] * 7], "shape"), ([np.inf] + [0.0] * 6, "finite"),
+])
+def test_invalid_joint_angles_are_refused(model: SpaceRobotModel, bad: object, match: str) -> None:
+    with pytest.raises(ValueError, match=match):
+        model.interference_inertia(bad)  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match=match):
+        model.interference_split(bad)  # type: ignore[arg-type]
+

@@ -1,0 +1,148 @@
+"""Physics of the free-floating simulator, with tolerances derived from the integrator.
+
+pybullet's semi-implicit Euler conserves momentum to O(dt), not exactly: the error tracks
+dt * d(A(q) qdot)/dt, so it scales with the physics step and with the joint rate. Each bound
+below holds with margin at the rates used and is checked at two physics rates.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from rn_gym.model import SpaceRobotModel
+from rn_gym.params import DEFAULT_ROBOT
+from rn_gym.rotations import axis_angle_matrix
+from rn_gym.scenarios import paper_scenarios
+from rn_gym.simulator import FreeFloatingSimulator
+
+Q0 = paper_scenarios().inspect.q_start
+BASE_INERTIA = np.diag(DEFAULT_ROBOT.base.inertia_diag)
+
+
+def sinusoid_rates(t: float, amplitude: float = 0.1) -> np.ndarray:
+    """Non-reactionless joint motion, each joint on its own frequency, free of self-contact
+    (contact impulses do not conserve momentum in pybullet's solver)."""
+    return amplitude * np.sin(np.pi * t / 10.0 * np.arange(1, 8) + 0.3)
+
+
+def run_free_motion(model: SpaceRobotModel, physics_hz: float) -> dict[str, float]:
+    """10 s of non-reactionless motion: eq. (3) prediction error and momentum drift."""
+    with FreeFloatingSimulator(physics_hz=physics_hz) as sim:
+        sim.reset(Q0)
+        w_err, w_peak, l_peak, l_base_peak, clearance = 0.0, 0.0, 0.0, 0.0, np.inf
+        for k in range(int(10 * physics_hz)):
+            sim.step(sinusoid_rates(k / physics_hz))
+            if k % 20 == 0:
+                clearance = min(clearance, sim.clearance())
+            q, qdot = sim.joint_states()
+            w_sim = sim.base_angular_velocity_base()
+            w_err = max(w_err, float(np.linalg.norm(model.base_angular_velocity(q, qdot) - w_sim)))
+            w_peak = max(w_peak, float(np.linalg.norm(w_sim)))
+            l_peak = max(l_peak, float(np.linalg.norm(sim.momentum()[1])))
+            l_base_peak = max(l_base_peak, float(np.linalg.norm(BASE_INERTIA @ w_sim)))
+        return {"w_err": w_err / w_peak, "momentum": l_peak / l_base_peak, "clearance": clearance,
+                "deviation_deg": float(np.linalg.norm(sim.attitude_deviation(np.eye(3))))}
+
+
+@pytest.fixture(scope="module")
+def free_motion(model: SpaceRobotModel) -> dict[float, dict[str, float]]:
+    return {hz: run_free_motion(model, hz) for hz in (240.0, 1000.0)}
+
+
+@pytest.mark.parametrize("hz", [240.0, 1000.0])
+def test_eq3_predicts_the_simulated_base_rate(free_motion: dict, hz: float) -> None:
+    assert free_motion[hz]["w_err"] < 0.01
+    assert free_motion[hz]["deviation_deg"] > 1.0  # the motion really rotates the base
+
+
+@pytest.mark.parametrize("hz", [240.0, 1000.0])
+def test_total_angular_momentum_stays_near_zero(free_motion: dict, hz: float) -> None:
+    assert free_motion[hz]["clearance"] > 0.02
+    assert free_motion[hz]["momentum"] < 1e-3
+
+
+def test_momentum_error_is_first_order_in_dt(free_motion: dict) -> None:
+    ratio = free_motion[240.0]["momentum"] / free_motion[1000.0]["momentum"]
+    assert 2.0 < ratio < 6.0  # dt ratio 4.17
+
+
+def run_reactionless(model: SpaceRobotModel, project: bool, physics_hz: float = 1000.0) -> tuple[float, float]:
+    """10 s at joint speeds of 0.2 rad/s, the command recomputed every 4 ms; with ``project``
+    it is projected into the reaction null space (eq. 4). Returns (base deviation deg, travel rad)."""
+    direction = np.random.default_rng(0).normal(size=7)
+    with FreeFloatingSimulator(physics_hz=physics_hz) as sim:
+        sim.reset(Q0)
+        for _ in range(int(10 * physics_hz / 4)):
+            q, _ = sim.joint_states()
+            _, m_wm = model.interference_inertia(q)
+            qdot = (np.eye(7) - np.linalg.pinv(m_wm) @ m_wm) @ direction if project else direction
+            sim.step(0.2 * qdot / np.abs(qdot).max(), substeps=4)
+        q, _ = sim.joint_states()
+        return float(np.linalg.norm(sim.attitude_deviation(np.eye(3)))), float(np.abs(q - Q0).max())
+
+
+def test_reactionless_motion_leaves_the_base_still(model: SpaceRobotModel) -> None:
+    still, travel = run_reactionless(model, project=True)
+    moved, _ = run_reactionless(model, project=False)
+    assert travel >= 1.0
+    assert still <= 0.001
+    assert moved >= 100 * still
+
+
+def test_hidden_damping_is_off(sim_240: FreeFloatingSimulator) -> None:
+    """A base spinning with the arm held still keeps its momentum (0.04 damping loses ~7% in 2 s)."""
+    sim_240.reset(Q0)
+    sim_240.client.resetBaseVelocity(sim_240.body, [0.0, 0.0, 0.0], [0.01, 0.02, 0.03])
+    sim_240.client.stepSimulation()
+    _, l_start = sim_240.momentum()
+    for _ in range(480):
+        sim_240.step(np.zeros(7))
+    _, l_end = sim_240.momentum()
+    assert np.linalg.norm(l_end - l_start) < 1e-3 * np.linalg.norm(l_start)
+
+
+def test_servo_tracks_and_scales_commands_as_a_whole(sim_240: FreeFloatingSimulator) -> None:
+    sim_240.reset(Q0)
+    cmd = np.array([0.05, -0.04, 0.03, 0.02, -0.1, 0.1, 0.2])
+    for _ in range(24):
+        sim_240.step(cmd, 1)
+    np.testing.assert_allclose(sim_240.joint_states()[1], cmd, atol=2e-3)
+    sim_240.step(cmd * 100, 1)
+    assert sim_240.last_command_scale == pytest.approx(1.0 / (100 * 0.2 / 1.0))
+
+
+def test_attitude_deviation_is_a_rotation_vector_in_the_reference_frame(sim_240: FreeFloatingSimulator) -> None:
+    reference = axis_angle_matrix(np.array([1.0, 0.0, 0.0]), 0.3)
+    sim_240.reset(Q0, base_rotation=reference @ axis_angle_matrix(np.array([0.0, 0.0, 1.0]), np.radians(0.05)))
+    np.testing.assert_allclose(sim_240.attitude_deviation(reference), [0.0, 0.0, 0.05], atol=1e-9)
+
+
+def test_momentum_reader_of_a_spinning_robot(sim_240: FreeFloatingSimulator, model: SpaceRobotModel) -> None:
+    """Base spinning, arm rigid: the angular momentum about the CoM is the locked inertia times w."""
+    q = np.zeros(7)
+    sim_240.reset(q)
+    w = np.array([0.0, 0.0, 0.01])
+    sim_240.client.resetBaseVelocity(sim_240.body, [0.0, 0.0, 0.0], w.tolist())
+    m_w, _ = model.interference_inertia(q)
+    linear, angular = sim_240.momentum()
+    # the base CoM is at the origin but the system CoM is not: remove the linear momentum's moment
+    mass = sim_240.params.system_mass
+    com = sum(link.mass * np.array(s[0]) for link, s in zip(
+        sim_240.params.links, sim_240.client.getLinkStates(sim_240.body, list(range(7))), strict=True)) / mass
+    angular_about_com = angular - np.cross(com, linear)
+    np.testing.assert_allclose(angular_about_com, m_w @ w, rtol=1e-6, atol=1e-9)
+
+
+def test_bad_rates_are_refused() -> None:
+    for bad in (0.0, -240.0, float("nan")):
+        with pytest.raises(ValueError, match="physics_hz"):
+            FreeFloatingSimulator(physics_hz=bad)
+
+
+def test_close_twice_is_harmless() -> None:
+    sim = FreeFloatingSimulator()
+    sim.close()
+    sim.close()
+    with pytest.raises(RuntimeError, match="closed"):
+        sim.reset(Q0)
