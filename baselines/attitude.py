@@ -29,7 +29,7 @@ from rn_gym.baselines.null_space import (
 from rn_gym.limits import scale_to_limit
 from rn_gym.model import SpaceRobotModel
 
-K_ATTITUDE = 2.0
+K_ATTITUDE = 5.0
 """Attitude feedback gain (1/s) on the orientation error, so tracking error does not drift."""
 
 WRIST = (4, 5, 6)  # joints 5-7, 0-based

@@ -6,6 +6,14 @@ fixed by the stowed configuration alone. The follower keeps the sign consistent 
 step (``n . n_prev > 0``), picks the first sign that takes the tool away from the base centre,
 and stops for good when the tool distance stops growing (its maximum along the path) or when
 ``M~wmD`` nears a rank drop (no single null direction: the documented fallback is a stop).
+
+Speed profile: the fastest joint's rate ramps up on a quintic over ``ramp_s``, and near the
+maximum tool distance it is proportional to the tool's outward rate ``r`` (m per rad of the
+fastest joint) below ``r_slow``, so the arm creeps to the maximum and stops from a crawl
+(below ``STOP_FRACTION`` of ``joint_speed``). The default speed, 0.1 rad/s (deployment in
+about 20 s), is chosen for accuracy: on the simulator the residual reaction grows faster than
+linearly with speed (the command is held between control steps while the null space turns;
+at 100 Hz control: 0.0015 deg at 0.1 rad/s, 0.006 deg at 0.25, 0.026 deg at 0.5).
 """
 
 from __future__ import annotations
@@ -15,8 +23,10 @@ import numpy as np
 from rn_gym.baselines.controller import ControlInput, Controller
 from rn_gym.baselines.null_space import null_space_direction
 from rn_gym.model import SpaceRobotModel
+from rn_gym.time_scaling import quintic
 
 DEPLOY_JOINTS = (0, 1, 2, 3)  # joints 1-4, 0-based
+STOP_FRACTION = 0.02  # stop once the speed profile is below this fraction of joint_speed
 
 
 class RNSDeploy(Controller):
@@ -25,13 +35,16 @@ class RNSDeploy(Controller):
 
     name = "rns_deploy"
 
-    def __init__(self, model: SpaceRobotModel, joint_speed: float = 0.25) -> None:
+    def __init__(self, model: SpaceRobotModel, joint_speed: float = 0.1, ramp_s: float = 1.0,
+                 r_slow: float = 0.3) -> None:
         super().__init__()
         limit = min(model.params.joint_velocity_limit[j] for j in DEPLOY_JOINTS)
         if not 0.0 < joint_speed <= limit:
             raise ValueError(f"joint_speed must be in (0, {limit}] rad/s, got {joint_speed}")
         self.model = model
         self.joint_speed = joint_speed
+        self.ramp_s = ramp_s
+        self.r_slow = r_slow
         self._direction_prev: np.ndarray | None = None
         self.stopped: str | None = None
 
@@ -45,8 +58,17 @@ class RNSDeploy(Controller):
         if self.stopped is None:
             direction = self._direction(inp.q)
             if direction is not None:
-                qdot[list(DEPLOY_JOINTS)] = direction * (self.joint_speed / np.max(np.abs(direction)))
+                qdot[list(DEPLOY_JOINTS)] = direction * self._speed(inp.t, inp.q, direction)
         return qdot
+
+    def _speed(self, t: float, q: np.ndarray, direction: np.ndarray) -> float:
+        """Rate along ``direction`` from the speed profile; stops at the maximum tool distance."""
+        per_rad = 1.0 / np.max(np.abs(direction))  # direction's scale giving 1 rad/s on the fastest joint
+        approach = self._tool_distance_rate(q, direction) * per_rad / self.r_slow
+        if approach < STOP_FRACTION:
+            self.stopped = "maximum tool distance reached"
+            return 0.0
+        return self.joint_speed * per_rad * min(quintic(t, self.ramp_s)[0], approach)
 
     def _direction(self, q: np.ndarray) -> np.ndarray | None:
         """The null-space direction with a consistent sign, ``None`` once stopped."""
@@ -55,14 +77,11 @@ class RNSDeploy(Controller):
         if direction is None:
             self.stopped = self.last_fallback = f"M~wmD sigma_min {sigma_min:.3g} near singular: stop"
             return None
-        outward_rate = self._tool_distance_rate(q, direction)
-        if self._direction_prev is None:
-            direction = direction if outward_rate >= 0 else -direction
-        elif direction @ self._direction_prev < 0:
-            direction, outward_rate = -direction, -outward_rate
-        if self._direction_prev is not None and outward_rate <= 0:
-            self.stopped = "maximum tool distance reached"
-            return None
+        reference = self._direction_prev
+        if reference is None:  # first step: the sign that takes the tool away from the base
+            reference = direction * self._tool_distance_rate(q, direction)
+        if direction @ reference < 0:
+            direction = -direction
         self._direction_prev = direction
         return direction
 

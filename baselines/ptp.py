@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from rn_gym.baselines.controller import ControlInput, Controller
-from rn_gym.baselines.null_space import JointSplit, fallback_text, partitioned_compensation
+from rn_gym.baselines.null_space import JointSplit, partitioned_compensation
 from rn_gym.limits import scale_to_limit
 from rn_gym.model import SpaceRobotModel
 from rn_gym.time_scaling import quintic
@@ -27,7 +27,7 @@ K_JOINT = 2.0
 """Joint-space feedback gain (1/s) of the path trackers."""
 
 FOLD_SPLIT = JointSplit(independent=(3,), dependent=(0, 1, 2))  # joint 4 drives, joints 1-3 compensate
-FOLD_STEP_S = 0.01  # integration step of the planned fold paths (s)
+PLAN_STEP_S = 0.01  # sampling (and RK4) step of the planned paths (s)
 
 
 @dataclass(frozen=True)
@@ -53,7 +53,7 @@ class JointPath:
 
 
 def quintic_path(q_from: np.ndarray, q_to: np.ndarray, t_start: float, duration: float,
-                 step: float = FOLD_STEP_S) -> JointPath:
+                 step: float = PLAN_STEP_S) -> JointPath:
     """Straight joint-space line with quintic time scaling, sampled every ``step`` s."""
     times = np.linspace(0.0, duration, round(duration / step) + 1)
     scaling = np.array([quintic(t, duration) for t in times])
@@ -62,7 +62,7 @@ def quintic_path(q_from: np.ndarray, q_to: np.ndarray, t_start: float, duration:
 
 
 def reactionless_fold(model: SpaceRobotModel, q_from: np.ndarray, q4_fold: float, duration: float,
-                      step: float = FOLD_STEP_S) -> JointPath:
+                      step: float = PLAN_STEP_S) -> JointPath:
     """Reactionless fold from ``q_from`` over [0, duration]: joint 4 on a quintic to
     ``q4_fold``, joints 1-3 by eq. (5), wrist fixed; integrated on the analytic model (RK4)."""
     j4 = FOLD_SPLIT.independent[0]

@@ -3,10 +3,13 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import time
 from collections.abc import Callable
 
+import gymnasium as gym
 import numpy as np
+from stable_baselines3.common.vec_env import SubprocVecEnv, VecEnv
 
 from rn_gym.model import SpaceRobotModel
 from rn_gym.scenarios import paper_scenarios
@@ -42,6 +45,82 @@ def bench_model(args: argparse.Namespace) -> None:
             print(f"{name:66s} {time_per_call(fn, args.seconds):10.1f}")
 
 
+PANDA_REACH = "PandaReach-v3"
+
+
+def _env_stepper(env: gym.Env) -> Callable[[], object]:
+    """One step of ``env`` with random actions, resetting at the episode's end."""
+    env.reset(seed=0)
+    env.action_space.seed(0)
+
+    def step() -> None:
+        _, _, terminated, truncated, _ = env.step(env.action_space.sample())
+        if terminated or truncated:
+            env.reset()
+
+    return step
+
+
+def _vec_stepper(env: VecEnv) -> Callable[[], object]:
+    """One step of every sub-env of ``env`` with random actions (a VecEnv resets by itself)."""
+    env.seed(0)
+    env.reset()
+    actions = np.stack([env.action_space.sample() for _ in range(env.num_envs)])
+    return lambda: env.step(actions)
+
+
+def _peer_ids() -> list[str]:
+    """The peers of the ``bench`` extra that are installed: panda-gym's PandaReach, MuJoCo's Pusher
+    (as ``module:id``, so that the workers of a SubprocVecEnv register them too)."""
+    peers = []
+    with contextlib.suppress(ImportError):
+        import panda_gym  # noqa: F401 - only checks that it is installed
+
+        peers.append(f"panda_gym:{PANDA_REACH}")
+    with contextlib.suppress(ImportError):
+        import gymnasium.envs.mujoco  # noqa: F401 - only checks that mujoco and imageio are installed
+
+        peers.append("Pusher-v5")
+    return peers
+
+
+def _steps_per_second(env_id: str, seconds: float, n_workers: int) -> tuple[float, float]:
+    """Env steps/s of ``env_id`` at its defaults: one env in this process, and ``n_workers``
+    in a ``SubprocVecEnv`` (steps of all workers counted)."""
+    with gym.make(env_id) as env:
+        single = 1e6 / time_per_call(_env_stepper(env), seconds)
+    vec = SubprocVecEnv([lambda: gym.make(env_id)] * n_workers)
+    try:
+        parallel = n_workers * 1e6 / time_per_call(_vec_stepper(vec), seconds)
+    finally:
+        vec.close()
+    return single, parallel
+
+
+def _inspection_peak_deg() -> float:
+    """Peak base deviation of ``rns_inspection`` on the paper's case through Inspect-v0 at its defaults."""
+    from rn_gym.baselines.policies import ControllerPolicy
+    from rn_gym.evaluation import run_episode
+
+    with gym.make("rn_gym/Inspect-v0") as env:
+        policy = ControllerPolicy.for_env("rns_inspection", env)
+        return run_episode(policy, env, 0, {"scenario": "paper"}).peak_base_deviation_deg
+
+
 def bench_env(args: argparse.Namespace) -> None:
-    """Env steps/s; filled in by the env issue."""
-    raise NotImplementedError("rn-gym bench env arrives with the environments")
+    """Env steps/s of every rn-gym env and of the installed peers, in the same run, with the
+    ratios to PandaReach-v3 (random actions, defaults, one process and SubprocVecEnv)."""
+    from rn_gym import ENV_IDS
+
+    n_workers = 2
+    env_ids = [f"rn_gym:{env_id}" for env_id in ENV_IDS] + _peer_ids()
+    rates = {env_id.split(":")[-1]: _steps_per_second(env_id, args.seconds, n_workers) for env_id in env_ids}
+    reference = rates.get(PANDA_REACH)
+    print(f"{'env':22s} {'steps/s':>9s} {'x Reach':>8s} {f'{n_workers} procs':>9s} {'x Reach':>8s}")
+    for env_id, (single, parallel) in rates.items():
+        ratios = ("", "") if reference is None else (f"{single / reference[0]:.2f}", f"{parallel / reference[1]:.2f}")
+        print(f"{env_id:22s} {single:9.0f} {ratios[0]:>8s} {parallel:9.0f} {ratios[1]:>8s}")
+    if reference is None:
+        print("(pip install rn-gym[bench] for the PandaReach-v3 and Pusher-v5 peers)")
+    print(f"rns_inspection on the paper's case through Inspect-v0 at these settings: peak base deviation "
+          f"{_inspection_peak_deg():.4f} deg (bound 0.005)")

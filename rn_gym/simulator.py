@@ -16,6 +16,8 @@ reactionless. Controllers must never use this class's internals: they read the a
 
 from __future__ import annotations
 
+import tempfile
+from pathlib import Path
 from typing import Literal
 
 import numpy as np
@@ -26,7 +28,7 @@ from rn_gym.limits import scale_to_limit
 from rn_gym.model import check_vector
 from rn_gym.params import DEFAULT_ROBOT, RobotParams
 from rn_gym.rotations import matrix_to_quaternion, quaternion_to_matrix, rotation_vector
-from rn_gym.urdf import write_urdf
+from rn_gym.urdf import urdf_text, write_urdf
 
 BASE = -1  # pybullet's link index of the base
 
@@ -69,9 +71,10 @@ class FreeFloatingSimulator:
             raise RuntimeError("the simulator is closed")
         return self._client
 
-    def _load(self, params: RobotParams) -> int:
+    def _load(self, params: RobotParams, urdf_path: Path | None = None) -> int:
         flags = p.URDF_USE_INERTIA_FROM_FILE | p.URDF_USE_SELF_COLLISION
-        body = self.client.loadURDF(str(write_urdf(params)), useFixedBase=False, flags=flags)
+        path = write_urdf(params) if urdf_path is None else urdf_path
+        body = self.client.loadURDF(str(path), useFixedBase=False, flags=flags)
         self.client.changeDynamics(body, BASE, linearDamping=0.0, angularDamping=0.0)
         for j in self._joints:
             self.client.changeDynamics(body, j, linearDamping=0.0, angularDamping=0.0, jointDamping=0.0)
@@ -227,3 +230,20 @@ class FreeFloatingSimulator:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+    # ------------------------------------------------------------------ added for the envs
+    def rebuild(self, params: RobotParams) -> None:
+        """Replace the robot by one with other inertial parameters, same joints and limits (the
+        envs' model error: pybullet cannot move a CoM in place). The URDF goes to a private
+        temporary file, deleted once loaded, so per-episode robots leave nothing behind."""
+        with tempfile.TemporaryDirectory(prefix="rn_gym_") as folder:
+            path = Path(folder) / "robot.urdf"
+            path.write_text(urdf_text(params))
+            self.client.removeBody(self.body)
+            self.body = self._load(params, path)
+        self.params = params
+
+    def detect_contact(self) -> bool:
+        """:meth:`in_contact` for the current pose, without stepping (e.g. right after reset)."""
+        self.client.performCollisionDetection()
+        return self.in_contact()

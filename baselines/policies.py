@@ -1,0 +1,121 @@
+"""Analytic controllers as policies on env observations, with SB3's ``predict`` signature.
+
+:class:`ControllerPolicy` decodes each observation into a
+:class:`~rn_gym.baselines.controller.ControlInput` (using the env's
+:class:`~rn_gym.envs.core.ObservationLayout`), asks its controller for joint rates and returns
+them as the env's action (rates over the speed limits, actuated joints only). It offers
+``predict(obs, state=None, episode_start=None, deterministic=True) -> (action, state)``, so
+``stable_baselines3.common.evaluation.evaluate_policy`` and :func:`rn_gym.evaluation.evaluate`
+accept it, on one env or on a vectorised env (one controller per sub-env).
+
+Decoding: joint angles come back from their sin and cos, unwrapped from step to step so they
+stay continuous (the controllers plan in joint space); time from the fraction left. An episode
+starts where the observation's time is zero, so ``episode_start`` is not needed (accepted and
+ignored). Use it with ``action_mode="joint_velocity"``, the default.
+
+Sample and hold: the env holds each action for ``control_dt`` (50 ms at the defaults), while
+the controllers are continuous-time laws. The policy evaluates its controller at the middle of
+that interval, ``t + dt/2`` and ``q + qdot dt/2`` (predicted from the observed rates), so the
+held command is the midpoint rule of the continuous law: the reaction the hold leaves drops from
+O(dt) to O(dt^2) (measured on the paper's deploy case at 20 Hz: 0.0071 deg evaluated at the
+sample, 0.0023 deg at the midpoint).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import replace
+from typing import Any
+
+import numpy as np
+
+from rn_gym.baselines import CONTROLLERS
+from rn_gym.baselines.controller import ControlInput, Controller
+from rn_gym.envs.core import ObservationLayout
+from rn_gym.model import SpaceRobotModel
+from rn_gym.params import DEFAULT_ROBOT
+
+
+def _wrap(angle: np.ndarray) -> np.ndarray:
+    return (angle + np.pi) % (2.0 * np.pi) - np.pi
+
+
+class _Decoder:
+    """Turns one sub-env's observations into ControlInputs, keeping the unwrapped joint angles."""
+
+    def __init__(self, layout: ObservationLayout) -> None:
+        self.layout = layout
+        self.q: np.ndarray | None = None
+
+    def field(self, obs: np.ndarray, name: str) -> np.ndarray | None:
+        where = self.layout.slices.get(name)
+        return None if where is None else obs[where].astype(float)
+
+    def __call__(self, obs: np.ndarray) -> tuple[ControlInput, bool]:
+        """The ControlInput of ``obs``, and whether ``obs`` starts an episode."""
+        layout = self.layout
+        t = layout.duration * (1.0 - float(obs[layout.slices["time_left"]][0]))
+        start = t <= 0.0 or self.q is None
+        q_wrapped = np.arctan2(self.field(obs, "joint_sin"), self.field(obs, "joint_cos"))
+        self.q = q_wrapped if start else self.q + _wrap(q_wrapped - self.q)
+        goal_error = self.field(obs, "joint_goal_error")
+        return ControlInput(
+            t=max(t, 0.0), q=self.q.copy(), qdot=self.field(obs, "joint_velocity") * layout.velocity_limit,
+            orientation_error_base=self.field(obs, "orientation_error_base"),
+            angular_velocity_ref_base=self.field(obs, "angular_velocity_ref_base"),
+            q_goal=None if goal_error is None else self.q + goal_error), start
+
+
+class ControllerPolicy:
+    """An analytic controller acting on env observations through SB3's ``predict``.
+
+    Args:
+        make_controller: builds a fresh controller (one per sub-env of a vectorised env).
+        layout: the env's observation layout (``env.unwrapped.layout``).
+    """
+
+    def __init__(self, make_controller: Callable[[], Controller], layout: ObservationLayout) -> None:
+        self.make_controller = make_controller
+        self.layout = layout
+        self._velocity_limit_actuated = layout.velocity_limit[list(layout.actuated_joints)]
+        self._workers: list[tuple[Controller, _Decoder]] = []
+
+    @classmethod
+    def for_layout(cls, name: str, layout: ObservationLayout, **options: Any) -> ControllerPolicy:
+        """The registered controller ``name`` (``rn_gym.baselines.CONTROLLERS``) on the nominal
+        model, built with ``options``."""
+        if name not in CONTROLLERS:
+            raise ValueError(f"unknown controller {name!r}; known: {sorted(CONTROLLERS)}")
+        model = SpaceRobotModel(DEFAULT_ROBOT)
+        return cls(lambda: CONTROLLERS[name](model, **options), layout)
+
+    @classmethod
+    def for_env(cls, name: str, env: Any, **options: Any) -> ControllerPolicy:
+        """As :meth:`for_layout`, reading the layout from a Gymnasium env or an SB3 VecEnv."""
+        layout = env.get_attr("layout")[0] if hasattr(env, "get_attr") else env.unwrapped.layout
+        return cls.for_layout(name, layout, **options)
+
+    def predict(self, observation: np.ndarray, state: Any = None, episode_start: np.ndarray | None = None,
+                deterministic: bool = True) -> tuple[np.ndarray, Any]:
+        """Actions for one observation (shape ``(n,)``) or a batch (``(n_envs, n)``); ``state``
+        is passed through."""
+        obs = np.asarray(observation)
+        if obs.shape[-1] != self.layout.size or obs.ndim not in (1, 2):
+            raise ValueError(f"observation must have shape ({self.layout.size},) or (n_envs, {self.layout.size}), "
+                             f"got {obs.shape}")
+        batch = obs.reshape(-1, self.layout.size)
+        while len(self._workers) < len(batch):
+            self._workers.append((self.make_controller(), _Decoder(self.layout)))
+        actions = np.stack([self._act(worker, row) for worker, row in zip(self._workers, batch, strict=False)])
+        return (actions if obs.ndim == 2 else actions[0]), state
+
+    def _act(self, worker: tuple[Controller, _Decoder], obs: np.ndarray) -> np.ndarray:
+        controller, decode = worker
+        inp, start = decode(obs)
+        if start:
+            controller.reset(inp)
+        half_dt = 0.5 * self.layout.control_dt
+        qdot = controller.command(replace(inp, t=inp.t + half_dt, q=inp.q + inp.qdot * half_dt))
+        action = qdot[list(self.layout.actuated_joints)] / self._velocity_limit_actuated
+        return np.clip(action, -1.0, 1.0).astype(np.float32)
+

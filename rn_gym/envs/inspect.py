@@ -1,0 +1,148 @@
+"""Hand-camera inspection (paper 4.1): turn the tool about a fixed axis, keep the base still."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from rn_gym.baselines.attitude import INSPECTION_SPLIT
+from rn_gym.baselines.null_space import inspection_rates
+from rn_gym.envs.core import ATTITUDE_TOLERANCE_DEG, RobotState, SpaceRobotEnv, Task, jittered, rejection_sample
+from rn_gym.rotations import axis_angle_matrix, rotation_vector
+from rn_gym.scenarios import paper_scenarios
+from rn_gym.time_scaling import quintic
+
+START_SPREAD_DEG = 10.0  # random starts: the paper's start plus uniform +-10 deg per joint
+ANGLE_RANGE_RAD = (np.pi / 2, np.pi)  # random rotation angles
+MIN_AXIS_TO_JOINT7_DEG = 20.0  # random axes keep away from joint 7's own axis (a trivial task)
+MIN_SIGMA_INSPECTION = 0.2  # random axes keep eq. (8)'s 3x3 matrix this far from singular
+MIN_SIGMA_COMPENSATION = 2.0  # ... and M~wmD (N m s) this far
+ROLLOUT_STEPS = 40  # kinematic rollout of eq. (8) that screens random axes
+SUCCESS_ERROR_DEG = 1.0
+
+
+class InspectTask(Task):
+    """The tool follows ``R_ref(t) = exp(axis * angle * s(t)) R_tool(0)`` (world = initial base
+    frame), ``s`` a quintic over the duration: the reference of ``rn-gym reproduce``."""
+
+    duration = paper_scenarios().inspect.duration
+    actuated_joints = tuple(range(7))
+    observation_fields = (("orientation_error_base", 3, np.pi), ("angular_velocity_ref_base", 3, np.pi))
+    error_key = "orientation_error_deg"
+    ends_on_goal = False
+    attitude_gate_deg = ATTITUDE_TOLERANCE_DEG
+    residual_controller = "rns_inspection"
+
+    def sample(self, rng: np.random.Generator, paper: bool, is_clear: Callable[[np.ndarray], bool]) -> np.ndarray:
+        scenario = paper_scenarios().inspect
+        if paper:
+            self.axis_world, self.angle = scenario.axis_base, scenario.angle
+            return scenario.q_start
+
+        def draw() -> tuple[np.ndarray, np.ndarray, float]:
+            axis = rng.normal(size=3)
+            return (jittered(scenario.q_start, rng, START_SPREAD_DEG, self.actuated_joints),
+                    axis / np.linalg.norm(axis), float(rng.uniform(*ANGLE_RANGE_RAD)))
+
+        q_start, self.axis_world, self.angle = rejection_sample(
+            draw, lambda d: is_clear(d[0]) and self.law_is_regular(*d), "inspection start and axis")
+        return q_start
+
+    def law_is_regular(self, q_start: np.ndarray, axis_world: np.ndarray, angle: float) -> bool:
+        """Whether eq. (8) stays regular along the motion, screened by a kinematic rollout on the
+        nominal model (base held, constant rate), and the axis is not joint 7's own."""
+        _, tool_rotation = self.model.tool_pose(q_start)
+        if np.degrees(np.arccos(min(1.0, abs(axis_world @ tool_rotation[:, 2])))) < MIN_AXIS_TO_JOINT7_DEG:
+            return False
+        q, dt = np.array(q_start, dtype=float), self.duration / ROLLOUT_STEPS
+        for _ in range(ROLLOUT_STEPS):
+            _, m_wm = self.model.interference_inertia(q)
+            _, jw = self.model.tool_jacobian(q)
+            qdot, (inverse_d, inverse_i) = inspection_rates(jw, m_wm, INSPECTION_SPLIT, axis_world * angle / self.duration)
+            if inverse_d.sigma_min < MIN_SIGMA_COMPENSATION or inverse_i.sigma_min < MIN_SIGMA_INSPECTION:
+                return False
+            q += qdot * dt
+        return True
+
+    def begin(self, state: RobotState) -> None:
+        self.tool_rotation_start_world = state.tool_rotation_world
+
+    def _error_world(self, state: RobotState) -> np.ndarray:
+        """Rotation vector (rad, world) taking the tool's attitude to the reference."""
+        s, _ = quintic(state.t, self.duration)
+        rotation_ref = axis_angle_matrix(self.axis_world, self.angle * s) @ self.tool_rotation_start_world
+        return rotation_vector(rotation_ref @ state.tool_rotation_world.T)
+
+    def observe(self, state: RobotState) -> np.ndarray:
+        w_ref_world = self.axis_world * self.angle * quintic(state.t, self.duration)[1]
+        rotation_to_base = state.base_rotation_world.T
+        return np.concatenate([rotation_to_base @ self._error_world(state), rotation_to_base @ w_ref_world])
+
+    def error(self, state: RobotState) -> float:
+        return float(np.degrees(np.linalg.norm(self._error_world(state))))
+
+    def cost(self, state: RobotState) -> float:
+        return float(np.linalg.norm(self._error_world(state)) / np.pi)
+
+    def goal_met(self, state: RobotState, time_up: bool) -> bool:
+        return time_up and self.error(state) <= SUCCESS_ERROR_DEG
+
+
+class InspectEnv(SpaceRobotEnv):
+    """Hand-camera inspection with a reactionless arm (``rn_gym/Inspect-v0``).
+
+    ## Description
+    The free-floating satellite's 7-DOF arm turns its hand camera about a fixed axis while the
+    base must not rotate (paper section 4.1): the end effector rotates by ``angle`` about
+    ``axis`` (fixed in the initial base frame) on a quintic time scaling over 10 s. The paper's
+    case is pi rad from ``q = [90, -20, 180, 110, 0, 20, 0]`` deg about ``(0, cos 30, -sin 30)``.
+    Any reaction of the arm turns the satellite: ETS-VII tolerated about 0.05 deg.
+
+    ## Action Space
+    ``Box(-1, 1, (7,), float32)``: joint-velocity commands for joints 1-7 as fractions of the
+    joint speed limits (1 rad/s), held for one control step by the joint servo. Out-of-range
+    values are clipped to [-1, 1]; NaN, inf or a wrong shape raise ``ValueError``. With
+    ``action_mode="null_space"`` the command is first projected into the reaction null space of
+    the nominal model (eq. 4); with ``"residual"`` it is ``residual_scale`` times the action plus
+    the command of the ``rns_inspection`` controller (eq. 8).
+
+    ## Observation Space
+    ``Box(-high, high, (34,), float32)`` (values clipped to the bounds, reached only in a
+    crash), in this order: sin and cos of the joint angles (7 + 7),
+    joint rates over their limits (7), base attitude deviation as a rotation vector in the initial
+    base frame over 0.05 deg (3), base angular velocity in the base frame over 0.05 deg/s (3), the
+    fraction of the episode's time left (1), the orientation error (rotation vector taking the
+    tool's attitude to the reference, rad, current base frame, 3) and the reference tool angular
+    velocity (rad/s, current base frame, 3). ``env.unwrapped.layout`` names the slices.
+
+    ## Rewards
+    ``reward = reward_task + reward_attitude + reward_action``, each in ``info``:
+    ``reward_task = -task_weight * |orientation error| / pi``,
+    ``reward_attitude = -attitude_weight * |base deviation| / 0.05 deg``,
+    ``reward_action = -action_weight * mean(action**2)``.
+
+    ## Starting State
+    Base at rest, unrotated, at the origin; joints at rest. ``options={"scenario": "paper"}``:
+    the paper's case. Otherwise (``"random"``, the default) the start is the paper's plus uniform
+    +-10 deg on every joint, the axis uniform on the sphere and the angle uniform in
+    [pi/2, pi]; draws are rejected when the clearance is below 2 cm, the axis lies within 20 deg
+    of joint 7's axis, or the inspection law (eq. 8) nears a singularity along the motion.
+
+    ## Episode End
+    Terminates on contact (arm-base or arm-arm) or when the base deviation exceeds
+    ``max_base_deviation_deg``; truncates after 10 s (200 steps at 20 Hz). ``info["is_success"]``
+    at the last step: orientation error <= 1 deg and peak base deviation <= 0.05 deg.
+
+    ## Arguments
+    ``gym.make("rn_gym/Inspect-v0", render_mode=None, physics_hz=240, control_hz=20,
+    model_error=0.0, action_mode="joint_velocity", task_weight=1.0, attitude_weight=0.1,
+    action_weight=0.01, max_base_deviation_deg=45.0, residual_scale=0.2, camera="external",
+    width=480, height=360)``; see :class:`~rn_gym.envs.core.SpaceRobotEnv`. A ``control_hz``
+    other than 20 needs ``max_episode_steps = 10 * control_hz``.
+
+    ## Version History
+    - v0: initial release.
+    """
+
+    task_class = InspectTask

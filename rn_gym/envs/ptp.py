@@ -1,0 +1,102 @@
+"""Point-to-point motion (paper 4.3): reach a goal configuration with as little reaction as possible."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from rn_gym.envs.core import RobotState, SpaceRobotEnv, Task, jittered, rejection_sample
+from rn_gym.scenarios import paper_scenarios
+
+SPREAD_DEG = 20.0  # random starts and goals: the paper's plus uniform +-20 deg on joints 1-4
+ARM_JOINTS = (0, 1, 2, 3)
+SUCCESS_ERROR_DEG = 1.0
+
+
+class PTPTask(Task):
+    """Reach ``q_goal``; the error is the worst joint's."""
+
+    duration = paper_scenarios().ptp.duration
+    actuated_joints = tuple(range(7))
+    observation_fields = (("joint_goal_error", 7, 8.0 * np.pi),)
+    error_key = "joint_error_deg"
+    ends_on_goal = True
+    attitude_gate_deg = None  # base deviation is PTP's score, not its gate
+    residual_controller = "three_phase"
+
+    def sample(self, rng: np.random.Generator, paper: bool, is_clear: Callable[[np.ndarray], bool]) -> np.ndarray:
+        scenario = paper_scenarios().ptp
+        if paper:
+            self.q_goal = scenario.q_goal
+            return scenario.q_start
+
+        self.q_goal = rejection_sample(lambda: jittered(scenario.q_goal, rng, SPREAD_DEG, ARM_JOINTS),
+                                       is_clear, "PTP goal")
+        return rejection_sample(lambda: jittered(scenario.q_start, rng, SPREAD_DEG, ARM_JOINTS),
+                                is_clear, "PTP start")
+
+    def observe(self, state: RobotState) -> np.ndarray:
+        return self.q_goal - state.q
+
+    def error(self, state: RobotState) -> float:
+        return float(np.degrees(np.max(np.abs(self.q_goal - state.q))))
+
+    def cost(self, state: RobotState) -> float:
+        return float(np.max(np.abs(self.q_goal - state.q)) / np.pi)
+
+    def goal_met(self, state: RobotState, time_up: bool) -> bool:
+        return self.error(state) <= SUCCESS_ERROR_DEG
+
+
+class PTPEnv(SpaceRobotEnv):
+    """Point-to-point motion with little base reaction (``rn_gym/PTP-v0``).
+
+    ## Description
+    Move all 7 joints from a start to a goal configuration (paper section 4.3). Any joint path
+    reaches the goal; the base rotation it causes is the score. The paper's case goes from
+    ``[140, -10, 0, -100, 180, 180, 0]`` to ``[300, -40, 0, -60, 180, 180, 0]`` deg in 30 s:
+    joint interpolation turns the base by degrees, the three-phase partial reactionless motion
+    (fold, transfer, unfold) by about half as much.
+
+    ## Action Space
+    ``Box(-1, 1, (7,), float32)``: joint-velocity commands for joints 1-7 as fractions of the
+    joint speed limits (1 rad/s). Out-of-range values are clipped to [-1, 1]; NaN, inf or a wrong
+    shape raise ``ValueError``. ``action_mode="null_space"`` projects the command into the
+    reaction null space of the nominal model (eq. 4); ``"residual"`` adds ``residual_scale``
+    times the action to the ``three_phase`` controller's.
+
+    ## Observation Space
+    ``Box(-high, high, (35,), float32)`` (values clipped to the bounds, reached only in a
+    crash), in this order: sin and cos of the joint angles (7 + 7),
+    joint rates over their limits (7), base attitude deviation as a rotation vector in the initial
+    base frame over 0.05 deg (3), base angular velocity in the base frame over 0.05 deg/s (3), the
+    fraction of the episode's time left (1) and the goal minus the current joint angles (rad, 7,
+    not wrapped: the joints turn up to +-720 deg). ``env.unwrapped.layout`` names the slices.
+
+    ## Rewards
+    ``reward = reward_task + reward_attitude + reward_action``, each in ``info``:
+    ``reward_task = -task_weight * max_i |q_goal_i - q_i| / pi``,
+    ``reward_attitude = -attitude_weight * |base deviation| / 0.05 deg``,
+    ``reward_action = -action_weight * mean(action**2)``.
+
+    ## Starting State
+    Base at rest, unrotated, at the origin; joints at rest. ``options={"scenario": "paper"}``:
+    the paper's start and goal. Otherwise (``"random"``, the default) joints 1-4 of the paper's
+    start and of its goal plus uniform +-20 deg each, each rejected below 2 cm clearance.
+
+    ## Episode End
+    Terminates when every joint is within 1 deg of the goal, on contact (arm-base or arm-arm) or
+    when the base deviation exceeds ``max_base_deviation_deg``; truncates after 30 s (600 steps
+    at 20 Hz). ``info["is_success"]``: the goal reached without contact (the base deviation is
+    the score, reported in ``info["peak_base_deviation_deg"]``, not a gate).
+
+    ## Arguments
+    As :class:`~rn_gym.envs.inspect.InspectEnv` (see :class:`~rn_gym.envs.core.SpaceRobotEnv`).
+    A ``control_hz`` other than 20 needs ``max_episode_steps = 30 * control_hz``.
+
+    ## Version History
+    - v0: initial release.
+    """
+
+    task_class = PTPTask

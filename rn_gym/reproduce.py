@@ -1,0 +1,260 @@
+"""`rn-gym reproduce`: the paper's three scenarios (section 4) on the simulator, figures and table.
+
+Runs every controller of :data:`rn_gym.baselines.CONTROLLERS` on its scenario of
+``configs/scenarios.yaml`` with physics at 1 kHz and control at
+:data:`rn_gym.scenario_runner.CONTROL_HZ`, then writes into ``out``:
+
+- ``metrics.json``: ``{"inspect" | "deploy" | "ptp": {controller: {metric: value}}}``;
+- ``results.md``: the metrics next to the paper's values and the acceptance bounds of issue 3;
+- ``fig6_inspect_reactionless.png`` (base and end-effector attitude under eq. 8 and eq. 7),
+  ``fig7_inspect_conventional.png``, ``fig8_deploy_snapshots.png``, ``fig10_ptp_base_attitude.png``
+  and ``fig11_ptp_peak_per_axis.png``: the analogues of the paper's figures for our robot.
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+from rn_gym.baselines import CONTROLLERS
+from rn_gym.baselines.deploy import DEPLOY_JOINTS
+from rn_gym.baselines.ptp import PathTracker
+from rn_gym.model import SpaceRobotModel
+from rn_gym.rotations import rotation_vector
+from rn_gym.scenario_runner import (
+    AttitudeReference,
+    FreeReference,
+    GoalReference,
+    Recording,
+    Reference,
+    common_metrics,
+    min_singular_value,
+    phase_base_change_deg,
+    run_episode,
+    tool_distance_gain_m,
+    wrist_displacement_m,
+)
+from rn_gym.scenarios import paper_scenarios
+from rn_gym.simulator import FreeFloatingSimulator
+
+PHYSICS_HZ = 1000.0
+AXES = ("x (roll)", "y (pitch)", "z (yaw)")
+
+#: What the paper reports (or says) for each figure, and the acceptance bound of issue 3.
+PAPER_AND_BOUND: dict[tuple[str, str, str], tuple[str, str]] = {
+    ("inspect", "rns_inspection", "peak_base_deviation_deg"): ("reactionless (Fig. 6)", "<= 0.005 per axis"),
+    ("inspect", "conventional", "peak_base_deviation_deg"): ("about 0.15 (Fig. 7)", ">= 0.1; rns/conv <= 0.02"),
+    ("inspect", "rns_inspection", "final_task_error_deg"): ("tracked (Fig. 6)", "<= 0.01"),
+    ("inspect", "rns_inspection", "wrist_displacement_m"): ("about 0.10", "0.05 to 0.25"),
+    ("inspect", "extended_jacobian", "wrist_displacement_m"): ("moves a lot", "reported"),
+    ("deploy", "rns_deploy", "peak_base_deviation_deg"): ("reactionless", "<= 0.005"),
+    ("deploy", "rns_deploy", "tool_distance_gain_m"): ("deploys (Fig. 8)", ">= 1.0"),
+    ("deploy", "rns_deploy", "min_singular_value"): ("not treated", ">= 1.0"),
+    ("deploy", "rns_deploy", "min_clearance_m"): ("passes near the surface", ">= 0.02"),
+    ("ptp", "three_phase", "peak_base_deviation_deg"): ("below joint interpolation (Fig. 10)",
+                                                        "<= 0.6 x joint_interpolation"),
+    ("ptp", "three_phase", "peak_base_deviation_deg_xyz"): ("about 50% less on pitch (Fig. 11)",
+                                                            "<= 0.65 x per axis > 1 deg"),
+    ("ptp", "three_phase", "phase_base_change_deg"): ("fold, unfold reactionless", "fold, unfold <= 0.02"),
+    ("ptp", "three_phase", "final_task_error_deg"): ("goal reached", "<= 0.05"),
+    ("ptp", "three_phase", "min_clearance_m"): ("not treated", ">= 0.02"),
+}
+
+
+@dataclass(frozen=True)
+class Episode:
+    """One controller on one scenario."""
+
+    scenario: str
+    controller: str
+    reference: Reference
+    q_start: np.ndarray
+    duration: float
+
+
+def paper_episodes(model: SpaceRobotModel) -> list[Episode]:
+    """The paper's section 4 as episodes: inspection (3 controllers), deployment, PTP (2)."""
+    paper = paper_scenarios()
+    ins, dep, ptp = paper.inspect, paper.deploy, paper.ptp
+    # at reset the base frame is the world frame, so the base-frame axis is the world axis
+    inspect_ref = AttitudeReference(model.tool_pose(ins.q_start)[1], ins.axis_base, ins.angle, ins.duration)
+    ptp_ref = GoalReference(ptp.q_goal)
+    return [
+        *(Episode("inspect", name, inspect_ref, ins.q_start, ins.duration)
+          for name in ("conventional", "extended_jacobian", "rns_inspection")),
+        Episode("deploy", "rns_deploy", FreeReference(), dep.q_stowed, dep.duration),
+        *(Episode("ptp", name, ptp_ref, ptp.q_start, ptp.duration) for name in ("joint_interpolation", "three_phase")),
+    ]
+
+
+def episode_metrics(model: SpaceRobotModel, episode: Episode, recording: Recording,
+                    phase_ends: list[float]) -> dict[str, float | list[float] | None]:
+    """The metrics of issue 3 for one episode."""
+    metrics = common_metrics(recording)
+    if episode.scenario == "inspect":
+        metrics["wrist_displacement_m"] = wrist_displacement_m(recording)
+    elif episode.scenario == "deploy":
+        metrics["tool_distance_gain_m"] = tool_distance_gain_m(recording)
+        metrics["min_singular_value"] = min_singular_value(model, recording, DEPLOY_JOINTS)
+    elif len(phase_ends) > 1:
+        metrics["phase_base_change_deg"] = phase_base_change_deg(recording, phase_ends)
+    return metrics
+
+
+def run_all(sim: FreeFloatingSimulator, model: SpaceRobotModel
+            ) -> tuple[dict[str, dict[str, dict]], dict[tuple[str, str], Recording]]:
+    """Run every paper episode; metrics as in ``metrics.json`` and the recordings."""
+    metrics: dict[str, dict[str, dict]] = {}
+    recordings: dict[tuple[str, str], Recording] = {}
+    for episode in (bar := tqdm(paper_episodes(model), desc="reproduce", unit="episode")):
+        bar.set_postfix_str(f"{episode.scenario}/{episode.controller}")
+        controller = CONTROLLERS[episode.controller](model)
+        recording = run_episode(sim, controller, episode.reference, episode.q_start, episode.duration)
+        phase_ends = controller.phase_ends if isinstance(controller, PathTracker) else []
+        metrics.setdefault(episode.scenario, {})[episode.controller] = episode_metrics(
+            model, episode, recording, phase_ends)
+        recordings[episode.scenario, episode.controller] = recording
+    return metrics, recordings
+
+
+# ---------------------------------------------------------------------- table
+def _format(value: float | list[float] | None) -> str:
+    if value is None:
+        return "n/a"
+    if isinstance(value, list):
+        return ", ".join(f"{v:.4g}" for v in value)
+    return f"{value:.4g}"
+
+
+def results_table(metrics: dict[str, dict[str, dict]], recordings: dict[tuple[str, str], Recording]) -> str:
+    """``results.md``: every metric, with the paper's value and the bound where one applies."""
+    lines = ["# Reproducing the paper: our robot on the three scenarios", "",
+             f"Physics {PHYSICS_HZ:g} Hz. Angles in deg, lengths in m, singular values in N m s.", "",
+             "| scenario | controller | metric | ours | paper | bound (issue 3) |", "|---|---|---|---|---|---|"]
+    for scenario, by_controller in metrics.items():
+        for controller, values in by_controller.items():
+            for metric, value in values.items():
+                paper, bound = PAPER_AND_BOUND.get((scenario, controller, metric), ("", ""))
+                lines.append(f"| {scenario} | {controller} | {metric} | {_format(value)} | {paper} | {bound} |")
+    fallbacks = [f"- {s}/{c}: {len(r.fallbacks)} steps, first at t = {r.fallbacks[0][0]:.2f} s: {r.fallbacks[0][1]}"
+                 for (s, c), r in recordings.items() if r.fallbacks]
+    lines += ["", "## Guarded inverses", "", *(fallbacks or ["No controller step needed a fallback."])]
+    return "\n".join(lines) + "\n"
+
+
+# ---------------------------------------------------------------------- figures
+def _plot_base_attitude(ax: object, recording: Recording, title: str) -> None:
+    deviation = np.array(recording.base_deviation_deg)
+    for axis, label in enumerate(AXES):
+        ax.plot(recording.t, deviation[:, axis], label=label)
+    ax.set(title=title, xlabel="time (s)", ylabel="base attitude (deg)")
+    ax.legend(fontsize=7)
+
+
+def _tool_rotation_about_axis_deg(recording: Recording, axis_world: np.ndarray) -> np.ndarray:
+    """The tool's rotation since its start about the inspection axis (deg), summed from the
+    rotation between consecutive samples so that it runs past 180 deg."""
+    rotations = recording.tool_rotation_world
+    steps = [rotation_vector(b @ a.T) @ axis_world for a, b in itertools.pairwise(rotations)]
+    return np.degrees(np.concatenate([[0.0], np.cumsum(steps)]))
+
+
+def plot_inspection(recordings: dict[tuple[str, str], Recording], axis_world: np.ndarray, out: Path) -> list[Path]:
+    """Figs. 6 and 7: base attitude per axis, and the tool's rotation about the inspection axis."""
+    import matplotlib.pyplot as plt
+
+    fig6, axes = plt.subplots(2, 2, figsize=(10, 6.5))
+    for ax, name in zip(axes[0], ("rns_inspection", "extended_jacobian"), strict=True):
+        _plot_base_attitude(ax, recordings["inspect", name], f"Fig. 6 analogue: base attitude, {name}")
+    for name in ("rns_inspection", "extended_jacobian", "conventional"):
+        rec = recordings["inspect", name]
+        axes[1, 0].plot(rec.t, _tool_rotation_about_axis_deg(rec, axis_world), label=name)
+        axes[1, 1].plot(rec.t, rec.task_error_deg, label=name)
+    axes[1, 0].set(title="end-effector rotation about the inspection axis", xlabel="time (s)", ylabel="deg")
+    axes[1, 1].set(title="end-effector orientation error", xlabel="time (s)", ylabel="deg")
+    for ax in axes[1]:
+        ax.legend(fontsize=7)
+    fig7, ax7 = plt.subplots(figsize=(5.5, 3.5))
+    _plot_base_attitude(ax7, recordings["inspect", "conventional"], "Fig. 7 analogue: base attitude, conventional")
+    return _save({fig6: out / "fig6_inspect_reactionless.png", fig7: out / "fig7_inspect_conventional.png"})
+
+
+def plot_deployment(sim: FreeFloatingSimulator, recording: Recording, out: Path, n_snapshots: int = 7) -> list[Path]:
+    """Fig. 8: offscreen renders of the deployment from the stowed configuration, and the
+    tool distance from the base centre over time."""
+    import matplotlib.pyplot as plt
+
+    q = np.array(recording.q)
+    moving = np.flatnonzero(np.any(np.abs(np.diff(q, axis=0)) > 1e-9, axis=1))
+    last = int(moving[-1]) + 1 if moving.size else len(q) - 1
+    picks = np.linspace(0, last, n_snapshots).round().astype(int)
+    fig, axes = plt.subplots(2, n_snapshots // 2 + 1, figsize=(13, 5.5))
+    for ax, i in zip(axes.flat, picks, strict=False):
+        sim.reset(q[i], base_rotation=recording.base_rotation_world[i])
+        ax.imshow(sim.render(400, 300))
+        ax.set(title=f"t = {recording.t[i]:.1f} s", xticks=[], yticks=[])
+    ax_distance = axes.flat[-1]
+    ax_distance.plot(recording.t, np.linalg.norm(recording.tool_position_base, axis=1))
+    ax_distance.set(title="tool distance from base centre", xlabel="time (s)", ylabel="m")
+    for ax in axes.flat[len(picks):-1]:
+        ax.axis("off")
+    fig.suptitle("Fig. 8 analogue: reactionless deployment from the stowed configuration")
+    return _save({fig: out / "fig8_deploy_snapshots.png"})
+
+
+def plot_ptp(recordings: dict[tuple[str, str], Recording], metrics: dict[str, dict], out: Path) -> list[Path]:
+    """Figs. 10 and 11: base attitude per axis under both PTP controllers, and its peak per axis."""
+    import matplotlib.pyplot as plt
+
+    names = ("joint_interpolation", "three_phase")
+    fig10, axes = plt.subplots(1, 3, figsize=(13, 3.6), sharey=True)
+    for name, style in zip(names, ("--", "-"), strict=True):
+        deviation = np.array(recordings["ptp", name].base_deviation_deg)
+        for axis, ax in enumerate(axes):
+            ax.plot(recordings["ptp", name].t, deviation[:, axis], style, label=name)
+    for ax, label in zip(axes, AXES, strict=True):
+        ax.set(title=f"base attitude about {label}", xlabel="time (s)")
+        ax.legend(fontsize=7)
+    axes[0].set_ylabel("deg")
+    fig11, ax11 = plt.subplots(figsize=(5.5, 3.5))
+    x = np.arange(3)
+    for offset, name in zip((-0.2, 0.2), names, strict=True):
+        ax11.bar(x + offset, metrics[name]["peak_base_deviation_deg_xyz"], 0.4, label=name)
+    ax11.set(xticks=x, xticklabels=AXES, ylabel="peak |attitude| (deg)", title="Fig. 11 analogue: peak per axis")
+    ax11.legend(fontsize=7)
+    return _save({fig10: out / "fig10_ptp_base_attitude.png", fig11: out / "fig11_ptp_peak_per_axis.png"})
+
+
+def _save(figures: dict) -> list[Path]:
+    import matplotlib.pyplot as plt
+
+    for fig, path in figures.items():
+        fig.tight_layout()
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+    return list(figures.values())
+
+
+# ---------------------------------------------------------------------- entry point
+def run(out: Path) -> dict[str, dict[str, dict]]:
+    """`rn-gym reproduce`: run the scenarios, write ``metrics.json``, ``results.md`` and the figures."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    out.mkdir(parents=True, exist_ok=True)
+    model = SpaceRobotModel.default()
+    with FreeFloatingSimulator(physics_hz=PHYSICS_HZ) as sim:
+        metrics, recordings = run_all(sim, model)
+        figures = [*plot_inspection(recordings, paper_scenarios().inspect.axis_base, out),
+                   *plot_deployment(sim, recordings["deploy", "rns_deploy"], out),
+                   *plot_ptp(recordings, metrics["ptp"], out)]
+    (out / "metrics.json").write_text(json.dumps(metrics, indent=2))
+    (out / "results.md").write_text(results_table(metrics, recordings))
+    for path in [*figures, out / "metrics.json", out / "results.md"]:
+        print(f"wrote {path}")
+    return metrics

@@ -1,0 +1,160 @@
+"""The paper's controllers on the simulator at 1 kHz: the acceptance bounds of issue 3.
+
+Every episode of ``rn-gym reproduce`` runs once per module (about 8 s on one core).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+
+import numpy as np
+import pytest
+
+from rn_gym.baselines import CONTROLLERS, ControlInput, ThreePhasePTP
+from rn_gym.model import SpaceRobotModel
+from rn_gym.reproduce import PHYSICS_HZ, run_all
+from rn_gym.scenario_runner import Recording
+from rn_gym.scenarios import paper_scenarios
+from rn_gym.simulator import FreeFloatingSimulator
+
+Metrics = dict[str, dict[str, dict]]
+
+
+@pytest.fixture(scope="module")
+def results(model: SpaceRobotModel) -> Iterator[tuple[Metrics, dict[tuple[str, str], Recording]]]:
+    with FreeFloatingSimulator(physics_hz=PHYSICS_HZ) as sim:
+        yield run_all(sim, model)
+
+
+@pytest.fixture(scope="module")
+def metrics(results: tuple[Metrics, dict]) -> Metrics:
+    return results[0]
+
+
+def test_registry_names() -> None:
+    assert set(CONTROLLERS) == {"conventional", "extended_jacobian", "rns_inspection", "rns_deploy",
+                                "joint_interpolation", "three_phase"}
+    assert all(cls.name == name for name, cls in CONTROLLERS.items())
+
+
+# ---------------------------------------------------------------------- inspection (paper 4.1)
+def test_inspection_axis_is_not_joint7_axis(model: SpaceRobotModel) -> None:
+    ins = paper_scenarios().inspect
+    _, tool_rotation_base = model.tool_pose(ins.q_start)
+    assert abs(ins.axis_base @ tool_rotation_base[:, 2]) < np.cos(np.radians(10.0))
+
+
+def test_inspection_rns_keeps_base_within_0_005_deg_per_axis(metrics: Metrics) -> None:
+    assert max(metrics["inspect"]["rns_inspection"]["peak_base_deviation_deg_xyz"]) <= 0.005
+
+
+def test_inspection_conventional_turns_base_at_least_0_1_deg(metrics: Metrics) -> None:
+    assert metrics["inspect"]["conventional"]["peak_base_deviation_deg"] >= 0.1
+
+
+def test_inspection_rns_to_conventional_ratio_at_most_0_02(metrics: Metrics) -> None:
+    ins = metrics["inspect"]
+    ratio = ins["rns_inspection"]["peak_base_deviation_deg"] / ins["conventional"]["peak_base_deviation_deg"]
+    assert ratio <= 0.02
+
+
+def test_inspection_rns_final_orientation_error_at_most_0_01_deg(metrics: Metrics) -> None:
+    assert metrics["inspect"]["rns_inspection"]["final_task_error_deg"] <= 0.01
+
+
+def test_inspection_rns_wrist_moves_5_to_25_cm(metrics: Metrics) -> None:
+    assert 0.05 <= metrics["inspect"]["rns_inspection"]["wrist_displacement_m"] <= 0.25
+
+
+def test_inspection_extended_jacobian_runs_and_reports_wrist(metrics: Metrics) -> None:
+    ext = metrics["inspect"]["extended_jacobian"]
+    assert np.isfinite(ext["wrist_displacement_m"]) and ext["wrist_displacement_m"] > 0
+    assert ext["final_task_error_deg"] <= 0.01  # eq. (7) tracks too; it just moves the wrist more
+
+
+# ---------------------------------------------------------------------- deployment (paper 4.2)
+def test_deploy_peak_base_deviation_at_most_0_005_deg(metrics: Metrics) -> None:
+    assert metrics["deploy"]["rns_deploy"]["peak_base_deviation_deg"] <= 0.005
+
+
+def test_deploy_tool_distance_gain_at_least_1_m(metrics: Metrics) -> None:
+    assert metrics["deploy"]["rns_deploy"]["tool_distance_gain_m"] >= 1.0
+
+
+def test_deploy_min_singular_value_at_least_1(metrics: Metrics) -> None:
+    assert metrics["deploy"]["rns_deploy"]["min_singular_value"] >= 1.0
+
+
+def test_deploy_clearance_at_least_2_cm(metrics: Metrics) -> None:
+    assert metrics["deploy"]["rns_deploy"]["min_clearance_m"] >= 0.02
+
+
+def test_deploy_stops_at_maximum_tool_distance_with_wrist_fixed(results: tuple[Metrics, dict]) -> None:
+    recording = results[1]["deploy", "rns_deploy"]
+    distance = np.linalg.norm(recording.tool_position_base, axis=1)
+    assert distance[-1] >= distance.max() - 1e-3
+    q = np.array(recording.q)
+    assert distance[50] > distance[0] + 0.001  # started away from the base
+    np.testing.assert_allclose(q[-1, 4:], q[0, 4:], atol=np.radians(0.5))  # the servo, not the plan, moves it
+
+
+def test_deploy_keeps_null_space_sign(model: SpaceRobotModel) -> None:
+    """n . n_prev > 0 from step to step along the whole deployment, integrated on the model."""
+    controller = CONTROLLERS["rns_deploy"](model)
+    q, dt = paper_scenarios().deploy.q_stowed.copy(), 0.05
+    controller.reset(ControlInput(0.0, q, np.zeros(7)))
+    previous = None
+    for k in range(1000):
+        qdot = controller.command(ControlInput(k * dt, q, np.zeros(7)))
+        if controller.stopped:
+            break
+        if previous is not None and np.any(previous):
+            assert qdot @ previous > 0
+        previous, q = qdot, q + qdot * dt
+    assert controller.stopped == "maximum tool distance reached"
+
+
+# ---------------------------------------------------------------------- PTP (paper 4.3)
+def test_ptp_three_phase_total_at_most_0_6_of_joint_interpolation(metrics: Metrics) -> None:
+    ptp = metrics["ptp"]
+    assert ptp["three_phase"]["peak_base_deviation_deg"] <= 0.6 * ptp["joint_interpolation"]["peak_base_deviation_deg"]
+
+
+def test_ptp_three_phase_per_axis_at_most_0_65_where_above_1_deg(metrics: Metrics) -> None:
+    ptp = metrics["ptp"]
+    pairs = zip(ptp["three_phase"]["peak_base_deviation_deg_xyz"],
+                ptp["joint_interpolation"]["peak_base_deviation_deg_xyz"], strict=True)
+    compared = [(ours, conventional) for ours, conventional in pairs if conventional > 1.0]
+    assert compared, "joint interpolation never exceeds 1 deg on an axis: nothing compared"
+    assert all(ours <= 0.65 * conventional for ours, conventional in compared)
+
+
+def test_ptp_fold_and_unfold_change_base_at_most_0_02_deg(metrics: Metrics) -> None:
+    fold, _, unfold = metrics["ptp"]["three_phase"]["phase_base_change_deg"]
+    assert fold <= 0.02 and unfold <= 0.02
+
+
+def test_ptp_three_phase_final_joint_error_at_most_0_05_deg(metrics: Metrics) -> None:
+    assert metrics["ptp"]["three_phase"]["final_task_error_deg"] <= 0.05
+
+
+def test_ptp_three_phase_clearance_at_least_2_cm(metrics: Metrics) -> None:
+    assert metrics["ptp"]["three_phase"]["min_clearance_m"] >= 0.02
+
+
+def test_three_phase_plan(model: SpaceRobotModel) -> None:
+    """Fold: joint 4 to the fold angle, wrist fixed; unfold ends on the goal exactly; the
+    phases are contiguous; fold and unfold are reactionless on the model."""
+    ptp = paper_scenarios().ptp
+    controller = ThreePhasePTP(model)
+    controller.reset(ControlInput(0.0, ptp.q_start, np.zeros(7), q_goal=ptp.q_goal))
+    fold, transfer, unfold = controller.phases
+    np.testing.assert_allclose(fold.q[-1, 3], controller.q4_fold, atol=1e-12)
+    np.testing.assert_allclose(fold.q[:, 4:], np.tile(ptp.q_start[4:], (len(fold.t), 1)))
+    np.testing.assert_allclose(unfold.q[-1], ptp.q_goal, atol=1e-12)
+    np.testing.assert_allclose(transfer.q[[0, -1]], [fold.q[-1], unfold.q[0]], atol=1e-12)
+    assert controller.phase_ends == pytest.approx([10.0, 20.0, 30.0])
+    for path in (fold, unfold):
+        for q, qdot in zip(path.q[::100], path.qdot[::100], strict=True):
+            reaction = model.interference_inertia(q)[1] @ qdot
+            assert np.linalg.norm(reaction) <= 1e-9 * max(np.linalg.norm(qdot), 1e-12)

@@ -1,0 +1,63 @@
+"""`rn-gym reproduce --out DIR`: files, the metrics.json layout of issue 3, and its runtime."""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from rn_gym.cli import main
+
+COMMON = {"peak_base_deviation_deg", "peak_base_deviation_deg_xyz", "final_task_error_deg", "min_clearance_m"}
+LAYOUT = {
+    "inspect": {"conventional": COMMON | {"wrist_displacement_m"},
+                "extended_jacobian": COMMON | {"wrist_displacement_m"},
+                "rns_inspection": COMMON | {"wrist_displacement_m"}},
+    "deploy": {"rns_deploy": COMMON | {"tool_distance_gain_m", "min_singular_value"}},
+    "ptp": {"joint_interpolation": COMMON, "three_phase": COMMON | {"phase_base_change_deg"}},
+}
+FIGURES = ("fig6_inspect_reactionless.png", "fig7_inspect_conventional.png", "fig8_deploy_snapshots.png",
+           "fig10_ptp_base_attitude.png", "fig11_ptp_peak_per_axis.png")
+
+
+@pytest.fixture(scope="module")
+def reproduced(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, float]:
+    out = tmp_path_factory.mktemp("reproduce")
+    start = time.perf_counter()
+    assert main(["reproduce", "--out", str(out)]) == 0
+    return out, time.perf_counter() - start
+
+
+def test_runs_under_two_minutes(reproduced: tuple[Path, float]) -> None:
+    assert reproduced[1] < 120.0
+
+
+def test_metrics_json_layout(reproduced: tuple[Path, float]) -> None:
+    metrics = json.loads((reproduced[0] / "metrics.json").read_text())
+    assert {s: {c: set(m) for c, m in by_c.items()} for s, by_c in metrics.items()} == LAYOUT
+    for by_controller in metrics.values():
+        for values in by_controller.values():
+            assert len(values["peak_base_deviation_deg_xyz"]) == 3
+            assert np.all(np.isfinite(values["peak_base_deviation_deg_xyz"]))
+            total, per_axis = values["peak_base_deviation_deg"], values["peak_base_deviation_deg_xyz"]
+            assert max(per_axis) <= total + 1e-12 <= np.linalg.norm(per_axis) + 1e-9
+    assert len(metrics["ptp"]["three_phase"]["phase_base_change_deg"]) == 3
+    assert metrics["deploy"]["rns_deploy"]["final_task_error_deg"] is None  # deployment has no goal
+
+
+def test_results_table_lists_every_metric(reproduced: tuple[Path, float]) -> None:
+    table = (reproduced[0] / "results.md").read_text()
+    for scenario, by_controller in LAYOUT.items():
+        for controller, names in by_controller.items():
+            for name in names:
+                assert f"| {scenario} | {controller} | {name} |" in table
+    assert "about 0.15" in table  # the paper's value sits next to ours
+
+
+def test_figures_written(reproduced: tuple[Path, float]) -> None:
+    for name in FIGURES:
+        path = reproduced[0] / name
+        assert path.stat().st_size > 10_000, name
