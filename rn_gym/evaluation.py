@@ -120,7 +120,8 @@ def model_error_study(model_error: float = 0.2, n_episodes: int = 20, seed: int 
 def markdown_table(rows: list[dict[str, Any]]) -> str:
     """The study as a markdown table (deviations in deg)."""
     n = rows[0]["model_error"]
-    lines = [f"| env | controller | nominal peak | peak, model_error={n} (mean +- std) | max | success nominal -> perturbed |",
+    lines = [f"| env | controller | nominal peak | peak, model_error={n} (mean +- std) | max "
+             "| success nominal -> perturbed |",
              "|---|---|---|---|---|---|"]
     lines += [f"| {r['env_id']} | {r['controller']} | {r['nominal_peak_base_deviation_deg']:.4g} | "
               f"{r['mean_peak_base_deviation_deg']:.4g} +- {r['std_peak_base_deviation_deg']:.2g} | "

@@ -16,8 +16,10 @@ reactionless. Controllers must never use this class's internals: they read the a
 
 from __future__ import annotations
 
-import tempfile
-from pathlib import Path
+import os
+import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 from typing import Literal
 
 import numpy as np
@@ -28,9 +30,23 @@ from rn_gym.limits import scale_to_limit
 from rn_gym.model import check_vector
 from rn_gym.params import DEFAULT_ROBOT, RobotParams
 from rn_gym.rotations import matrix_to_quaternion, quaternion_to_matrix, rotation_vector
-from rn_gym.urdf import urdf_text, write_urdf
+from rn_gym.urdf import urdf_file
 
 BASE = -1  # pybullet's link index of the base
+
+
+@contextmanager
+def _stdout_silenced() -> Iterator[None]:
+    """pybullet's C code prints "argv[0]=" on every connection: keep it off the user's stdout."""
+    sys.stdout.flush()
+    saved = os.dup(1)
+    try:
+        with open(os.devnull, "w") as devnull:
+            os.dup2(devnull.fileno(), 1)
+            yield
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
 
 
 class FreeFloatingSimulator:
@@ -54,7 +70,8 @@ class FreeFloatingSimulator:
         self.velocity_limit = np.array(params.joint_velocity_limit, dtype=float)
         self.torque_limit = np.array(params.joint_torque_limit, dtype=float)
         self._torque_limit_list = self.torque_limit.tolist()
-        self._client: BulletClient | None = BulletClient(p.GUI if mode == "gui" else p.DIRECT)
+        with _stdout_silenced():
+            self._client: BulletClient | None = BulletClient(p.GUI if mode == "gui" else p.DIRECT)
         self._cid: int = self._client._client
         self._client.setGravity(0, 0, 0)
         self._client.setTimeStep(self.dt)
@@ -71,10 +88,10 @@ class FreeFloatingSimulator:
             raise RuntimeError("the simulator is closed")
         return self._client
 
-    def _load(self, params: RobotParams, urdf_path: Path | None = None) -> int:
+    def _load(self, params: RobotParams) -> int:
         flags = p.URDF_USE_INERTIA_FROM_FILE | p.URDF_USE_SELF_COLLISION
-        path = write_urdf(params) if urdf_path is None else urdf_path
-        body = self.client.loadURDF(str(path), useFixedBase=False, flags=flags)
+        with urdf_file(params) as path:
+            body = self.client.loadURDF(str(path), useFixedBase=False, flags=flags)
         self.client.changeDynamics(body, BASE, linearDamping=0.0, angularDamping=0.0)
         for j in self._joints:
             self.client.changeDynamics(body, j, linearDamping=0.0, angularDamping=0.0, jointDamping=0.0)
@@ -234,13 +251,9 @@ class FreeFloatingSimulator:
     # ------------------------------------------------------------------ added for the envs
     def rebuild(self, params: RobotParams) -> None:
         """Replace the robot by one with other inertial parameters, same joints and limits (the
-        envs' model error: pybullet cannot move a CoM in place). The URDF goes to a private
-        temporary file, deleted once loaded, so per-episode robots leave nothing behind."""
-        with tempfile.TemporaryDirectory(prefix="rn_gym_") as folder:
-            path = Path(folder) / "robot.urdf"
-            path.write_text(urdf_text(params))
-            self.client.removeBody(self.body)
-            self.body = self._load(params, path)
+        envs' model error: pybullet cannot move a CoM in place)."""
+        self.client.removeBody(self.body)
+        self.body = self._load(params)
         self.params = params
 
     def detect_contact(self) -> bool:

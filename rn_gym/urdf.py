@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import hashlib
 import tempfile
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 from rn_gym.params import DEFAULT_ROBOT, JointParams, LinkParams, RobotParams
@@ -18,8 +20,13 @@ DEFAULT_URDF_PATH = Path(__file__).parent / "assets" / "space_robot.urdf"
 _COLOURS = ("0.80 0.68 0.20 1", "0.85 0.85 0.88 1", "0.35 0.45 0.75 1")
 
 
+def _num(x: float) -> str:
+    """A number as URDF text; ``float`` first, since numpy 2 writes ``np.float64(...)``."""
+    return repr(float(x))
+
+
 def _xyz(v: tuple[float, ...]) -> str:
-    return " ".join(repr(float(x)) for x in v)
+    return " ".join(_num(x) for x in v)
 
 
 def _link_xml(link: LinkParams, colour: str) -> str:
@@ -29,8 +36,8 @@ def _link_xml(link: LinkParams, colour: str) -> str:
     origin = f'<origin xyz="{_xyz(link.box_centre)}" rpy="0 0 0"/>'
     return (
         f'  <link name="{link.name}">\n'
-        f"    <inertial>\n      {com}\n      <mass value=\"{link.mass!r}\"/>\n"
-        f'      <inertia ixx="{ix!r}" ixy="0" ixz="0" iyy="{iy!r}" iyz="0" izz="{iz!r}"/>\n'
+        f"    <inertial>\n      {com}\n      <mass value=\"{_num(link.mass)}\"/>\n"
+        f'      <inertia ixx="{_num(ix)}" ixy="0" ixz="0" iyy="{_num(iy)}" iyz="0" izz="{_num(iz)}"/>\n'
         f"    </inertial>\n"
         f"    <visual>\n      {origin}\n      <geometry>{box}</geometry>\n"
         f'      <material name="{link.name}_colour"><color rgba="{colour}"/></material>\n'
@@ -47,8 +54,8 @@ def _joint_xml(joint: JointParams, parent: str, child: str, params: RobotParams,
         f'    <parent link="{parent}"/>\n    <child link="{child}"/>\n'
         f'    <origin xyz="{_xyz(joint.origin_xyz)}" rpy="{_xyz(joint.origin_rpy)}"/>\n'
         f'    <axis xyz="{_xyz(joint.axis)}"/>\n'
-        f'    <limit lower="{-lim!r}" upper="{lim!r}" effort="{params.joint_torque_limit[i]!r}"'
-        f' velocity="{params.joint_velocity_limit[i]!r}"/>\n'
+        f'    <limit lower="{_num(-lim)}" upper="{_num(lim)}" effort="{_num(params.joint_torque_limit[i])}"'
+        f' velocity="{_num(params.joint_velocity_limit[i])}"/>\n'
         f'    <dynamics damping="0" friction="0"/>\n'
         f"  </joint>\n"
     )
@@ -63,6 +70,19 @@ def urdf_text(params: RobotParams = DEFAULT_ROBOT) -> str:
         parts.append(_joint_xml(joint, names[i], names[i + 1], params, i))
     parts.append("</robot>\n")
     return "".join(parts)
+
+
+@contextmanager
+def urdf_file(params: RobotParams) -> Iterator[Path]:
+    """A URDF file of ``params`` for one load: the committed file for the default robot, else a
+    private temporary file deleted afterwards (per-episode robots leave nothing behind)."""
+    if params == DEFAULT_ROBOT:
+        yield DEFAULT_URDF_PATH
+        return
+    with tempfile.TemporaryDirectory(prefix="rn_gym_") as folder:
+        path = Path(folder) / "robot.urdf"
+        path.write_text(urdf_text(params))
+        yield path
 
 
 def write_urdf(params: RobotParams) -> Path:

@@ -61,11 +61,7 @@ class RobotState:
     base_angular_velocity_base: np.ndarray
     tool_position_world: np.ndarray
     tool_rotation_world: np.ndarray
-
-    @property
-    def base_deviation_deg_xyz(self) -> np.ndarray:
-        """Base rotation since the start as a rotation vector (deg) on the initial base axes."""
-        return np.degrees(rotation_vector(self.base_rotation_world))
+    base_deviation_deg_xyz: np.ndarray  # base rotation since the start, rotation vector (deg), world
 
     @property
     def tool_distance_m(self) -> float:
@@ -77,8 +73,8 @@ def read_state(sim: FreeFloatingSimulator, t: float) -> RobotState:
     q, qdot = sim.joint_states()
     base_position, base_rotation = sim.base_pose()
     tool_position, tool_rotation = sim.tool_pose()
-    return RobotState(t, q, qdot, base_position, base_rotation,
-                      base_rotation.T @ sim.base_twist()[1], tool_position, tool_rotation)
+    return RobotState(t, q, qdot, base_position, base_rotation, base_rotation.T @ sim.base_twist()[1],
+                      tool_position, tool_rotation, np.degrees(rotation_vector(base_rotation)))
 
 
 def jittered(q: np.ndarray, rng: np.random.Generator, spread_deg: float, joints: tuple[int, ...]) -> np.ndarray:
@@ -95,6 +91,23 @@ def rejection_sample(draw: Callable[[], _T], accept: Callable[[_T], bool], what:
         if accept(sample):
             return sample
     raise RuntimeError(f"no acceptable {what} in {_MAX_DRAWS} draws")
+
+
+@dataclass(frozen=True)
+class TaskReading:
+    """What a task reads from one state.
+
+    Attributes:
+        observation: the task part of the observation (the sizes of ``observation_fields``).
+        error: the task error (or progress) in natural units, reported as ``info[error_key]``.
+        cost: dimensionless task cost >= 0 (0 at the goal): the reward's task term is -weight * cost.
+        goal_met: whether the task's goal holds.
+    """
+
+    observation: np.ndarray
+    error: float
+    cost: float
+    goal_met: bool
 
 
 class Task(ABC):
@@ -123,20 +136,8 @@ class Task(ABC):
         """Record what the task needs from the start state."""
 
     @abstractmethod
-    def observe(self, state: RobotState) -> np.ndarray:
-        """The task part of the observation (the sizes of ``observation_fields``)."""
-
-    @abstractmethod
-    def error(self, state: RobotState) -> float:
-        """The task error (or progress) in natural units, reported as ``info[error_key]``."""
-
-    @abstractmethod
-    def cost(self, state: RobotState) -> float:
-        """Dimensionless task cost >= 0 (0 at the goal): the reward's task term is -weight * cost."""
-
-    @abstractmethod
-    def goal_met(self, state: RobotState, time_up: bool) -> bool:
-        """Whether the task's goal holds (``time_up``: the episode's duration has elapsed)."""
+    def read(self, state: RobotState, time_up: bool) -> TaskReading:
+        """The task's view of ``state`` (``time_up``: the episode's duration has elapsed)."""
 
 
 @dataclass(frozen=True)
@@ -258,9 +259,9 @@ class SpaceRobotEnv(gym.Env[np.ndarray, np.ndarray]):
         self._state = read_state(self.sim, 0.0)
         self.task.begin(self._state)
         self._peak_deviation_deg = 0.0
-        collision = self.sim.detect_contact()
-        self._obs = self._observe(self._state)
-        return self._obs, self._info(self._state, collision, False, (0.0, 0.0, 0.0))
+        reading = self.task.read(self._state, time_up=False)
+        self._obs = self._observe(self._state, reading)
+        return self._obs, self._info(self._state, reading, self.sim.detect_contact(), (0.0, 0.0, 0.0))
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         if self._state is None:
@@ -273,15 +274,15 @@ class SpaceRobotEnv(gym.Env[np.ndarray, np.ndarray]):
         deviation_deg = float(np.linalg.norm(state.base_deviation_deg_xyz))
         self._peak_deviation_deg = max(self._peak_deviation_deg, deviation_deg)
         time_up = state.t >= self.task.duration - 1e-9
-        goal = self.task.goal_met(state, time_up)
+        reading = self.task.read(state, time_up)
         terminated = bool(collision or deviation_deg > self.max_base_deviation_deg
-                          or (self.task.ends_on_goal and goal))
+                          or (self.task.ends_on_goal and reading.goal_met))
         task_weight, attitude_weight, action_weight = self.weights
-        terms = (-task_weight * self.task.cost(state),
+        terms = (-task_weight * reading.cost,
                  -attitude_weight * deviation_deg / ATTITUDE_TOLERANCE_DEG,
                  -action_weight * float(np.mean(action**2)))
-        self._obs = self._observe(state)
-        info = self._info(state, collision, goal, terms)
+        self._obs = self._observe(state, reading)
+        info = self._info(state, reading, collision, terms)
         return self._obs, float(sum(terms)), terminated, bool(time_up and not terminated), info
 
     def render(self) -> np.ndarray | None:
@@ -329,27 +330,27 @@ class SpaceRobotEnv(gym.Env[np.ndarray, np.ndarray]):
             self._residual_policy = ControllerPolicy.for_layout(self.task.residual_controller, self.layout)
         return self._residual_policy.predict(self._obs)[0]
 
-    def _observe(self, state: RobotState) -> np.ndarray:
+    def _observe(self, state: RobotState, reading: TaskReading) -> np.ndarray:
         time_left = max(0.0, 1.0 - state.t / self.task.duration)
         return np.concatenate([
             np.sin(state.q), np.cos(state.q), state.qdot / self.sim.velocity_limit,
             state.base_deviation_deg_xyz / ATTITUDE_TOLERANCE_DEG,
             np.degrees(state.base_angular_velocity_base) / ATTITUDE_TOLERANCE_DEG,
-            [time_left], self.task.observe(state),
+            [time_left], reading.observation,
         ]).astype(np.float32).clip(-self.layout.high, self.layout.high)
 
-    def _info(self, state: RobotState, collision: bool, goal: bool, terms: tuple[float, float, float]
+    def _info(self, state: RobotState, reading: TaskReading, collision: bool, terms: tuple[float, float, float]
               ) -> dict[str, Any]:
         deviation_xyz = state.base_deviation_deg_xyz
         gate = self.task.attitude_gate_deg
-        success = goal and not collision and (gate is None or self._peak_deviation_deg <= gate)
+        success = reading.goal_met and not collision and (gate is None or self._peak_deviation_deg <= gate)
         return {
             "is_success": bool(success),
             "base_deviation_deg": float(np.linalg.norm(deviation_xyz)),
             "base_deviation_deg_xyz": deviation_xyz,
             "peak_base_deviation_deg": self._peak_deviation_deg,
             "collision": bool(collision),
-            self.task.error_key: self.task.error(state),
+            self.task.error_key: reading.error,
             "reward_task": terms[0],
             "reward_attitude": terms[1],
             "reward_action": terms[2],

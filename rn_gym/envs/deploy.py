@@ -6,7 +6,15 @@ from collections.abc import Callable
 
 import numpy as np
 
-from rn_gym.envs.core import ATTITUDE_TOLERANCE_DEG, RobotState, SpaceRobotEnv, Task, jittered, rejection_sample
+from rn_gym.envs.core import (
+    ATTITUDE_TOLERANCE_DEG,
+    RobotState,
+    SpaceRobotEnv,
+    Task,
+    TaskReading,
+    jittered,
+    rejection_sample,
+)
 from rn_gym.scenarios import paper_scenarios
 
 DEPLOYED_GAIN_M = 1.0  # "deployed": the tool is this much farther from the base centre than stowed
@@ -35,17 +43,10 @@ class DeployTask(Task):
     def begin(self, state: RobotState) -> None:
         self.tool_distance_start_m = state.tool_distance_m
 
-    def observe(self, state: RobotState) -> np.ndarray:
-        return np.array([self.error(state)])
-
-    def error(self, state: RobotState) -> float:
-        return state.tool_distance_m - self.tool_distance_start_m
-
-    def cost(self, state: RobotState) -> float:
-        return max(0.0, 1.0 - self.error(state) / DEPLOYED_GAIN_M)
-
-    def goal_met(self, state: RobotState, time_up: bool) -> bool:
-        return self.error(state) >= DEPLOYED_GAIN_M
+    def read(self, state: RobotState, time_up: bool) -> TaskReading:
+        gain_m = state.tool_distance_m - self.tool_distance_start_m
+        return TaskReading(np.array([gain_m]), error=gain_m, cost=max(0.0, 1.0 - gain_m / DEPLOYED_GAIN_M),
+                           goal_met=gain_m >= DEPLOYED_GAIN_M)
 
 
 class DeployEnv(SpaceRobotEnv):

@@ -8,7 +8,15 @@ import numpy as np
 
 from rn_gym.baselines.attitude import INSPECTION_SPLIT
 from rn_gym.baselines.null_space import inspection_rates
-from rn_gym.envs.core import ATTITUDE_TOLERANCE_DEG, RobotState, SpaceRobotEnv, Task, jittered, rejection_sample
+from rn_gym.envs.core import (
+    ATTITUDE_TOLERANCE_DEG,
+    RobotState,
+    SpaceRobotEnv,
+    Task,
+    TaskReading,
+    jittered,
+    rejection_sample,
+)
 from rn_gym.rotations import axis_angle_matrix, rotation_vector
 from rn_gym.scenarios import paper_scenarios
 from rn_gym.time_scaling import quintic
@@ -18,7 +26,7 @@ ANGLE_RANGE_RAD = (np.pi / 2, np.pi)  # random rotation angles
 MIN_AXIS_TO_JOINT7_DEG = 20.0  # random axes keep away from joint 7's own axis (a trivial task)
 MIN_SIGMA_INSPECTION = 0.2  # random axes keep eq. (8)'s 3x3 matrix this far from singular
 MIN_SIGMA_COMPENSATION = 2.0  # ... and M~wmD (N m s) this far
-ROLLOUT_STEPS = 40  # kinematic rollout of eq. (8) that screens random axes
+ROLLOUT_STEPS = 20  # kinematic rollout of eq. (8) that screens random axes
 SUCCESS_ERROR_DEG = 1.0
 
 
@@ -59,7 +67,8 @@ class InspectTask(Task):
         for _ in range(ROLLOUT_STEPS):
             _, m_wm = self.model.interference_inertia(q)
             _, jw = self.model.tool_jacobian(q)
-            qdot, (inverse_d, inverse_i) = inspection_rates(jw, m_wm, INSPECTION_SPLIT, axis_world * angle / self.duration)
+            w_base = axis_world * angle / self.duration
+            qdot, (inverse_d, inverse_i) = inspection_rates(jw, m_wm, INSPECTION_SPLIT, w_base)
             if inverse_d.sigma_min < MIN_SIGMA_COMPENSATION or inverse_i.sigma_min < MIN_SIGMA_INSPECTION:
                 return False
             q += qdot * dt
@@ -68,25 +77,16 @@ class InspectTask(Task):
     def begin(self, state: RobotState) -> None:
         self.tool_rotation_start_world = state.tool_rotation_world
 
-    def _error_world(self, state: RobotState) -> np.ndarray:
-        """Rotation vector (rad, world) taking the tool's attitude to the reference."""
-        s, _ = quintic(state.t, self.duration)
+    def read(self, state: RobotState, time_up: bool) -> TaskReading:
+        s, s_rate = quintic(state.t, self.duration)
         rotation_ref = axis_angle_matrix(self.axis_world, self.angle * s) @ self.tool_rotation_start_world
-        return rotation_vector(rotation_ref @ state.tool_rotation_world.T)
-
-    def observe(self, state: RobotState) -> np.ndarray:
-        w_ref_world = self.axis_world * self.angle * quintic(state.t, self.duration)[1]
+        error_world = rotation_vector(rotation_ref @ state.tool_rotation_world.T)  # tool attitude -> reference
+        w_ref_world = self.axis_world * self.angle * s_rate
+        error_rad = float(np.linalg.norm(error_world))
         rotation_to_base = state.base_rotation_world.T
-        return np.concatenate([rotation_to_base @ self._error_world(state), rotation_to_base @ w_ref_world])
-
-    def error(self, state: RobotState) -> float:
-        return float(np.degrees(np.linalg.norm(self._error_world(state))))
-
-    def cost(self, state: RobotState) -> float:
-        return float(np.linalg.norm(self._error_world(state)) / np.pi)
-
-    def goal_met(self, state: RobotState, time_up: bool) -> bool:
-        return time_up and self.error(state) <= SUCCESS_ERROR_DEG
+        return TaskReading(np.concatenate([rotation_to_base @ error_world, rotation_to_base @ w_ref_world]),
+                           error=float(np.degrees(error_rad)), cost=error_rad / np.pi,
+                           goal_met=time_up and np.degrees(error_rad) <= SUCCESS_ERROR_DEG)
 
 
 class InspectEnv(SpaceRobotEnv):

@@ -30,14 +30,15 @@ def satisfies_triangle_inequality(inertia_diag: tuple[float, float, float]) -> b
 
 
 def _scaled_link(link: LinkParams, factor: float, com_shift: np.ndarray) -> LinkParams:
-    return replace(link, mass=link.mass * factor,
+    # Python floats throughout: the URDF writer prints them with repr()
+    return replace(link, mass=float(link.mass * factor),
                    inertia_diag=tuple(float(i * factor) for i in link.inertia_diag),
                    com_xyz=tuple(float(c) for c in np.add(link.com_xyz, com_shift)),
                    box_xyz=link.box_centre)
 
 
 def _perturbed_base(base: LinkParams, model_error: float, rng: np.random.Generator) -> LinkParams:
-    mass_factor = 1.0 + model_error * rng.uniform(-1.0, 1.0)
+    mass_factor = 1.0 + model_error * float(rng.uniform(-1.0, 1.0))
     while True:  # terminates: u = 0 is valid, and each draw is valid with positive probability
         inertia = tuple(float(i * (1.0 + model_error * rng.uniform(-1.0, 1.0))) for i in base.inertia_diag)
         if satisfies_triangle_inequality(inertia):
@@ -48,7 +49,7 @@ def perturbed_robot(params: RobotParams, model_error: float, rng: np.random.Gene
     """A robot around ``params`` with relative error ``model_error`` in [0, 1), drawn from ``rng``."""
     if not 0.0 <= model_error < 1.0:
         raise ValueError(f"model_error must be in [0, 1), got {model_error}")
-    factors = 1.0 + model_error * rng.uniform(-1.0, 1.0, len(params.links))
+    factors = (1.0 + model_error * rng.uniform(-1.0, 1.0, len(params.links))).tolist()
     shifts = model_error * rng.uniform(-0.5, 0.5, (len(params.links), 3)) * [link.box_size for link in params.links]
     links = tuple(_scaled_link(link, f, s) for link, f, s in zip(params.links, factors, shifts, strict=True))
     return replace(params, links=links, base=_perturbed_base(params.base, model_error, rng))

@@ -6,12 +6,16 @@ from collections.abc import Callable
 
 import numpy as np
 
-from rn_gym.envs.core import RobotState, SpaceRobotEnv, Task, jittered, rejection_sample
+from rn_gym.baselines.ptp import FOLD_SPLIT, reactionless_fold
+from rn_gym.envs.core import RobotState, SpaceRobotEnv, Task, TaskReading, jittered, rejection_sample
 from rn_gym.scenarios import paper_scenarios
 
 SPREAD_DEG = 20.0  # random starts and goals: the paper's plus uniform +-20 deg on joints 1-4
 ARM_JOINTS = (0, 1, 2, 3)
 SUCCESS_ERROR_DEG = 1.0
+FOLD_Q4 = 0.0  # the paper's folded configurations: joint 4 at 0 (link 4 back along link 3)
+FOLD_SCREEN_STEP_S = 1.0  # coarse integration step of the fold that screens random starts and goals
+MIN_SIGMA_FOLD = 2.0  # M~wmD of the fold (N m s) stays this far from singular (the paper's: 5.5 and 6.9)
 
 
 class PTPTask(Task):
@@ -31,22 +35,28 @@ class PTPTask(Task):
             self.q_goal = scenario.q_goal
             return scenario.q_start
 
+        def fold_is_clear(q: np.ndarray) -> bool:
+            return self.fold_is_clear(q, is_clear)
+
         self.q_goal = rejection_sample(lambda: jittered(scenario.q_goal, rng, SPREAD_DEG, ARM_JOINTS),
-                                       is_clear, "PTP goal")
+                                       fold_is_clear, "PTP goal")
         return rejection_sample(lambda: jittered(scenario.q_start, rng, SPREAD_DEG, ARM_JOINTS),
-                                is_clear, "PTP start")
+                                fold_is_clear, "PTP start")
 
-    def observe(self, state: RobotState) -> np.ndarray:
-        return self.q_goal - state.q
+    def fold_is_clear(self, q: np.ndarray, is_clear: Callable[[np.ndarray], bool]) -> bool:
+        """Whether ``q`` and its reactionless fold (the paper's phase 1: joint 4 to ``FOLD_Q4``,
+        joints 1-3 compensating by eq. 5, wrist fixed; coarsely integrated on the nominal model)
+        keep the clearance, with ``M~wmD`` of joints 1-3 away from singular."""
+        fold = reactionless_fold(self.model, q, FOLD_Q4, self.duration / 3, step=FOLD_SCREEN_STEP_S)
+        dependent = list(FOLD_SPLIT.dependent)
+        return all(np.linalg.svd(self.model.interference_inertia(q_k)[1][:, dependent], compute_uv=False)[-1]
+                   >= MIN_SIGMA_FOLD and is_clear(q_k) for q_k in fold.q)
 
-    def error(self, state: RobotState) -> float:
-        return float(np.degrees(np.max(np.abs(self.q_goal - state.q))))
-
-    def cost(self, state: RobotState) -> float:
-        return float(np.max(np.abs(self.q_goal - state.q)) / np.pi)
-
-    def goal_met(self, state: RobotState, time_up: bool) -> bool:
-        return self.error(state) <= SUCCESS_ERROR_DEG
+    def read(self, state: RobotState, time_up: bool) -> TaskReading:
+        goal_error = self.q_goal - state.q
+        worst_rad = float(np.max(np.abs(goal_error)))
+        return TaskReading(goal_error, error=float(np.degrees(worst_rad)), cost=worst_rad / np.pi,
+                           goal_met=np.degrees(worst_rad) <= SUCCESS_ERROR_DEG)
 
 
 class PTPEnv(SpaceRobotEnv):
@@ -83,7 +93,10 @@ class PTPEnv(SpaceRobotEnv):
     ## Starting State
     Base at rest, unrotated, at the origin; joints at rest. ``options={"scenario": "paper"}``:
     the paper's start and goal. Otherwise (``"random"``, the default) joints 1-4 of the paper's
-    start and of its goal plus uniform +-20 deg each, each rejected below 2 cm clearance.
+    start and of its goal plus uniform +-20 deg each, each rejected unless it and its
+    reactionless fold (joint 4 to 0 deg, joints 1-3 compensating, wrist fixed: the paper's
+    folded configuration) keep 2 cm clearance and the compensating joints' ``M~wmD`` a
+    smallest singular value of at least 2 N m s.
 
     ## Episode End
     Terminates when every joint is within 1 deg of the goal, on contact (arm-base or arm-arm) or

@@ -1,0 +1,142 @@
+"""The analytic controllers acting through the envs at their defaults (240 Hz physics, 20 Hz
+control), scored by the envs' own success table, by SB3's evaluate_policy and by ours."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from stable_baselines3.common.evaluation import evaluate_policy
+from stable_baselines3.common.monitor import Monitor
+from stable_baselines3.common.vec_env import DummyVecEnv
+
+from rn_gym.baselines import CONTROLLERS
+from rn_gym.baselines.policies import ControllerPolicy
+from rn_gym.evaluation import EpisodeMetrics, evaluate, markdown_table, model_error_study, run_episode
+from rn_gym.model import SpaceRobotModel
+from rn_gym.scenario_runner import AttitudeReference, GoalReference, common_metrics
+from rn_gym.scenario_runner import run_episode as run_scenario
+from rn_gym.scenarios import paper_scenarios
+from rn_gym.simulator import FreeFloatingSimulator
+
+PAPER = {"scenario": "paper"}
+REACTIONLESS_BOUND_DEG = 0.005  # issue 3's bound for inspection and deploy
+
+
+def paper_episode(env_id: str, controller: str) -> EpisodeMetrics:
+    with gym.make(env_id) as env:
+        return run_episode(ControllerPolicy.for_env(controller, env), env, 0, PAPER)
+
+
+@pytest.fixture(scope="module")
+def paper_runs() -> dict[str, EpisodeMetrics]:
+    cases = {"rns_inspection": "rn_gym/Inspect-v0", "extended_jacobian": "rn_gym/Inspect-v0",
+             "conventional": "rn_gym/Inspect-v0", "rns_deploy": "rn_gym/Deploy-v0",
+             "three_phase": "rn_gym/PTP-v0", "joint_interpolation": "rn_gym/PTP-v0"}
+    return {name: paper_episode(env_id, name) for name, env_id in cases.items()}
+
+
+@pytest.fixture(scope="module")
+def scenario_runner_figures() -> dict[str, float]:
+    """Issue 3's figures for the conventional controllers, from its scenario runner at its own
+    settings (1 kHz physics, 100 Hz control)."""
+    model, scenarios = SpaceRobotModel.default(), paper_scenarios()
+    inspect, ptp = scenarios.inspect, scenarios.ptp
+    with FreeFloatingSimulator(physics_hz=1000.0) as sim:
+        sim.reset(inspect.q_start)
+        reference = AttitudeReference(sim.tool_pose()[1], inspect.axis_base, inspect.angle, inspect.duration)
+        conventional = run_scenario(sim, CONTROLLERS["conventional"](model), reference, inspect.q_start,
+                                    inspect.duration)
+        interpolation = run_scenario(sim, CONTROLLERS["joint_interpolation"](model), GoalReference(ptp.q_goal),
+                                     ptp.q_start, ptp.duration)
+    return {"conventional": common_metrics(conventional)["peak_base_deviation_deg"],
+            "joint_interpolation": common_metrics(interpolation)["peak_base_deviation_deg"]}
+
+
+@pytest.mark.parametrize("name", ["rns_inspection", "rns_deploy"])
+def test_reactionless_controllers_keep_the_base_within_the_bound(paper_runs: dict, name: str) -> None:
+    run = paper_runs[name]
+    assert run.success and not run.collision
+    assert run.peak_base_deviation_deg <= REACTIONLESS_BOUND_DEG
+    assert max(run.peak_base_deviation_deg_xyz) <= REACTIONLESS_BOUND_DEG
+
+
+def test_extended_jacobian_succeeds_on_the_paper_case(paper_runs: dict) -> None:
+    assert paper_runs["extended_jacobian"].success
+
+
+def test_three_phase_ptp_meets_the_ratios(paper_runs: dict) -> None:
+    three_phase, interpolation = paper_runs["three_phase"], paper_runs["joint_interpolation"]
+    assert three_phase.success and interpolation.success
+    assert three_phase.final_task_error <= 1.0
+    assert three_phase.peak_base_deviation_deg <= 0.6 * interpolation.peak_base_deviation_deg
+    for ours, theirs in zip(three_phase.peak_base_deviation_deg_xyz, interpolation.peak_base_deviation_deg_xyz,
+                            strict=True):
+        if theirs > 1.0:
+            assert ours <= 0.65 * theirs
+
+
+@pytest.mark.parametrize("name", ["conventional", "joint_interpolation"])
+def test_conventional_controllers_match_the_scenario_runner(paper_runs: dict, scenario_runner_figures: dict,
+                                                            name: str) -> None:
+    assert paper_runs[name].peak_base_deviation_deg == pytest.approx(scenario_runner_figures[name], rel=0.10)
+
+
+def test_conventional_inspection_fails_the_attitude_gate(paper_runs: dict) -> None:
+    run = paper_runs["conventional"]
+    assert run.final_task_error <= 1.0 and run.peak_base_deviation_deg > 0.1 and not run.success
+
+
+@pytest.mark.parametrize(("env_id", "name", "n_episodes"), [
+    ("rn_gym/Inspect-v0", "rns_inspection", 4), ("rn_gym/Deploy-v0", "rns_deploy", 4),
+    ("rn_gym/PTP-v0", "three_phase", 2)])
+def test_reactionless_controllers_succeed_on_random_episodes(env_id: str, name: str, n_episodes: int) -> None:
+    with gym.make(env_id) as env:
+        result = evaluate(ControllerPolicy.for_env(name, env), env, n_episodes, seed=100)
+    assert result.success_rate == 1.0
+
+
+def test_sb3_evaluate_policy_accepts_a_controller_on_one_and_on_two_envs() -> None:
+    with Monitor(gym.make("rn_gym/Inspect-v0")) as env:
+        policy = ControllerPolicy.for_env("rns_inspection", env)
+        mean_reward, _ = evaluate_policy(policy, env, n_eval_episodes=2)
+    vec = DummyVecEnv([lambda: Monitor(gym.make("rn_gym/Inspect-v0"))] * 2)
+    try:
+        vec.seed(1)
+        vec_policy = ControllerPolicy.for_env("rns_inspection", vec)
+        vec_rewards, _ = evaluate_policy(vec_policy, vec, n_eval_episodes=2, return_episode_rewards=True)
+    finally:
+        vec.close()
+    assert -5.0 < mean_reward < 0.0 and all(-5.0 < r < 0.0 for r in vec_rewards)
+
+
+def test_policy_refuses_bad_observations_and_unknown_controllers() -> None:
+    with gym.make("rn_gym/Deploy-v0") as env:
+        policy = ControllerPolicy.for_env("rns_deploy", env)
+        with pytest.raises(ValueError, match="observation"):
+            policy.predict(np.zeros(34, np.float32))
+        with pytest.raises(ValueError, match="unknown controller"):
+            ControllerPolicy.for_env("pid", env)
+
+
+def test_evaluate_refuses_zero_episodes() -> None:
+    with gym.make("rn_gym/Deploy-v0") as env, pytest.raises(ValueError, match="n_episodes"):
+        evaluate(ControllerPolicy.for_env("rns_deploy", env), env, 0)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("env_id", "name"), [
+    ("rn_gym/Inspect-v0", "rns_inspection"), ("rn_gym/Deploy-v0", "rns_deploy"), ("rn_gym/PTP-v0", "three_phase")])
+def test_reactionless_controllers_succeed_on_20_random_episodes(env_id: str, name: str) -> None:
+    with gym.make(env_id) as env:
+        result = evaluate(ControllerPolicy.for_env(name, env), env, 20, seed=100)
+    assert result.success_rate == 1.0
+
+
+@pytest.mark.slow
+def test_model_error_makes_the_reactionless_base_deviation_grow() -> None:
+    rows = model_error_study(model_error=0.2, n_episodes=20)
+    print(markdown_table(rows))
+    for row in rows:
+        if row["controller"] in ("rns_inspection", "extended_jacobian", "rns_deploy"):
+            assert row["mean_peak_base_deviation_deg"] > 3 * row["nominal_peak_base_deviation_deg"]
