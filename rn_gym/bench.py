@@ -36,14 +36,32 @@ def bench_model(args: argparse.Namespace) -> None:
             ("SpaceRobotModel.base_angular_velocity", lambda: model.base_angular_velocity(q, qdot)),
             ("SpaceRobotModel.interference_split (eq. 6)", lambda: model.interference_split(q))]
     with FreeFloatingSimulator(physics_hz=240.0) as sim:
-        sim.reset(q)
-        rows += [("simulator: one physics step (stepSimulation)", sim.client.stepSimulation),
-                 ("simulator: one servoed physics step", lambda: sim.step(qdot, 1)),
-                 ("simulator: one 20 Hz control step (12 servoed steps at 240 Hz)", lambda: sim.step(qdot, 12))]
+        rows += [("simulator: one physics step (stepSimulation), arm moving", _moving(sim, q, qdot, 0)),
+                 ("simulator: one servoed physics step", _moving(sim, q, qdot, 1)),
+                 ("simulator: one 20 Hz control step (12 servoed steps at 240 Hz)", _moving(sim, q, qdot, 12))]
         print(f"{'call':66s} {'us/call':>10s}")
         for name, fn in rows:
             print(f"{name:66s} {time_per_call(fn, args.seconds):10.1f}")
 
+
+def _moving(sim: FreeFloatingSimulator, q: np.ndarray, qdot: np.ndarray, substeps: int,
+            reset_every_s: float = 10.0) -> Callable[[], None]:
+    """One call of ``sim.step(qdot, substeps)`` (``substeps=0``: a bare ``stepSimulation``) with
+    the arm moving at ``qdot`` from ``q``, back to ``q`` every ``reset_every_s`` of simulated time
+    so the timing stays that of the scenario's neighbourhood, not of an arm wound into itself."""
+    calls_per_reset = round(reset_every_s / (sim.dt * max(substeps, 1)))
+    count = [0]
+
+    def step() -> None:
+        if count[0] % calls_per_reset == 0:
+            sim.reset(q, qdot)
+        count[0] += 1
+        if substeps:
+            sim.step(qdot, substeps)
+        else:
+            sim.client.stepSimulation()
+
+    return step
 
 PANDA_REACH = "PandaReach-v3"
 

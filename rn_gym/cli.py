@@ -1,4 +1,4 @@
-"""The `rn-gym` command: analyze, reproduce, render, bench."""
+"""The `rn-gym` command: analyze, reproduce, model-error, render, bench."""
 
 from __future__ import annotations
 
@@ -17,6 +17,20 @@ def _reproduce(args: argparse.Namespace) -> None:
     from rn_gym.reproduce import run
 
     run(args.out)
+
+
+def _model_error(args: argparse.Namespace) -> None:
+    import json
+
+    from rn_gym.evaluation import markdown_table, model_error_study
+
+    rows = model_error_study(args.model_error, args.episodes, args.seed)
+    table = markdown_table(rows)
+    print(table)
+    args.out.mkdir(parents=True, exist_ok=True)
+    (args.out / "model_error.json").write_text(json.dumps(rows, indent=2))
+    (args.out / "model_error.md").write_text(table + "\n")
+    print(f"wrote {args.out / 'model_error.json'} and {args.out / 'model_error.md'}")
 
 
 def _render(args: argparse.Namespace) -> None:
@@ -50,6 +64,12 @@ def build_parser() -> argparse.ArgumentParser:
     reproduce = sub.add_parser("reproduce", help="run the paper's three scenarios and redraw its figures")
     reproduce.add_argument("--out", type=Path, default=Path("out/reproduce"), help="output folder")
     reproduce.set_defaults(func=_reproduce)
+    error = sub.add_parser("model-error", help="analytic controllers on a perturbed robot (envs' model_error)")
+    error.add_argument("--model-error", type=float, default=0.2, help="relative size of the perturbation")
+    error.add_argument("--episodes", type=int, default=20, help="perturbed robots per controller")
+    error.add_argument("--seed", type=int, default=0, help="seed of the first perturbed robot")
+    error.add_argument("--out", type=Path, default=Path("out/model_error"), help="output folder")
+    error.set_defaults(func=_model_error)
     render = sub.add_parser("render", help="picture of the robot at a configuration (offscreen)")
     render.add_argument("--q-deg", type=float, nargs=7, default=[90, -20, 180, 110, 0, 20, 0],
                         help="joint angles in degrees (default: the paper's inspection start)")

@@ -4,18 +4,18 @@ Every policy, learned or analytic (:class:`rn_gym.baselines.policies.ControllerP
 scored the same way: episode ``i`` is reset with ``seed + i``, run to its end, and judged by the
 env's own ``info["is_success"]``; the base deviation is the score.
 
-``python -m rn_gym.evaluation [--model-error 0.2] [--episodes 20]`` prints the model-error study:
-the analytic controllers on the paper's scenarios, nominal and with a perturbed simulated robot.
+``rn-gym model-error [--model-error 0.2] [--episodes 20]`` runs the model-error study: the
+analytic controllers on the paper's scenarios, nominal and with a perturbed simulated robot.
 """
 
 from __future__ import annotations
 
-import argparse
 from dataclasses import dataclass
 from typing import Any, Protocol
 
 import gymnasium as gym
 import numpy as np
+from tqdm import tqdm
 
 
 class Predictor(Protocol):
@@ -105,15 +105,19 @@ def model_error_study(model_error: float = 0.2, n_episodes: int = 20, seed: int 
 
     rows = []
     paper = {"scenario": "paper"}
+    progress = tqdm(total=sum(map(len, ANALYTIC_CONTROLLERS.values())), desc="model-error study", unit="controller")
     for env_id, names in ANALYTIC_CONTROLLERS.items():
         with gym.make(env_id) as nominal_env, gym.make(env_id, model_error=model_error) as perturbed_env:
             for name in names:
+                progress.set_postfix_str(f"{env_id}/{name}")
                 nominal = run_episode(ControllerPolicy.for_env(name, nominal_env), nominal_env, seed, paper)
                 perturbed = evaluate(ControllerPolicy.for_env(name, perturbed_env), perturbed_env, n_episodes,
                                      seed, paper)
                 rows.append({"env_id": env_id, "controller": name, "model_error": model_error,
                              "nominal_peak_base_deviation_deg": nominal.peak_base_deviation_deg,
                              "nominal_success": nominal.success, **perturbed.summary()})
+                progress.update()
+    progress.close()
     return rows
 
 
@@ -128,16 +132,3 @@ def markdown_table(rows: list[dict[str, Any]]) -> str:
               f"{r['max_peak_base_deviation_deg']:.4g} | {r['nominal_success']:d} -> {r['success_rate']:.0%} |"
               for r in rows]
     return "\n".join(lines)
-
-
-def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description="model-error study of the analytic controllers")
-    parser.add_argument("--model-error", type=float, default=0.2)
-    parser.add_argument("--episodes", type=int, default=20)
-    parser.add_argument("--seed", type=int, default=0)
-    args = parser.parse_args(argv)
-    print(markdown_table(model_error_study(args.model_error, args.episodes, args.seed)))
-
-
-if __name__ == "__main__":
-    main()
