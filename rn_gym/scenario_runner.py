@@ -51,16 +51,18 @@ class AttitudeReference:
         s, _ = quintic(t, self.duration)
         return axis_angle_matrix(self.axis_world, self.angle * s) @ self.tool_rotation_start_world
 
+    def angular_velocity_world(self, t: float) -> np.ndarray:
+        """Reference tool angular velocity (rad/s, world) at time ``t``."""
+        return self.axis_world * self.angle * quintic(t, self.duration)[1]
+
     def error_world(self, t: float, tool_rotation_world: np.ndarray) -> np.ndarray:
         """Rotation vector (rad, world) taking the tool's attitude to the reference."""
         return rotation_vector(self.rotation_world(t) @ tool_rotation_world.T)
 
     def control_input(self, t: float, q: np.ndarray, qdot: np.ndarray, base_rotation_world: np.ndarray,
                       tool_rotation_world: np.ndarray) -> ControlInput:
-        _, s_rate = quintic(t, self.duration)
-        w_ref_world = self.axis_world * self.angle * s_rate
         return ControlInput(t, q, qdot, orientation_error_base=base_rotation_world.T @ self.error_world(
-            t, tool_rotation_world), angular_velocity_ref_base=base_rotation_world.T @ w_ref_world)
+            t, tool_rotation_world), angular_velocity_ref_base=base_rotation_world.T @ self.angular_velocity_world(t))
 
     def task_error_deg(self, t: float, q: np.ndarray, tool_rotation_world: np.ndarray) -> float:
         return float(np.degrees(np.linalg.norm(self.error_world(t, tool_rotation_world))))

@@ -17,9 +17,8 @@ from rn_gym.envs.core import (
     jittered,
     rejection_sample,
 )
-from rn_gym.rotations import axis_angle_matrix, rotation_vector
+from rn_gym.scenario_runner import AttitudeReference
 from rn_gym.scenarios import paper_scenarios
-from rn_gym.time_scaling import quintic
 
 START_SPREAD_DEG = 10.0  # random starts: the paper's start plus uniform +-10 deg per joint
 ANGLE_RANGE_RAD = (np.pi / 2, np.pi)  # random rotation angles
@@ -75,13 +74,11 @@ class InspectTask(Task):
         return True
 
     def begin(self, state: RobotState) -> None:
-        self.tool_rotation_start_world = state.tool_rotation_world
+        self.reference = AttitudeReference(state.tool_rotation_world, self.axis_world, self.angle, self.duration)
 
     def read(self, state: RobotState, time_up: bool) -> TaskReading:
-        s, s_rate = quintic(state.t, self.duration)
-        rotation_ref = axis_angle_matrix(self.axis_world, self.angle * s) @ self.tool_rotation_start_world
-        error_world = rotation_vector(rotation_ref @ state.tool_rotation_world.T)  # tool attitude -> reference
-        w_ref_world = self.axis_world * self.angle * s_rate
+        error_world = self.reference.error_world(state.t, state.tool_rotation_world)
+        w_ref_world = self.reference.angular_velocity_world(state.t)
         error_rad = float(np.linalg.norm(error_world))
         rotation_to_base = state.base_rotation_world.T
         return TaskReading(np.concatenate([rotation_to_base @ error_world, rotation_to_base @ w_ref_world]),
