@@ -1,4 +1,4 @@
-"""The `rn-gym` command: analyze, reproduce, model-error, render, bench."""
+"""The `rn-gym` command: analyze, reproduce, model-error, train, evaluate, render, bench."""
 
 from __future__ import annotations
 
@@ -31,6 +31,36 @@ def _model_error(args: argparse.Namespace) -> None:
     (args.out / "model_error.json").write_text(json.dumps(rows, indent=2))
     (args.out / "model_error.md").write_text(table + "\n")
     print(f"wrote {args.out / 'model_error.json'} and {args.out / 'model_error.md'}")
+
+
+def _train(args: argparse.Namespace) -> None:
+    from rn_gym.agents.config import load_config, parse_overrides
+    from rn_gym.agents.train import train
+
+    overrides = parse_overrides(args.params)
+    if args.timesteps is not None:
+        overrides["n_timesteps"] = args.timesteps
+    config = load_config(args.algo, args.env, overrides)
+    run_dir = train(config, args.seed, args.runs, verbose=args.verbose)
+    print(f"run saved in {run_dir}")
+
+
+def _evaluate(args: argparse.Namespace) -> None:
+    import json
+
+    from rn_gym.agents.evaluate import evaluate_policy_on, load_agent
+
+    if (args.model is None) == (args.controller is None):
+        raise SystemExit("rn-gym evaluate: give exactly one of --model and --controller")
+    policy = args.controller if args.model is None else load_agent(args.model)
+    result = evaluate_policy_on(policy, args.env, args.episodes, args.seed, args.scenario)
+    summary = {"env_id": args.env, "policy": args.controller or str(args.model), "episodes": args.episodes,
+               "first_seed": args.seed, "scenario": args.scenario, **result.summary()}
+    print(json.dumps(summary, indent=2))
+    if args.out is not None:
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+        args.out.write_text(json.dumps(summary, indent=2))
+        print(f"wrote {args.out}")
 
 
 def _render(args: argparse.Namespace) -> None:
@@ -70,6 +100,28 @@ def build_parser() -> argparse.ArgumentParser:
     error.add_argument("--seed", type=int, default=0, help="seed of the first perturbed robot")
     error.add_argument("--out", type=Path, default=Path("out/model_error"), help="output folder")
     error.set_defaults(func=_model_error)
+    from rn_gym import ENV_IDS
+    from rn_gym.evaluation import EVALUATION_SEED
+
+    train = sub.add_parser("train", help="train a Stable-Baselines3 agent (needs the train extra)")
+    train.add_argument("--algo", choices=["ppo", "sac", "td3"], default="ppo")
+    train.add_argument("--env", choices=ENV_IDS, default="rn_gym/Deploy-v0")
+    train.add_argument("--seed", type=int, default=0)
+    train.add_argument("--timesteps", type=int, default=None, help="overrides n_timesteps of configs/<algo>.yaml")
+    train.add_argument("-params", "--params", nargs="*", default=[], metavar="KEY:VALUE",
+                       help="hyperparameter overrides, values in YAML (n_steps:256)")
+    train.add_argument("--runs", type=Path, default=Path("runs"), help="folder that receives the run folder")
+    train.add_argument("--verbose", type=int, default=0)
+    train.set_defaults(func=_train)
+    evaluate = sub.add_parser("evaluate", help="score a trained agent or an analytic controller on an env")
+    evaluate.add_argument("--env", choices=ENV_IDS, required=True)
+    evaluate.add_argument("--model", type=Path, help="a run folder or a model .zip from rn-gym train")
+    evaluate.add_argument("--controller", help="an analytic controller of rn_gym.baselines.CONTROLLERS")
+    evaluate.add_argument("--episodes", type=int, default=20)
+    evaluate.add_argument("--seed", type=int, default=EVALUATION_SEED, help="seed of the first episode")
+    evaluate.add_argument("--scenario", choices=["random", "paper"], default="random")
+    evaluate.add_argument("--out", type=Path, default=None, help="also write the summary to this JSON file")
+    evaluate.set_defaults(func=_evaluate)
     render = sub.add_parser("render", help="picture of the robot at a configuration (offscreen)")
     render.add_argument("--q-deg", type=float, nargs=7, default=[90, -20, 180, 110, 0, 20, 0],
                         help="joint angles in degrees (default: the paper's inspection start)")

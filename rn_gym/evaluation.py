@@ -17,6 +17,9 @@ import gymnasium as gym
 import numpy as np
 from tqdm import tqdm
 
+EVALUATION_SEED = 1_000_000
+"""First seed of held-out evaluation episodes: far from the seeds agents train on."""
+
 
 class Predictor(Protocol):
     """Anything with SB3's ``predict`` (an SB3 model, a :class:`ControllerPolicy`)."""

@@ -1,0 +1,90 @@
+"""Training and evaluating learned agents from the command line (rn_gym.agents)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from rn_gym.agents import train as train_module
+from rn_gym.agents.config import load_config, parse_overrides
+from rn_gym.agents.evaluate import evaluate_policy_on, load_agent
+from rn_gym.agents.train import train
+from rn_gym.cli import main
+
+TINY = {"n_timesteps": 256, "n_envs": 2, "n_steps": 64, "batch_size": 32, "n_epochs": 1,
+        "eval_freq": 128, "n_eval_episodes": 1, "checkpoint_freq": 128}
+
+
+def test_config_layers_default_env_and_overrides() -> None:
+    config = load_config("ppo", "rn_gym/PTP-v0", parse_overrides(["n_steps:64", "policy_kwargs:{net_arch: [8]}"]))
+    assert config.algo_kwargs["gamma"] == 0.995  # the env's own entry
+    assert config.algo_kwargs["n_steps"] == 64  # the override
+    assert config.algo_kwargs["policy_kwargs"] == {"net_arch": [8]}
+    assert config.algo_kwargs["learning_rate"] == 3.0e-4  # the default
+    assert "n_timesteps" not in config.algo_kwargs and config.n_timesteps == 300000
+
+
+@pytest.mark.parametrize("call, match", [
+    (lambda: load_config("a2c", "rn_gym/PTP-v0"), "unknown algorithm"),
+    (lambda: load_config("ppo", "CartPole-v1"), "no entry"),
+    (lambda: load_config("ppo", "rn_gym/PTP-v0", {"n_timesteps": 0}), "n_timesteps"),
+    (lambda: parse_overrides(["n_steps=64"]), "key:value"),
+])
+def test_bad_configuration_is_refused(call, match: str) -> None:
+    with pytest.raises(ValueError, match=match):
+        call()
+
+
+@pytest.fixture(scope="module")
+def tiny_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    config = load_config("ppo", "rn_gym/Deploy-v0", TINY)
+    return train(config, seed=3, root=tmp_path_factory.mktemp("runs"))
+
+
+def test_a_run_folder_holds_config_monitors_evaluations_and_models(tiny_run: Path) -> None:
+    record = yaml.safe_load((tiny_run / "config.yaml").read_text())
+    assert record["seed"] == 3 and record["algo"] == "ppo" and record["algo_kwargs"]["n_steps"] == 64
+    assert len(list((tiny_run / "monitor").glob("*.monitor.csv"))) == 2
+    evaluations = np.load(tiny_run / "evaluations.npz")
+    assert list(evaluations["timesteps"]) == [128, 256]
+    assert evaluations["successes"].shape == (2, 1)
+    for name in ("best_model.zip", "final_model.zip", "checkpoints/ppo_256_steps.zip"):
+        assert (tiny_run / name).is_file()
+
+
+def test_a_trained_agent_is_scored_by_the_common_evaluator(tiny_run: Path) -> None:
+    result = evaluate_policy_on(load_agent(tiny_run), "rn_gym/Deploy-v0", n_episodes=2, seed=11)
+    assert [e.seed for e in result.episodes] == [11, 12]
+    assert all(e.length >= 1 for e in result.episodes)
+
+
+def test_an_interrupted_run_keeps_its_model(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    def interrupt(self: train_module.ProgressBar) -> bool:
+        if self.num_timesteps >= 64:
+            raise KeyboardInterrupt
+        return True
+
+    monkeypatch.setattr(train_module.ProgressBar, "_on_step", interrupt)
+    with pytest.raises(KeyboardInterrupt):
+        train(load_config("ppo", "rn_gym/Deploy-v0", TINY), seed=0, root=tmp_path)
+    (run_dir,) = tmp_path.iterdir()
+    assert (run_dir / "interrupted_model.zip").is_file()
+    assert not (run_dir / "final_model.zip").exists()
+
+
+def test_evaluate_command_scores_an_analytic_controller(tmp_path: Path) -> None:
+    out = tmp_path / "deploy.json"
+    assert main(["evaluate", "--env", "rn_gym/Deploy-v0", "--controller", "rns_deploy", "--episodes", "1",
+                 "--scenario", "paper", "--out", str(out)]) == 0
+    summary = json.loads(out.read_text())
+    assert summary["success_rate"] == 1.0
+    assert summary["max_peak_base_deviation_deg"] <= 0.005
+
+
+def test_evaluate_command_needs_exactly_one_policy() -> None:
+    with pytest.raises(SystemExit):
+        main(["evaluate", "--env", "rn_gym/Deploy-v0"])
