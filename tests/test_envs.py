@@ -297,3 +297,20 @@ def test_docstrings_follow_the_mujoco_v5_layout(env_class: type) -> None:
                 "Arguments", "Version History"]
     positions = [env_class.__doc__.index(f"## {section}") for section in sections]
     assert positions == sorted(positions)
+
+
+def test_crashing_never_pays_more_than_holding_still() -> None:
+    """All reward terms are costs: a failure ending must not end them early (it is charged for
+    the remaining steps), or agents learn to crash at once."""
+    returns = {}
+    with gym.make("rn_gym/Deploy-v0") as env:
+        for name, action in (("crash", [0.0, -0.5, 0.0, 0.0]), ("hold", [0.0, 0.0, 0.0, 0.0])):
+            env.reset(seed=0, options=PAPER)
+            returns[name], done = 0.0, False
+            while not done:
+                _, reward, terminated, truncated, info = env.step(np.array(action, np.float32))
+                returns[name] += reward
+                assert reward == pytest.approx(info["reward_task"] + info["reward_attitude"] + info["reward_action"])
+                done = terminated or truncated
+            assert info["collision"] == (name == "crash")
+    assert returns["crash"] < returns["hold"]

@@ -223,6 +223,7 @@ class SpaceRobotEnv(gym.Env[np.ndarray, np.ndarray]):
         self.render_mode = render_mode
         self.control_dt = 1.0 / control_hz
         self.substeps = substeps
+        self._steps_per_episode = round(self.task_class.duration * control_hz)
         self.model_error = model_error
         self.action_mode = action_mode
         self.weights = (task_weight, attitude_weight, action_weight)
@@ -275,11 +276,14 @@ class SpaceRobotEnv(gym.Env[np.ndarray, np.ndarray]):
         self._peak_deviation_deg = max(self._peak_deviation_deg, deviation_deg)
         time_up = state.t >= self.task.duration - 1e-9
         reading = self.task.read(state, time_up)
-        terminated = bool(collision or deviation_deg > self.max_base_deviation_deg
-                          or (self.task.ends_on_goal and reading.goal_met))
+        failed = bool(collision or deviation_deg > self.max_base_deviation_deg)
+        terminated = failed or bool(self.task.ends_on_goal and reading.goal_met)
+        # a failure ending charges the episode's remaining steps at this step's costs: with
+        # costs every step, ending an episode by a crash must never pay
+        charged_steps = 1 + (self._steps_per_episode - self._steps if failed else 0)
         task_weight, attitude_weight, action_weight = self.weights
-        terms = (-task_weight * reading.cost,
-                 -attitude_weight * deviation_deg / ATTITUDE_TOLERANCE_DEG,
+        terms = (-task_weight * reading.cost * charged_steps,
+                 -attitude_weight * deviation_deg / ATTITUDE_TOLERANCE_DEG * charged_steps,
                  -action_weight * float(np.mean(action**2)))
         self._obs = self._observe(state, reading)
         info = self._info(state, reading, collision, terms)
