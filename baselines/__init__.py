@@ -5,9 +5,10 @@
 """
 
 from rn_gym.baselines.attitude import ConventionalWrist, ExtendedJacobian, RNSInspection
-from rn_gym.baselines.controller import ControlInput, Controller
+from rn_gym.baselines.controller import Controller
 from rn_gym.baselines.deploy import RNSDeploy
 from rn_gym.baselines.ptp import JointInterpolation, ThreePhasePTP
+from rn_gym.control_input import ControlInput
 
 CONTROLLERS: dict[str, type[Controller]] = {
     cls.name: cls

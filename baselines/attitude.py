@@ -17,8 +17,12 @@ from abc import abstractmethod
 
 import numpy as np
 
-from rn_gym.baselines.controller import ControlInput, Controller
-from rn_gym.baselines.null_space import (
+from rn_gym.baselines.controller import Controller
+from rn_gym.control_input import ControlInput
+from rn_gym.limits import scale_to_limit
+from rn_gym.model import SpaceRobotModel
+from rn_gym.reaction_null_space import (
+    INSPECTION_SPLIT,
     GuardedInverse,
     JointSplit,
     extended_jacobian_rates,
@@ -26,15 +30,11 @@ from rn_gym.baselines.null_space import (
     guarded_pinv,
     inspection_rates,
 )
-from rn_gym.limits import scale_to_limit
-from rn_gym.model import SpaceRobotModel
 
 K_ATTITUDE = 5.0
 """Attitude feedback gain (1/s) on the orientation error, so tracking error does not drift."""
 
-WRIST = (4, 5, 6)  # joints 5-7, 0-based
-ARM = (0, 1, 2, 3)  # joints 1-4, 0-based
-INSPECTION_SPLIT = JointSplit(independent=WRIST, dependent=ARM)  # the paper's eq. (8) split
+WRIST = INSPECTION_SPLIT.independent  # joints 5-7, 0-based
 
 
 class AttitudeController(Controller):

@@ -20,9 +20,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from rn_gym.baselines.controller import ControlInput, Controller
-from rn_gym.baselines.null_space import null_space_direction
+from rn_gym.baselines.controller import Controller
+from rn_gym.control_input import ControlInput
 from rn_gym.model import SpaceRobotModel
+from rn_gym.reaction_null_space import null_space_direction
 from rn_gym.time_scaling import quintic
 
 DEPLOY_JOINTS = (0, 1, 2, 3)  # joints 1-4, 0-based

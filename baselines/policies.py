@@ -30,7 +30,8 @@ from typing import Any
 import numpy as np
 
 from rn_gym.baselines import CONTROLLERS
-from rn_gym.baselines.controller import ControlInput, Controller
+from rn_gym.baselines.controller import Controller
+from rn_gym.control_input import ControlInput
 from rn_gym.envs.core import ObservationLayout
 from rn_gym.model import SpaceRobotModel
 from rn_gym.params import DEFAULT_ROBOT

@@ -25,13 +25,10 @@ from rn_gym.baselines import CONTROLLERS
 from rn_gym.baselines.deploy import DEPLOY_JOINTS
 from rn_gym.baselines.ptp import PathTracker
 from rn_gym.model import SpaceRobotModel
+from rn_gym.references import AttitudeReference, FreeReference, GoalReference, Reference
 from rn_gym.rotations import rotation_vector
 from rn_gym.scenario_runner import (
-    AttitudeReference,
-    FreeReference,
-    GoalReference,
     Recording,
-    Reference,
     common_metrics,
     min_singular_value,
     phase_base_change_deg,

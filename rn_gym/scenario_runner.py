@@ -1,7 +1,7 @@
 """Step a :class:`~rn_gym.baselines.controller.Controller` on the simulator and score the run.
 
-A *reference* is the task's side: what the controller is told at each control step
-(:class:`~rn_gym.baselines.controller.ControlInput`) and the task error. :func:`run_episode`
+A *reference* (:mod:`rn_gym.references`) is the task's side: what the controller is told at
+each control step and the task error. :func:`run_episode`
 records the base attitude, tool, wrist, clearance and fallbacks at every control step; the
 metric functions below turn a :class:`Recording` into the figures of ``rn-gym reproduce``.
 """
@@ -9,88 +9,19 @@ metric functions below turn a :class:`Recording` into the figures of ``rn-gym re
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Protocol
 
 import numpy as np
 
-from rn_gym.baselines.controller import ControlInput, Controller
+from rn_gym.baselines.controller import Controller
 from rn_gym.model import SpaceRobotModel
-from rn_gym.rotations import axis_angle_matrix, rotation_vector
+from rn_gym.references import Reference
+from rn_gym.rotations import rotation_vector
 from rn_gym.simulator import FreeFloatingSimulator
-from rn_gym.time_scaling import quintic
 
 CONTROL_HZ = 100.0
 """Control rate of the scenarios (Hz); the simulator's physics runs faster (1 kHz)."""
 
 WRIST_JOINT = 4  # joint 5, 0-based: its origin is "the wrist" of paper 4.1
-
-
-class Reference(Protocol):
-    """The task's side of an episode."""
-
-    def control_input(self, t: float, q: np.ndarray, qdot: np.ndarray, base_rotation_world: np.ndarray,
-                      tool_rotation_world: np.ndarray) -> ControlInput:
-        """What the controller may read at time ``t``."""
-
-    def task_error_deg(self, t: float, q: np.ndarray, tool_rotation_world: np.ndarray) -> float:
-        """The task error at time ``t`` (deg); NaN when the task has none."""
-
-
-@dataclass(frozen=True)
-class AttitudeReference:
-    """Inspection (paper 4.1): the tool turns by ``angle`` about the fixed world axis
-    ``axis_world`` on a quintic over ``duration`` from its attitude ``tool_rotation_start_world``."""
-
-    tool_rotation_start_world: np.ndarray
-    axis_world: np.ndarray
-    angle: float
-    duration: float
-
-    def rotation_world(self, t: float) -> np.ndarray:
-        """Reference tool rotation (tool frame to world) at time ``t``."""
-        s, _ = quintic(t, self.duration)
-        return axis_angle_matrix(self.axis_world, self.angle * s) @ self.tool_rotation_start_world
-
-    def angular_velocity_world(self, t: float) -> np.ndarray:
-        """Reference tool angular velocity (rad/s, world) at time ``t``."""
-        return self.axis_world * self.angle * quintic(t, self.duration)[1]
-
-    def error_world(self, t: float, tool_rotation_world: np.ndarray) -> np.ndarray:
-        """Rotation vector (rad, world) taking the tool's attitude to the reference."""
-        return rotation_vector(self.rotation_world(t) @ tool_rotation_world.T)
-
-    def control_input(self, t: float, q: np.ndarray, qdot: np.ndarray, base_rotation_world: np.ndarray,
-                      tool_rotation_world: np.ndarray) -> ControlInput:
-        return ControlInput(t, q, qdot, orientation_error_base=base_rotation_world.T @ self.error_world(
-            t, tool_rotation_world), angular_velocity_ref_base=base_rotation_world.T @ self.angular_velocity_world(t))
-
-    def task_error_deg(self, t: float, q: np.ndarray, tool_rotation_world: np.ndarray) -> float:
-        return float(np.degrees(np.linalg.norm(self.error_world(t, tool_rotation_world))))
-
-
-@dataclass(frozen=True)
-class GoalReference:
-    """Point-to-point (paper 4.3): reach ``q_goal``; the error is the worst joint's (deg)."""
-
-    q_goal: np.ndarray
-
-    def control_input(self, t: float, q: np.ndarray, qdot: np.ndarray, base_rotation_world: np.ndarray,
-                      tool_rotation_world: np.ndarray) -> ControlInput:
-        return ControlInput(t, q, qdot, q_goal=self.q_goal)
-
-    def task_error_deg(self, t: float, q: np.ndarray, tool_rotation_world: np.ndarray) -> float:
-        return float(np.degrees(np.max(np.abs(q - self.q_goal))))
-
-
-class FreeReference:
-    """Deployment (paper 4.2): no reference; the path is the controller's own."""
-
-    def control_input(self, t: float, q: np.ndarray, qdot: np.ndarray, base_rotation_world: np.ndarray,
-                      tool_rotation_world: np.ndarray) -> ControlInput:
-        return ControlInput(t, q, qdot)
-
-    def task_error_deg(self, t: float, q: np.ndarray, tool_rotation_world: np.ndarray) -> float:
-        return float("nan")
 
 
 @dataclass

@@ -14,7 +14,8 @@ from rn_gym.baselines import CONTROLLERS
 from rn_gym.baselines.policies import ControllerPolicy
 from rn_gym.evaluation import EpisodeMetrics, evaluate, markdown_table, model_error_study, run_episode
 from rn_gym.model import SpaceRobotModel
-from rn_gym.scenario_runner import AttitudeReference, GoalReference, common_metrics
+from rn_gym.references import AttitudeReference, GoalReference
+from rn_gym.scenario_runner import common_metrics
 from rn_gym.scenario_runner import run_episode as run_scenario
 from rn_gym.scenarios import paper_scenarios
 from rn_gym.simulator import FreeFloatingSimulator

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from rn_gym.baselines import CONTROLLERS, ControlInput
-from rn_gym.baselines.null_space import (
+from rn_gym.model import SpaceRobotModel
+from rn_gym.reaction_null_space import (
     SIGMA_GUARD,
     JointSplit,
     extended_jacobian_rates,
@@ -16,7 +17,6 @@ from rn_gym.baselines.null_space import (
     partitioned_compensation,
     reaction_null_space_projector,
 )
-from rn_gym.model import SpaceRobotModel
 from rn_gym.scenarios import paper_scenarios
 
 REACTION_RATIO_MAX = 1e-9  # issue 3: ||M~wm qdot|| / ||qdot|| away from singularities

@@ -21,10 +21,10 @@ from typing import Any, ClassVar, TypeVar
 import gymnasium as gym
 import numpy as np
 
-from rn_gym.baselines.null_space import reaction_null_space_projector
 from rn_gym.envs.model_error import perturbed_robot
 from rn_gym.model import SpaceRobotModel, check_vector
 from rn_gym.params import DEFAULT_ROBOT
+from rn_gym.reaction_null_space import reaction_null_space_projector
 from rn_gym.rotations import rotation_vector
 from rn_gym.simulator import FreeFloatingSimulator
 
@@ -329,7 +329,8 @@ class SpaceRobotEnv(gym.Env[np.ndarray, np.ndarray]):
     def _residual_action(self) -> np.ndarray:
         """The task's analytic controller's action on the current observation."""
         if self._residual_policy is None:
-            from rn_gym.baselines.policies import ControllerPolicy  # the baselines build on the envs
+            # the one place an env reaches up to the baselines: "residual" adds a controller's action
+            from rn_gym.baselines.policies import ControllerPolicy
 
             self._residual_policy = ControllerPolicy.for_layout(self.task.residual_controller, self.layout)
         return self._residual_policy.predict(self._obs)[0]

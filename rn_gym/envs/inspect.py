@@ -6,8 +6,6 @@ from collections.abc import Callable
 
 import numpy as np
 
-from rn_gym.baselines.attitude import INSPECTION_SPLIT
-from rn_gym.baselines.null_space import inspection_rates
 from rn_gym.envs.core import (
     ATTITUDE_TOLERANCE_DEG,
     RobotState,
@@ -17,7 +15,8 @@ from rn_gym.envs.core import (
     jittered,
     rejection_sample,
 )
-from rn_gym.scenario_runner import AttitudeReference
+from rn_gym.reaction_null_space import INSPECTION_SPLIT, inspection_rates
+from rn_gym.references import AttitudeReference
 from rn_gym.scenarios import paper_scenarios
 
 START_SPREAD_DEG = 10.0  # random starts: the paper's start plus uniform +-10 deg per joint

@@ -6,8 +6,9 @@ from collections.abc import Callable
 
 import numpy as np
 
-from rn_gym.baselines.ptp import FOLD_SPLIT, reactionless_fold
 from rn_gym.envs.core import RobotState, SpaceRobotEnv, Task, TaskReading, jittered, rejection_sample
+from rn_gym.joint_paths import reactionless_fold
+from rn_gym.reaction_null_space import FOLD_SPLIT
 from rn_gym.scenarios import paper_scenarios
 
 SPREAD_DEG = 20.0  # random starts and goals: the paper's plus uniform +-20 deg on joints 1-4

@@ -1,4 +1,5 @@
-"""Reaction null-space tools on the analytic model: eqs. (4), (5), (7) and (8) of the paper.
+"""Reaction null-space tools on the analytic model: eqs. (4), (5), (7) and (8) of the paper,
+and the paper's partitions of the joints into independent and dependent ones.
 
 All matrices are in base-frame coordinates, as :class:`rn_gym.model.SpaceRobotModel` gives them.
 
@@ -137,3 +138,10 @@ def fallback_text(*inverses: GuardedInverse) -> str | None:
     """The fallbacks taken by a step's inverses joined, ``None`` when all were exact."""
     texts = [inv.fallback for inv in inverses if inv.fallback]
     return "; ".join(texts) if texts else None
+
+
+INSPECTION_SPLIT = JointSplit(independent=(4, 5, 6), dependent=(0, 1, 2, 3))
+"""Paper 4.1, eq. (8): the wrist (joints 5-7) turns the camera, joints 1-4 compensate."""
+
+FOLD_SPLIT = JointSplit(independent=(3,), dependent=(0, 1, 2))
+"""Paper 4.3: joint 4 folds the arm, joints 1-3 compensate, the wrist is fixed."""
