@@ -39,7 +39,7 @@ class ProgressBar(BaseCallback):
 
     def _on_step(self) -> bool:
         assert self.bar is not None
-        self.bar.update(self.training_env.num_envs)
+        self.bar.update(min(self.training_env.num_envs, self.total - self.bar.n))  # SB3 ends on a full rollout
         return True
 
     def _on_training_end(self) -> None:

@@ -6,14 +6,17 @@ import argparse
 import contextlib
 import time
 from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 import gymnasium as gym
 import numpy as np
-from stable_baselines3.common.vec_env import SubprocVecEnv, VecEnv
 
 from rn_gym.model import SpaceRobotModel
 from rn_gym.scenarios import paper_scenarios
 from rn_gym.simulator import FreeFloatingSimulator
+
+if TYPE_CHECKING:
+    from stable_baselines3.common.vec_env import VecEnv
 
 
 def time_per_call(fn: Callable[[], object], seconds: float) -> float:
@@ -80,11 +83,12 @@ def _env_stepper(env: gym.Env) -> Callable[[], object]:
 
 
 def _vec_stepper(env: VecEnv) -> Callable[[], object]:
-    """One step of every sub-env of ``env`` with random actions (a VecEnv resets by itself)."""
+    """One step of every sub-env of ``env`` with fresh random actions, as :func:`_env_stepper`
+    (a VecEnv resets by itself)."""
     env.seed(0)
     env.reset()
-    actions = np.stack([env.action_space.sample() for _ in range(env.num_envs)])
-    return lambda: env.step(actions)
+    env.action_space.seed(0)
+    return lambda: env.step(np.stack([env.action_space.sample() for _ in range(env.num_envs)]))
 
 
 def _peer_ids() -> list[str]:
@@ -105,6 +109,8 @@ def _peer_ids() -> list[str]:
 def _steps_per_second(env_id: str, seconds: float, n_workers: int) -> tuple[float, float]:
     """Env steps/s of ``env_id`` at its defaults: one env in this process, and ``n_workers``
     in a ``SubprocVecEnv`` (steps of all workers counted)."""
+    from stable_baselines3.common.vec_env import SubprocVecEnv  # the bench, train or test extra
+
     with gym.make(env_id) as env:
         single = 1e6 / time_per_call(_env_stepper(env), seconds)
     vec = SubprocVecEnv([lambda: gym.make(env_id)] * n_workers)

@@ -47,7 +47,6 @@ class SpaceRobotModel:
         self.params = params
         self.urdf_path: Path = write_urdf(params)
         self.model = pin.buildModelFromUrdf(str(self.urdf_path), pin.JointModelFreeFlyer())
-        self.data = self.model.createData()
         self.dof = params.dof
         self._q_full = pin.neutral(self.model)
         self._joint_ids = [self.model.getJointId(j.name) for j in params.joints]
@@ -100,12 +99,6 @@ class SpaceRobotModel:
         pin.framesForwardKinematics(self.model, self.data, self._q_full)
         placement = self.data.oMf[self._tool_frame]
         return placement.translation.copy(), placement.rotation.copy()
-
-    def joint_origins(self, q: np.ndarray) -> np.ndarray:
-        """7x3 positions of the joint origins from the base CoM, base frame."""
-        self._q_full[7:] = check_vector(q, self.dof, "q")
-        pin.forwardKinematics(self.model, self.data, self._q_full)
-        return np.array([self.data.oMi[j].translation for j in self._joint_ids])
 
     def tool_jacobian(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(Jv, Jw), 3x7 each: tool linear and angular velocity per joint rate, base held still."""

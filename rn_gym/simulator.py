@@ -49,6 +49,19 @@ def _stdout_silenced() -> Iterator[None]:
         os.close(saved)
 
 
+def check_rotation(rotation: object, name: str = "base_rotation") -> np.ndarray:
+    """``rotation`` as a 3x3 rotation matrix; ``ValueError`` unless orthonormal with det +1."""
+    try:
+        matrix = np.asarray(rotation, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a 3x3 rotation matrix, got {type(rotation).__name__}") from None
+    if matrix.shape != (3, 3) or not np.all(np.isfinite(matrix)):
+        raise ValueError(f"{name} must be a finite 3x3 matrix, got shape {matrix.shape}")
+    if not np.allclose(matrix @ matrix.T, np.eye(3), atol=1e-9) or np.linalg.det(matrix) < 0:
+        raise ValueError(f"{name} must be a rotation matrix (orthonormal, det +1), got {matrix.tolist()}")
+    return matrix
+
+
 class FreeFloatingSimulator:
     """A pybullet world holding one free-floating space robot, owning its own client.
 
@@ -88,6 +101,14 @@ class FreeFloatingSimulator:
             raise RuntimeError("the simulator is closed")
         return self._client
 
+    @property
+    def client_id(self) -> int:
+        """pybullet's id of this world, for raw calls; refused once closed (pybullet hands a
+        freed id to the next client, so a stale id would drive another world)."""
+        if self._client is None:
+            raise RuntimeError("the simulator is closed")
+        return self._cid
+
     def _load(self, params: RobotParams) -> int:
         flags = p.URDF_USE_INERTIA_FROM_FILE | p.URDF_USE_SELF_COLLISION
         with urdf_file(params) as path:
@@ -110,7 +131,7 @@ class FreeFloatingSimulator:
         ``qdot`` gives the system nonzero momentum."""
         q = check_vector(q, self.dof, "q")
         qdot = np.zeros(self.dof) if qdot is None else check_vector(qdot, self.dof, "qdot")
-        quat = [0, 0, 0, 1] if base_rotation is None else matrix_to_quaternion(base_rotation)
+        quat = [0, 0, 0, 1] if base_rotation is None else matrix_to_quaternion(check_rotation(base_rotation))
         self.client.resetBasePositionAndOrientation(self.body, [0, 0, 0], quat)
         self.client.resetBaseVelocity(self.body, [0, 0, 0], [0, 0, 0])
         for j in self._joints:
@@ -121,7 +142,7 @@ class FreeFloatingSimulator:
         """H* (7x7) of the simulated robot: Schur complement of the base block of pybullet's
         mass matrix (whose velocity order is [w_base, v_base, qdot])."""
         q, _ = self.joint_states()
-        mass = np.array(p.calculateMassMatrix(self.body, q.tolist(), physicsClientId=self._cid))
+        mass = np.array(p.calculateMassMatrix(self.body, q.tolist(), physicsClientId=self.client_id))
         m_bb, m_bm = mass[:6, :6], mass[:6, 6:]
         return mass[6:, 6:] - m_bm.T @ np.linalg.solve(m_bb, m_bm)
 
@@ -131,10 +152,12 @@ class FreeFloatingSimulator:
         The hot path of every env: raw pybullet calls with the client id (the BulletClient
         wrapper costs about 1.5 us a call) and the torque limit checked on Python floats.
         """
+        if not isinstance(substeps, int | np.integer) or substeps < 1:
+            raise ValueError(f"substeps must be a positive integer, got {substeps!r}")
         cmd, self.last_command_scale = scale_to_limit(check_vector(qdot_cmd, self.dof, "qdot_cmd"),
                                                       self.velocity_limit)
         gain = self.joint_space_inertia() / self.dt
-        body, joints, cid, limits = self.body, self._joints, self._cid, self._torque_limit_list
+        body, joints, cid, limits = self.body, self._joints, self.client_id, self._torque_limit_list
         torque_scale = 1.0
         for _ in range(substeps):
             qdot = np.array([s[1] for s in p.getJointStates(body, joints, physicsClientId=cid)])
@@ -150,7 +173,7 @@ class FreeFloatingSimulator:
     # ------------------------------------------------------------------ state readers
     def joint_states(self) -> tuple[np.ndarray, np.ndarray]:
         """Joint angles (rad) and rates (rad/s)."""
-        states = p.getJointStates(self.body, self._joints, physicsClientId=self._cid)
+        states = p.getJointStates(self.body, self._joints, physicsClientId=self.client_id)
         return np.array([s[0] for s in states]), np.array([s[1] for s in states])
 
     def base_pose(self) -> tuple[np.ndarray, np.ndarray]:
@@ -160,8 +183,8 @@ class FreeFloatingSimulator:
 
     def base_twist(self) -> tuple[np.ndarray, np.ndarray]:
         """Base CoM linear velocity and base angular velocity, both in world coordinates."""
-        v, w = self.client.getBaseVelocity(self.body)
-        return np.array(v), np.array(w)
+        v_world, w_world = self.client.getBaseVelocity(self.body)
+        return np.array(v_world), np.array(w_world)
 
     def base_angular_velocity_base(self) -> np.ndarray:
         """Base angular velocity in base-frame coordinates (what eq. 3 predicts)."""
@@ -188,19 +211,19 @@ class FreeFloatingSimulator:
     def momentum(self) -> tuple[np.ndarray, np.ndarray]:
         """Total linear momentum and angular momentum about the world origin, world coordinates,
         summed over the base and the links from their CoM states."""
-        pos, rot = self.base_pose()
-        v, w = self.base_twist()
-        bodies = [(self.params.base, pos, rot, v, w)]
+        p_base_world, rot_base_world = self.base_pose()
+        v_base_world, w_base_world = self.base_twist()
+        bodies = [(self.params.base, p_base_world, rot_base_world, v_base_world, w_base_world)]
         states = self.client.getLinkStates(self.body, self._joints, computeLinkVelocity=True,
                                            computeForwardKinematics=True)
         for link, s in zip(self.params.links, states, strict=True):
             bodies.append((link, np.array(s[0]), quaternion_to_matrix(s[1]), np.array(s[6]), np.array(s[7])))
-        linear, angular = np.zeros(3), np.zeros(3)
-        for link, r_com, r_mat, v_com, w_link in bodies:
-            inertia = r_mat @ np.diag(link.inertia_diag) @ r_mat.T
-            linear += link.mass * v_com
-            angular += inertia @ w_link + np.cross(r_com, link.mass * v_com)
-        return linear, angular
+        linear_world, angular_world = np.zeros(3), np.zeros(3)
+        for link, p_com_world, rot_world, v_com_world, w_world in bodies:
+            inertia_world = rot_world @ np.diag(link.inertia_diag) @ rot_world.T
+            linear_world += link.mass * v_com_world
+            angular_world += inertia_world @ w_world + np.cross(p_com_world, link.mass * v_com_world)
+        return linear_world, angular_world
 
     # ------------------------------------------------------------------ contact
     def clearance(self, max_distance: float = 1.0) -> float:
@@ -241,6 +264,7 @@ class FreeFloatingSimulator:
         if self._client is not None:
             self._client.disconnect()
             self._client = None
+            self._cid = -1
 
     def __enter__(self) -> FreeFloatingSimulator:
         return self

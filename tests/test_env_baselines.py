@@ -71,10 +71,13 @@ def test_three_phase_ptp_meets_the_ratios(paper_runs: dict) -> None:
     assert three_phase.success and interpolation.success
     assert three_phase.final_task_error <= 1.0
     assert three_phase.peak_base_deviation_deg <= 0.6 * interpolation.peak_base_deviation_deg
+    compared = 0
     for ours, theirs in zip(three_phase.peak_base_deviation_deg_xyz, interpolation.peak_base_deviation_deg_xyz,
                             strict=True):
         if theirs > 1.0:
             assert ours <= 0.65 * theirs
+            compared += 1
+    assert compared >= 1
 
 
 @pytest.mark.parametrize("name", ["conventional", "joint_interpolation"])

@@ -8,6 +8,7 @@ import os
 import subprocess
 import sys
 import tempfile
+import warnings
 from pathlib import Path
 
 import gymnasium as gym
@@ -59,8 +60,9 @@ def test_make_with_module_prefix_needs_no_import() -> None:
 
 
 def test_gymnasium_and_sb3_checkers_pass(env_id: str) -> None:
-    with gym.make(env_id) as env:
-        gym_check_env(env.unwrapped, skip_render_check=True)
+    with gym.make(env_id, render_mode="rgb_array", width=64, height=48) as env, warnings.catch_warnings():
+        warnings.simplefilter("error")  # a checker's warning fails the test
+        gym_check_env(env.unwrapped)
         sb3_check_env(env.unwrapped, warn=True)
 
 
@@ -195,7 +197,7 @@ def test_driving_into_the_base_is_detected_and_terminates() -> None:
         assert terminated and info["collision"] and not info["is_success"]
 
 
-def test_contact_at_reset_is_reported() -> None:
+def test_contact_of_a_pose_is_detected_without_stepping() -> None:
     with gym.make("rn_gym/Deploy-v0") as env:
         env.reset(seed=0, options=PAPER)
         sim = env.unwrapped.sim
@@ -243,7 +245,8 @@ def test_bad_actions_raise_before_reaching_the_simulator(action: object) -> None
         np.testing.assert_array_equal(env.unwrapped.sim.joint_states()[0], q_before)
 
 
-@pytest.mark.parametrize("options", [{"start": "paper"}, {"scenario": "papr"}, {"scenario": "paper", "seed": 1}])
+@pytest.mark.parametrize("options", [{"start": "paper"}, {"scenario": "papr"}, {"scenario": "paper", "seed": 1},
+                                     "paper"])
 def test_bad_reset_options_raise(options: dict) -> None:
     with gym.make("rn_gym/Inspect-v0") as env, pytest.raises(ValueError, match="option"):
         env.reset(seed=0, options=options)
@@ -255,6 +258,7 @@ def test_bad_reset_options_raise(options: dict) -> None:
     {"task_weight": -1.0}, {"attitude_weight": -0.1}, {"action_weight": -0.01}, {"residual_scale": -0.2},
     {"max_base_deviation_deg": 0.0}, {"max_base_deviation_deg": -1.0}, {"model_error": -0.1}, {"model_error": 1.0},
     {"action_mode": "torque"}, {"render_mode": "human"}, {"camera": "wrist"}, {"width": 0},
+    {"physics_hz": "240"}, {"task_weight": None}, {"model_error": True},
 ])
 def test_bad_constructor_arguments_raise(kwargs: dict) -> None:
     with pytest.raises(ValueError):
@@ -310,7 +314,7 @@ def test_crashing_never_pays_more_than_holding_still() -> None:
             while not done:
                 _, reward, terminated, truncated, info = env.step(np.array(action, np.float32))
                 returns[name] += reward
-                assert reward == pytest.approx(info["reward_task"] + info["reward_attitude"] + info["reward_action"])
+                assert reward == info["reward_task"] + info["reward_attitude"] + info["reward_action"]
                 done = terminated or truncated
             assert info["collision"] == (name == "crash")
     assert returns["crash"] < returns["hold"]

@@ -58,6 +58,8 @@ def test_eq3_predicts_the_simulated_base_rate(free_motion: dict, hz: float) -> N
 
 @pytest.mark.parametrize("hz", [240.0, 1000.0])
 def test_total_angular_momentum_stays_near_zero(free_motion: dict, hz: float) -> None:
+    """At joint rates up to 0.1 rad/s; the error grows with dt times the rate (at 0.2 rad/s,
+    240 Hz gives about 1.3e-3: see the README)."""
     assert free_motion[hz]["clearance"] > 0.02
     assert free_motion[hz]["momentum"] < 1e-3
 
@@ -112,6 +114,18 @@ def test_servo_tracks_and_scales_commands_as_a_whole(sim_240: FreeFloatingSimula
     assert sim_240.last_command_scale == pytest.approx(1.0 / (100 * 0.2 / 1.0))
 
 
+def test_a_saturated_servo_keeps_the_command_direction(sim_240: FreeFloatingSimulator) -> None:
+    """From rest, a 0.8 rad/s command needs far more than the torque limit in one 240 Hz step:
+    the torque is scaled as a whole, so the joint rates move along the command (and a
+    reactionless command stays reactionless)."""
+    sim_240.reset(Q0)
+    cmd = np.array([0.8, -0.6, 0.4, 0.3, -0.2, 0.5, 0.7])
+    sim_240.step(cmd, 1)
+    assert sim_240.last_torque_scale < 0.5
+    qdot = sim_240.joint_states()[1]
+    assert qdot @ cmd / (np.linalg.norm(qdot) * np.linalg.norm(cmd)) > 1 - 1e-4
+
+
 def test_attitude_deviation_is_a_rotation_vector_in_the_reference_frame(sim_240: FreeFloatingSimulator) -> None:
     reference = axis_angle_matrix(np.array([1.0, 0.0, 0.0]), 0.3)
     sim_240.reset(Q0, base_rotation=reference @ axis_angle_matrix(np.array([0.0, 0.0, 1.0]), np.radians(0.05)))
@@ -146,3 +160,28 @@ def test_close_twice_is_harmless() -> None:
     sim.close()
     with pytest.raises(RuntimeError, match="closed"):
         sim.reset(Q0)
+
+
+def test_a_closed_simulator_cannot_drive_the_world_that_reuses_its_id() -> None:
+    closed = FreeFloatingSimulator()
+    closed.close()
+    with FreeFloatingSimulator() as other:
+        other.reset(Q0)
+        for call in (lambda: closed.step(np.full(7, 0.1), 2), closed.joint_states, closed.joint_space_inertia):
+            with pytest.raises(RuntimeError, match="closed"):
+                call()
+        np.testing.assert_array_equal(other.joint_states()[0], Q0)
+
+
+@pytest.mark.parametrize("bad", [np.zeros((3, 3)), np.diag([1.0, 1.0, -1.0]), np.eye(2), "identity",
+                                 np.full((3, 3), np.nan)])
+def test_bad_base_rotations_are_refused(sim_240: FreeFloatingSimulator, bad: object) -> None:
+    with pytest.raises(ValueError, match="base_rotation"):
+        sim_240.reset(Q0, base_rotation=bad)
+
+
+@pytest.mark.parametrize("bad", [0, -3, 2.5])
+def test_bad_substeps_are_refused(sim_240: FreeFloatingSimulator, bad: object) -> None:
+    sim_240.reset(Q0)
+    with pytest.raises(ValueError, match="substeps"):
+        sim_240.step(np.zeros(7), bad)  # type: ignore[arg-type]

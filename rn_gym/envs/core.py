@@ -73,7 +73,7 @@ def read_state(sim: FreeFloatingSimulator, t: float) -> RobotState:
     q, qdot = sim.joint_states()
     base_position, base_rotation = sim.base_pose()
     tool_position, tool_rotation = sim.tool_pose()
-    return RobotState(t, q, qdot, base_position, base_rotation, base_rotation.T @ sim.base_twist()[1],
+    return RobotState(t, q, qdot, base_position, base_rotation, sim.base_angular_velocity_base(),
                       tool_position, tool_rotation, np.degrees(rotation_vector(base_rotation)))
 
 
@@ -167,16 +167,21 @@ class ObservationLayout:
         return len(self.high)
 
 
+def _is_number(value: object) -> bool:
+    return isinstance(value, int | float | np.integer | np.floating) and not isinstance(value, bool) \
+        and bool(np.isfinite(value))
+
+
 def _check_nonnegative(**values: float) -> None:
     for name, value in values.items():
-        if not np.isfinite(value) or value < 0:
-            raise ValueError(f"{name} must be a finite number >= 0, got {value}")
+        if not _is_number(value) or value < 0:
+            raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
 
 
 def _check_positive(**values: float) -> None:
     for name, value in values.items():
-        if not np.isfinite(value) or value <= 0:
-            raise ValueError(f"{name} must be a finite number > 0, got {value}")
+        if not _is_number(value) or value <= 0:
+            raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
 
 
 class SpaceRobotEnv(gym.Env[np.ndarray, np.ndarray]):
@@ -300,7 +305,9 @@ class SpaceRobotEnv(gym.Env[np.ndarray, np.ndarray]):
     # ------------------------------------------------------------------ parts
     def _parse_options(self, options: dict[str, Any] | None) -> bool:
         """Whether the episode is the paper's scenario (``options={"scenario": "paper"}``)."""
-        options = options or {}
+        options = {} if options is None else options
+        if not isinstance(options, dict):
+            raise ValueError(f"reset options must be a dict such as {{'scenario': 'paper'}}, got {options!r}")
         unknown = set(options) - {"scenario"}
         if unknown:
             raise ValueError(f"unknown reset options {sorted(unknown)}; the only option is 'scenario'")
