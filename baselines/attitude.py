@@ -23,6 +23,7 @@ from rn_gym.limits import scale_to_limit
 from rn_gym.model import SpaceRobotModel
 from rn_gym.reaction_null_space import (
     INSPECTION_SPLIT,
+    JACOBIAN_GUARD,
     GuardedInverse,
     JointSplit,
     extended_jacobian_rates,
@@ -65,7 +66,7 @@ class ConventionalWrist(AttitudeController):
 
     def rates(self, q: np.ndarray, w_cmd_base: np.ndarray) -> tuple[np.ndarray, tuple[GuardedInverse, ...]]:
         _, jw_star = self.model.generalized_jacobian(q)
-        inverse = guarded_pinv(jw_star[:, list(WRIST)], "wrist Jw*")
+        inverse = guarded_pinv(jw_star[:, list(WRIST)], "wrist Jw*", JACOBIAN_GUARD)
         qdot = np.zeros(self.model.dof)
         qdot[list(WRIST)] = inverse.matrix @ w_cmd_base
         return qdot, (inverse,)

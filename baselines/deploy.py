@@ -23,8 +23,9 @@ import numpy as np
 from rn_gym.baselines.controller import Controller
 from rn_gym.control_input import ControlInput
 from rn_gym.model import SpaceRobotModel
-from rn_gym.reaction_null_space import null_space_direction
+from rn_gym.reaction_null_space import INERTIA_GUARD, null_space_direction
 from rn_gym.time_scaling import quintic
+from rn_gym.validation import check_positive
 
 DEPLOY_JOINTS = (0, 1, 2, 3)  # joints 1-4, 0-based
 STOP_FRACTION = 0.02  # stop once the speed profile is below this fraction of joint_speed
@@ -44,8 +45,8 @@ class RNSDeploy(Controller):
             raise ValueError(f"joint_speed must be in (0, {limit}] rad/s, got {joint_speed}")
         self.model = model
         self.joint_speed = joint_speed
-        self.ramp_s = ramp_s
-        self.r_slow = r_slow
+        self.ramp_s = check_positive(ramp_s, "ramp_s")
+        self.r_slow = check_positive(r_slow, "r_slow")
         self._direction_prev: np.ndarray | None = None
         self.stopped: str | None = None
 
@@ -76,7 +77,8 @@ class RNSDeploy(Controller):
         _, m_wm = self.model.interference_inertia(q)
         direction, sigma_min = null_space_direction(m_wm[:, list(DEPLOY_JOINTS)])
         if direction is None:
-            self.stopped = self.last_fallback = f"M~wmD sigma_min {sigma_min:.3g} near singular: stop"
+            self.stopped = self.last_fallback = (
+                f"M~wmD sigma_min {sigma_min:.3g} < {INERTIA_GUARD.threshold:g} {INERTIA_GUARD.unit}: stop")
             return None
         reference = self._direction_prev
         if reference is None:  # first step: the sign that takes the tool away from the base

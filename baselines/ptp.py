@@ -20,10 +20,12 @@ from rn_gym.control_input import ControlInput
 from rn_gym.joint_paths import JointPath, quintic_path, reactionless_fold
 from rn_gym.limits import scale_to_limit
 from rn_gym.model import SpaceRobotModel
+from rn_gym.validation import check_positive
 
 K_JOINT = 2.0
 """Joint-space feedback gain (1/s) of the path trackers."""
 
+PHASES = ("fold", "transfer", "unfold")  # the phases of ThreePhasePTP, in order
 
 
 class PathTracker(Controller):
@@ -33,7 +35,7 @@ class PathTracker(Controller):
     def __init__(self, model: SpaceRobotModel, duration: float = 30.0) -> None:
         super().__init__()
         self.model = model
-        self.duration = duration
+        self.duration = check_positive(duration, "duration")
         self.velocity_limit = np.array(model.params.joint_velocity_limit, dtype=float)
         self.phases: list[JointPath] = []
 
@@ -81,8 +83,14 @@ class ThreePhasePTP(PathTracker):
     def __init__(self, model: SpaceRobotModel, duration: float = 30.0, q4_fold: float = 0.0,
                  phase_durations: tuple[float, float, float] | None = None) -> None:
         super().__init__(model, duration)
-        self.q4_fold = q4_fold
-        self.phase_durations = phase_durations or (duration / 3,) * 3
+        if not np.isfinite(q4_fold):
+            raise ValueError(f"q4_fold must be finite, got {q4_fold}")
+        self.q4_fold = float(q4_fold)
+        durations = (duration / 3,) * 3 if phase_durations is None else tuple(phase_durations)
+        if len(durations) != len(PHASES):
+            raise ValueError(f"phase_durations needs the {', '.join(PHASES)} durations, got {durations}")
+        self.phase_durations = tuple(check_positive(d, f"{phase} duration")
+                                     for phase, d in zip(PHASES, durations, strict=True))
         if not np.isclose(sum(self.phase_durations), duration):
             raise ValueError(f"phase durations {self.phase_durations} do not add up to {duration} s")
 

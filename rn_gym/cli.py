@@ -67,8 +67,8 @@ def _render(args: argparse.Namespace) -> None:
     import matplotlib.pyplot as plt
     import numpy as np
 
-    from rn_gym.model import check_vector
     from rn_gym.simulator import FreeFloatingSimulator
+    from rn_gym.validation import check_vector
 
     q = np.radians(check_vector(args.q_deg, 7, "--q-deg"))
     with FreeFloatingSimulator() as sim:

@@ -10,6 +10,7 @@ import numpy as np
 from rn_gym.model import SpaceRobotModel
 from rn_gym.reaction_null_space import FOLD_SPLIT, partitioned_compensation
 from rn_gym.time_scaling import quintic
+from rn_gym.validation import check_positive
 
 PLAN_STEP_S = 0.01  # sampling (and RK4) step of the planned paths (s)
 
@@ -39,6 +40,7 @@ class JointPath:
 def quintic_path(q_from: np.ndarray, q_to: np.ndarray, t_start: float, duration: float,
                  step: float = PLAN_STEP_S) -> JointPath:
     """Straight joint-space line with quintic time scaling, sampled every ``step`` s."""
+    check_positive(duration, "duration")
     times = np.linspace(0.0, duration, round(duration / step) + 1)
     scaling = np.array([quintic(t, duration) for t in times])
     delta = q_to - q_from
@@ -49,6 +51,7 @@ def reactionless_fold(model: SpaceRobotModel, q_from: np.ndarray, q4_fold: float
                       step: float = PLAN_STEP_S) -> JointPath:
     """Reactionless fold from ``q_from`` over [0, duration]: joint 4 on a quintic to
     ``q4_fold``, joints 1-3 by eq. (5), wrist fixed; integrated on the analytic model (RK4)."""
+    check_positive(duration, "duration")
     j4 = FOLD_SPLIT.independent[0]
     delta4 = q4_fold - q_from[j4]
     fallbacks: set[str] = set()

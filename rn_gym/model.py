@@ -17,22 +17,10 @@ import pinocchio as pin
 
 from rn_gym.params import DEFAULT_ROBOT, RobotParams
 from rn_gym.urdf import write_urdf
+from rn_gym.validation import check_vector
 
 _NB = 6  # free-flyer velocity size (pinocchio: linear first, then angular)
 _LIN, _ANG = slice(0, 3), slice(3, 6)
-
-
-def check_vector(x: object, n: int, name: str) -> np.ndarray:
-    """``x`` as a float array of shape (n,); ``ValueError`` naming what was wrong otherwise."""
-    try:
-        arr = np.asarray(x, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be {n} numbers, got {type(x).__name__}: {exc}") from None
-    if arr.shape != (n,):
-        raise ValueError(f"{name} must have shape ({n},), got {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} must be finite, got {arr}")
-    return arr
 
 
 def skew(v: np.ndarray) -> np.ndarray:

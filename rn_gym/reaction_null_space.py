@@ -4,17 +4,29 @@ and the paper's partitions of the joints into independent and dependent ones.
 All matrices are in base-frame coordinates, as :class:`rn_gym.model.SpaceRobotModel` gives them.
 
 Guarded inverses. Every matrix these laws invert goes through :func:`guarded_pinv`, which watches
-its smallest singular value ``sigma_min``. While ``sigma_min >= SIGMA_GUARD`` the exact
-Moore-Penrose pseudo-inverse is used, so the command is reactionless to rounding. Below it the
-inverse switches to damped least squares, ``A^T (A A^T + DLS_DAMPING^2 E)^-1``, which stays
-bounded (gain at most ``1 / (2 DLS_DAMPING)`` per singular direction) and is reported in
+its smallest singular value ``sigma_min`` against a :class:`Guard` stated in that matrix's own
+units. While ``sigma_min >= guard.threshold`` the exact Moore-Penrose pseudo-inverse is used, so
+the command is reactionless to rounding. Below it the inverse switches to damped least squares,
+``A^T (A A^T + d^2 E)^-1`` with the damping ``d`` equal to the threshold, which stays bounded
+(gain at most ``1 / (2 d)`` per singular direction) and is reported in
 ``GuardedInverse.fallback``; the command then keeps a small reaction along the near-singular
 direction instead of blowing up. Controllers that follow a null-space *direction*
 (:func:`null_space_direction`) stop instead, since a degenerate null space has no direction.
 
-Units: ``M~wm`` is in N m s per rad/s, the Jacobians in (rad/s) per (rad/s); a single guard
-threshold serves both because every matrix inverted here is compared with its own scale of
-about 1 to 500 in those units at regular configurations (see ``rn-gym analyze``).
+The two guards (figures from 300 random configurations of the default robot):
+
+- :data:`JACOBIAN_GUARD`, 0.05 (rad/s per rad/s), for angular Jacobians and eq. (8)'s effective
+  Jacobian: their columns have unit scale (largest singular value about 1.3), so 0.05 is 4% of
+  it; the wrist singularity (joint 6 at 90 deg) gives 0.
+- :data:`INERTIA_GUARD`, 0.5 N m s, for ``M~wm`` and its column blocks ``M~wmD``: their largest
+  singular value is 50 to 800 N m s, but the smallest one belongs to the arm's slender axis and is
+  1 to 30 N m s at regular configurations (1st percentile 1.3 for joints 1-4); below 0.5 N m s
+  cancelling 1 N m s would take more than 2 rad/s of the dependent joints. The wrist alone
+  (about 0.03 N m s, link 7's axial inertia) is below it.
+
+Eq. (7) stacks both kinds of rows; ``M~wm`` is divided by :data:`INERTIA_PER_JACOBIAN_GUARD`
+(10 N m s) first, so that the Jacobian guard on the stack means "Jw within 0.05 and M~wm within
+0.5 N m s along one joint direction". Row scaling does not change the exact solution of eq. (7).
 """
 
 from __future__ import annotations
@@ -23,11 +35,20 @@ from dataclasses import dataclass
 
 import numpy as np
 
-SIGMA_GUARD = 0.05
-"""Smallest singular value below which an inverse is treated as singular (matrix units)."""
 
-DLS_DAMPING = 0.05
-"""Damping (matrix units) of the damped-least-squares fallback."""
+@dataclass(frozen=True)
+class Guard:
+    """Smallest singular value below which a matrix is treated as singular, in the matrix's
+    units; also the damping of its damped-least-squares fallback."""
+
+    threshold: float
+    unit: str
+
+
+JACOBIAN_GUARD = Guard(0.05, "rad/s per rad/s")
+INERTIA_GUARD = Guard(0.5, "N m s")
+INERTIA_PER_JACOBIAN_GUARD = INERTIA_GUARD.threshold / JACOBIAN_GUARD.threshold
+"""Scale (N m s) dividing ``M~wm`` in eq. (7)'s stacked matrix, so one guard watches both blocks."""
 
 N_DEPENDENT_MIN = 3  # eq. (5) cancels a 3-D reaction: at least 3 dependent joints
 
@@ -42,18 +63,18 @@ class GuardedInverse:
     fallback: str | None
 
 
-def guarded_pinv(a: np.ndarray, what: str, sigma_guard: float = SIGMA_GUARD,
-                 damping: float = DLS_DAMPING) -> GuardedInverse:
+def guarded_pinv(a: np.ndarray, what: str, guard: Guard) -> GuardedInverse:
     """Right pseudo-inverse of ``a`` (m x n, m <= n, full row rank expected), damped least
-    squares when its smallest singular value is below ``sigma_guard``."""
+    squares when its smallest singular value is below ``guard.threshold``."""
     if a.shape[0] > a.shape[1]:
         raise ValueError(f"guarded_pinv inverts square or wide matrices, got {a.shape}")
     u, s, vt = np.linalg.svd(a, full_matrices=False)
     sigma_min = float(s[-1])
-    if sigma_min >= sigma_guard:
+    if sigma_min >= guard.threshold:
         return GuardedInverse(vt.T @ np.diag(1.0 / s) @ u.T, sigma_min, None)
-    gains = s / (s**2 + damping**2)
-    fallback = f"{what}: sigma_min {sigma_min:.3g} < {sigma_guard:g}, damped least squares ({damping:g})"
+    gains = s / (s**2 + guard.threshold**2)
+    fallback = (f"{what}: sigma_min {sigma_min:.3g} < {guard.threshold:g} {guard.unit}, "
+                f"damped least squares ({guard.threshold:g})")
     return GuardedInverse(vt.T @ np.diag(gains) @ u.T, sigma_min, fallback)
 
 
@@ -85,13 +106,13 @@ class JointSplit:
 
 def reaction_null_space_projector(m_wm: np.ndarray) -> tuple[np.ndarray, GuardedInverse]:
     """Eq. (4): ``P_RNS = E - M~wm^+ M~wm``; any ``P_RNS qdot_a`` is reactionless."""
-    inverse = guarded_pinv(m_wm, "M~wm (eq. 4)")
+    inverse = guarded_pinv(m_wm, "M~wm (eq. 4)", INERTIA_GUARD)
     return np.eye(m_wm.shape[1]) - inverse.matrix @ m_wm, inverse
 
 
 def compensation_map(m_wm: np.ndarray, split: JointSplit) -> tuple[np.ndarray, GuardedInverse]:
     """Eq. (5) as a matrix: ``qdot_D = K qdot_I`` with ``K = -M~wmD^+ M~wmI``."""
-    inverse = guarded_pinv(m_wm[:, list(split.dependent)], "M~wmD (eq. 5)")
+    inverse = guarded_pinv(m_wm[:, list(split.dependent)], "M~wmD (eq. 5)", INERTIA_GUARD)
     return -inverse.matrix @ m_wm[:, list(split.independent)], inverse
 
 
@@ -105,8 +126,11 @@ def partitioned_compensation(m_wm: np.ndarray, split: JointSplit, qdot_independe
 
 def extended_jacobian_rates(jw: np.ndarray, m_wm: np.ndarray, w_ref_base: np.ndarray
                             ) -> tuple[np.ndarray, GuardedInverse]:
-    """Eq. (7): ``qdot = [Jw; M~wm]^+ [w_ref; 0]``, tool angular velocity with zero reaction."""
-    inverse = guarded_pinv(np.vstack([jw, m_wm]), "[Jw; M~wm] (eq. 7)")
+    """Eq. (7): ``qdot = [Jw; M~wm]^+ [w_ref; 0]``, tool angular velocity with zero reaction.
+
+    The inverse returned is that of ``[Jw; M~wm / INERTIA_PER_JACOBIAN_GUARD]``, dimensionless."""
+    stacked = np.vstack([jw, m_wm / INERTIA_PER_JACOBIAN_GUARD])
+    inverse = guarded_pinv(stacked, f"[Jw; M~wm / {INERTIA_PER_JACOBIAN_GUARD:g} N m s] (eq. 7)", JACOBIAN_GUARD)
     return inverse.matrix @ np.concatenate([w_ref_base, np.zeros(3)]), inverse
 
 
@@ -118,20 +142,20 @@ def inspection_rates(jw: np.ndarray, m_wm: np.ndarray, split: JointSplit, w_ref_
     """
     k, inverse_d = compensation_map(m_wm, split)
     jw_effective = jw[:, list(split.independent)] + jw[:, list(split.dependent)] @ k
-    inverse_i = guarded_pinv(jw_effective, "JwI - JwD M~wmD^+ M~wmI (eq. 8)")
+    inverse_i = guarded_pinv(jw_effective, "JwI - JwD M~wmD^+ M~wmI (eq. 8)", JACOBIAN_GUARD)
     qdot_independent = inverse_i.matrix @ w_ref_base
     return split.full(m_wm.shape[1], qdot_independent, k @ qdot_independent), (inverse_d, inverse_i)
 
 
 def null_space_direction(m_wm_d: np.ndarray) -> tuple[np.ndarray | None, float]:
     """Unit basis vector of the 1-D null space of a 3x4 ``M~wmD`` (paper 4.2), and the smallest
-    nonzero singular value; ``None`` when that value is below ``SIGMA_GUARD`` (the null space
+    nonzero singular value; ``None`` when that value is below ``INERTIA_GUARD`` (the null space
     is then 2-D or nearly so and has no single direction: the caller stops)."""
     if m_wm_d.shape[0] + 1 != m_wm_d.shape[1]:
         raise ValueError(f"a 1-D null space needs a 3x4 matrix, got {m_wm_d.shape}")
     _, s, vt = np.linalg.svd(m_wm_d)
     sigma_min = float(s[-1])
-    return (vt[-1] if sigma_min >= SIGMA_GUARD else None), sigma_min
+    return (vt[-1] if sigma_min >= INERTIA_GUARD.threshold else None), sigma_min
 
 
 def fallback_text(*inverses: GuardedInverse) -> str | None:

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import itertools
 import json
+import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -243,6 +244,7 @@ def run(out: Path) -> dict[str, dict[str, dict]]:
     import matplotlib
 
     matplotlib.use("Agg")
+    start = time.perf_counter()
     out.mkdir(parents=True, exist_ok=True)
     model = SpaceRobotModel.default()
     with FreeFloatingSimulator(physics_hz=PHYSICS_HZ) as sim:
@@ -254,4 +256,5 @@ def run(out: Path) -> dict[str, dict[str, dict]]:
     (out / "results.md").write_text(results_table(metrics, recordings))
     for path in [*figures, out / "metrics.json", out / "results.md"]:
         print(f"wrote {path}")
+    print(f"reproduce finished in {time.perf_counter() - start:.1f} s")
     return metrics

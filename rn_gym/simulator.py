@@ -27,10 +27,10 @@ import pybullet as p
 from pybullet_utils.bullet_client import BulletClient
 
 from rn_gym.limits import scale_to_limit
-from rn_gym.model import check_vector
 from rn_gym.params import DEFAULT_ROBOT, RobotParams
 from rn_gym.rotations import matrix_to_quaternion, quaternion_to_matrix, rotation_vector
 from rn_gym.urdf import urdf_file
+from rn_gym.validation import check_rotation, check_vector
 
 BASE = -1  # pybullet's link index of the base
 
@@ -47,19 +47,6 @@ def _stdout_silenced() -> Iterator[None]:
     finally:
         os.dup2(saved, 1)
         os.close(saved)
-
-
-def check_rotation(rotation: object, name: str = "base_rotation") -> np.ndarray:
-    """``rotation`` as a 3x3 rotation matrix; ``ValueError`` unless orthonormal with det +1."""
-    try:
-        matrix = np.asarray(rotation, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a 3x3 rotation matrix, got {type(rotation).__name__}") from None
-    if matrix.shape != (3, 3) or not np.all(np.isfinite(matrix)):
-        raise ValueError(f"{name} must be a finite 3x3 matrix, got shape {matrix.shape}")
-    if not np.allclose(matrix @ matrix.T, np.eye(3), atol=1e-9) or np.linalg.det(matrix) < 0:
-        raise ValueError(f"{name} must be a rotation matrix (orthonormal, det +1), got {matrix.tolist()}")
-    return matrix
 
 
 class FreeFloatingSimulator:

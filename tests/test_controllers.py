@@ -12,6 +12,7 @@ import pytest
 
 from rn_gym.baselines import CONTROLLERS, ControlInput, ThreePhasePTP
 from rn_gym.model import SpaceRobotModel
+from rn_gym.reaction_null_space import JointSplit
 from rn_gym.reproduce import PHYSICS_HZ, run_all
 from rn_gym.scenario_runner import Recording
 from rn_gym.scenarios import paper_scenarios
@@ -35,6 +36,29 @@ def test_registry_names() -> None:
     assert set(CONTROLLERS) == {"conventional", "extended_jacobian", "rns_inspection", "rns_deploy",
                                 "joint_interpolation", "three_phase"}
     assert all(cls.name == name for name, cls in CONTROLLERS.items())
+
+
+@pytest.mark.parametrize(("name", "options", "match"), [
+    ("rns_deploy", {"joint_speed": 0.0}, "joint_speed"),
+    ("rns_deploy", {"joint_speed": np.nan}, "joint_speed"),
+    ("rns_deploy", {"joint_speed": 2.0}, "joint_speed"),  # above the joints' 1 rad/s limit
+    ("rns_deploy", {"ramp_s": 0.0}, "ramp_s"),
+    ("rns_deploy", {"ramp_s": np.inf}, "ramp_s"),
+    ("rns_deploy", {"r_slow": -0.3}, "r_slow"),
+    ("rns_deploy", {"r_slow": np.nan}, "r_slow"),
+    ("joint_interpolation", {"duration": 0.0}, "duration"),
+    ("joint_interpolation", {"duration": np.nan}, "duration"),
+    ("three_phase", {"duration": -30.0}, "duration"),
+    ("three_phase", {"q4_fold": np.inf}, "q4_fold"),
+    ("three_phase", {"phase_durations": (10.0, 0.0, 20.0)}, "transfer duration"),
+    ("three_phase", {"phase_durations": (np.inf, 10.0, 10.0)}, "fold duration"),
+    ("three_phase", {"phase_durations": (15.0, 15.0)}, "fold, transfer, unfold"),
+    ("three_phase", {"phase_durations": (10.0, 10.0, 5.0)}, "add up"),
+    ("rns_inspection", {"split": JointSplit((3,), (0, 1, 2))}, "3 independent"),
+])
+def test_constructor_arguments_validated(model: SpaceRobotModel, name: str, options: dict, match: str) -> None:
+    with pytest.raises(ValueError, match=match):
+        CONTROLLERS[name](model, **options)
 
 
 # ---------------------------------------------------------------------- inspection (paper 4.1)

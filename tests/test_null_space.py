@@ -1,14 +1,23 @@
-"""Reaction null-space tools (eqs. 4, 5, 7, 8) and their guarded inverses (issue 3)."""
+"""Reaction null-space tools (eqs. 4, 5, 7, 8), their guarded inverses (issue 3), and the
+reactionless controllers' commands at random and at near-singular configurations."""
 
 from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
-from rn_gym.baselines import CONTROLLERS, ControlInput
+from rn_gym.baselines import CONTROLLERS, ControlInput, Controller, RNSDeploy, RNSInspection
+from rn_gym.baselines.deploy import DEPLOY_JOINTS
 from rn_gym.model import SpaceRobotModel
 from rn_gym.reaction_null_space import (
-    SIGMA_GUARD,
+    FOLD_SPLIT,
+    INERTIA_GUARD,
+    INSPECTION_SPLIT,
+    JACOBIAN_GUARD,
+    Guard,
     JointSplit,
     extended_jacobian_rates,
     guarded_pinv,
@@ -19,8 +28,8 @@ from rn_gym.reaction_null_space import (
 )
 from rn_gym.scenarios import paper_scenarios
 
-REACTION_RATIO_MAX = 1e-9  # issue 3: ||M~wm qdot|| / ||qdot|| away from singularities
-REGULAR_SIGMA = 1.0  # "away from singularities": every inverted matrix has sigma_min >= this
+REACTION_RATIO_MAX = 1e-9  # issue 3: ||M~wm qdot|| / ||qdot|| (N m s) away from singularities
+REGULAR_MARGIN = 2.0  # "away from singularities": every inverted matrix has sigma_min >= this x its guard
 N_SAMPLES = 60
 
 
@@ -46,6 +55,10 @@ def sigma_min(a: np.ndarray) -> float:
     return float(np.linalg.svd(a, compute_uv=False)[-1])
 
 
+def regular(sigma: float, guard: Guard) -> bool:
+    return sigma >= REGULAR_MARGIN * guard.threshold
+
+
 def test_projector_eq4_is_reactionless(model: SpaceRobotModel, rng: np.random.Generator) -> None:
     for q in random_configurations(rng, N_SAMPLES):
         _, m_wm = model.interference_inertia(q)
@@ -61,7 +74,7 @@ def test_partitioned_compensation_eq5_any_split(model: SpaceRobotModel, rng: np.
     for q in random_configurations(rng, N_SAMPLES):
         split = random_split(rng, model.dof)
         _, m_wm = model.interference_inertia(q)
-        if sigma_min(m_wm[:, list(split.dependent)]) < REGULAR_SIGMA:
+        if not regular(sigma_min(m_wm[:, list(split.dependent)]), INERTIA_GUARD):
             continue
         qdot_independent = rng.normal(size=len(split.independent))
         qdot, inverse = partitioned_compensation(m_wm, split, qdot_independent)
@@ -75,16 +88,22 @@ def test_partitioned_compensation_eq5_any_split(model: SpaceRobotModel, rng: np.
 
 
 def test_extended_jacobian_eq7_tracks_and_is_reactionless(model: SpaceRobotModel, rng: np.random.Generator) -> None:
+    """Also: dividing M~wm's rows by the guard scale leaves eq. (7)'s exact solution unchanged."""
+    checked = 0
     for q in random_configurations(rng, N_SAMPLES):
         _, m_wm = model.interference_inertia(q)
         _, jw = model.tool_jacobian(q)
-        if sigma_min(np.vstack([jw, m_wm])) < REGULAR_SIGMA * 0.1:  # Jacobian rows are O(1)
-            continue
         w_ref_base = rng.normal(size=3)
         qdot, inverse = extended_jacobian_rates(jw, m_wm, w_ref_base)
+        if not regular(inverse.sigma_min, JACOBIAN_GUARD):
+            continue
         assert inverse.fallback is None
         np.testing.assert_allclose(jw @ qdot, w_ref_base, atol=1e-9)
         assert reaction_ratio(m_wm, qdot) < REACTION_RATIO_MAX
+        unscaled = np.linalg.pinv(np.vstack([jw, m_wm])) @ np.concatenate([w_ref_base, np.zeros(3)])
+        np.testing.assert_allclose(qdot, unscaled, atol=1e-9)
+        checked += 1
+    assert checked >= N_SAMPLES // 2
 
 
 def test_inspection_law_eq8_any_three_independent(model: SpaceRobotModel, rng: np.random.Generator) -> None:
@@ -94,10 +113,10 @@ def test_inspection_law_eq8_any_three_independent(model: SpaceRobotModel, rng: n
         _, m_wm = model.interference_inertia(q)
         _, jw = model.tool_jacobian(q)
         w_ref_base = rng.normal(size=3)
-        qdot, inverses = inspection_rates(jw, m_wm, split, w_ref_base)
-        if min(inv.sigma_min for inv in inverses) < 0.1 * REGULAR_SIGMA:
+        qdot, (inverse_d, inverse_i) = inspection_rates(jw, m_wm, split, w_ref_base)
+        if not (regular(inverse_d.sigma_min, INERTIA_GUARD) and regular(inverse_i.sigma_min, JACOBIAN_GUARD)):
             continue
-        assert all(inv.fallback is None for inv in inverses)
+        assert inverse_d.fallback is None and inverse_i.fallback is None
         np.testing.assert_allclose(jw @ qdot, w_ref_base, atol=1e-9)
         assert reaction_ratio(m_wm, qdot) < REACTION_RATIO_MAX
         checked += 1
@@ -113,53 +132,191 @@ def test_split_validation() -> None:
 
 def test_guarded_pinv_falls_back_to_damped_least_squares() -> None:
     singular = np.array([[1.0, 0.0, 0.0, 0.0], [0.0, 2.0, 0.0, 0.0], [0.0, 0.0, 1e-7, 0.0]])
-    inverse = guarded_pinv(singular, "test matrix")
+    inverse = guarded_pinv(singular, "test matrix", JACOBIAN_GUARD)
     assert inverse.fallback is not None and "test matrix" in inverse.fallback
     assert np.all(np.isfinite(inverse.matrix))
-    assert np.max(np.abs(inverse.matrix)) < 1.0 / SIGMA_GUARD  # bounded, unlike 1e7
-    assert guarded_pinv(singular[:2], "regular").fallback is None
+    assert np.max(np.abs(inverse.matrix)) <= 1.0 / (2 * JACOBIAN_GUARD.threshold)  # bounded, unlike 1e7
+    assert guarded_pinv(singular[:2], "regular", JACOBIAN_GUARD).fallback is None
+
+
+def test_guards_judge_each_matrix_in_its_units() -> None:
+    """0.3 is a regular singular value for a Jacobian (rad/s per rad/s), a near-singular one
+    for an interference inertia (N m s)."""
+    a = np.diag([1.0, 1.0, 0.3])
+    assert guarded_pinv(a, "Jacobian", JACOBIAN_GUARD).fallback is None
+    fallback = guarded_pinv(a, "inertia", INERTIA_GUARD).fallback
+    assert fallback is not None and "N m s" in fallback
 
 
 def test_null_space_direction_stops_on_rank_drop() -> None:
     rank_two = np.array([[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [1.0, 1.0, 0.0, 0.0]])
     direction, sigma = null_space_direction(rank_two)
-    assert direction is None and sigma < SIGMA_GUARD
-    regular = np.hstack([np.eye(3), np.ones((3, 1))])
-    direction, _ = null_space_direction(regular)
-    np.testing.assert_allclose(regular @ direction, 0.0, atol=1e-12)
+    assert direction is None and sigma < INERTIA_GUARD.threshold
+    regular_matrix = np.hstack([np.eye(3), np.ones((3, 1))])
+    direction, _ = null_space_direction(regular_matrix)
+    np.testing.assert_allclose(regular_matrix @ direction, 0.0, atol=1e-12)
 
 
-def _assert_reported_and_bounded(model: SpaceRobotModel, controller_name: str, inp: ControlInput,
-                                 **options: object) -> None:
-    controller = CONTROLLERS[controller_name](model, **options)
-    controller.reset(inp)
-    qdot = controller.command(inp)
-    assert controller.last_fallback, f"{controller_name}: no fallback reported near the singularity"
-    assert np.all(np.isfinite(qdot))
-    assert np.all(np.abs(qdot) <= np.array(model.params.joint_velocity_limit) + 1e-12)
+# ---------------------------------------------------------------------- the controllers' commands
+T_COMMAND = 5.0  # s: past rns_deploy's speed ramp, inside three_phase's fold
+N_CONFIGURATIONS = 120
 
 
-def _inspection_input(q: np.ndarray) -> ControlInput:
-    return ControlInput(0.0, q, np.zeros(7), orientation_error_base=np.zeros(3),
-                        angular_velocity_ref_base=np.array([0.0, 0.5, -0.3]))
+def velocity_limit(model: SpaceRobotModel) -> np.ndarray:
+    return np.array(model.params.joint_velocity_limit, dtype=float)
 
 
-def test_wrist_singularity_reported(model: SpaceRobotModel) -> None:
+def within_limit(model: SpaceRobotModel, qdot: np.ndarray) -> bool:
+    return bool(np.all(np.abs(qdot) <= velocity_limit(model) * (1.0 + 1e-12)))
+
+
+def inspection_input(q: np.ndarray, w_ref_base: np.ndarray, error_base: np.ndarray) -> ControlInput:
+    return ControlInput(0.0, q, np.zeros(7), orientation_error_base=error_base, angular_velocity_ref_base=w_ref_base)
+
+
+def deploy_at_speed_limit(model: SpaceRobotModel) -> RNSDeploy:
+    return RNSDeploy(model, joint_speed=min(velocity_limit(model)[list(DEPLOY_JOINTS)]))
+
+
+def jacobian_and_inertia(model: SpaceRobotModel, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(Jw, M~wm) at ``q``, in the order the laws take them."""
+    return model.tool_jacobian(q)[1], model.interference_inertia(q)[1]
+
+
+def inspection_margin(model: SpaceRobotModel, q: np.ndarray, split: JointSplit) -> float:
+    """Smallest sigma_min / guard of eq. (8)'s two inverses."""
+    inverse_d, inverse_i = inspection_rates(*jacobian_and_inertia(model, q), split, np.zeros(3))[1]
+    return min(inverse_d.sigma_min / INERTIA_GUARD.threshold, inverse_i.sigma_min / JACOBIAN_GUARD.threshold)
+
+
+def eq7_sigma(model: SpaceRobotModel, q: np.ndarray) -> float:
+    """sigma_min of eq. (7)'s stacked matrix (rows of M~wm scaled as the law scales them)."""
+    return extended_jacobian_rates(*jacobian_and_inertia(model, q), np.zeros(3))[1].sigma_min
+
+
+def block_sigma(joints: tuple[int, ...]) -> Callable[[SpaceRobotModel, np.ndarray], float]:
+    """sigma_min of M~wm restricted to ``joints``."""
+    return lambda model, q: sigma_min(model.interference_inertia(q)[1][:, list(joints)])
+
+
+# name -> (build the controller for one configuration, its guard margin at q, its ControlInput)
+RandomCase = tuple[Callable[[SpaceRobotModel, np.random.Generator], Controller],
+                   Callable[[SpaceRobotModel, np.ndarray, Controller], float],
+                   Callable[[np.ndarray, np.random.Generator], ControlInput]]
+
+
+def random_inspection_input(q: np.ndarray, rng: np.random.Generator) -> ControlInput:
+    """Reference rates from 0.1 to 10 rad/s, so the speed-limit scaling is often active."""
+    return inspection_input(q, rng.normal(size=3) * 10 ** rng.uniform(-1.0, 1.0), 0.01 * rng.normal(size=3))
+
+
+RANDOM_CASES: dict[str, RandomCase] = {
+    "rns_inspection": (lambda model, rng: RNSInspection(model, split=random_split(rng, model.dof, n_independent=3)),
+                       lambda model, q, c: inspection_margin(model, q, c.split),
+                       random_inspection_input),
+    "extended_jacobian": (lambda model, rng: CONTROLLERS["extended_jacobian"](model),
+                          lambda model, q, c: eq7_sigma(model, q) / JACOBIAN_GUARD.threshold,
+                          random_inspection_input),
+    "rns_deploy": (lambda model, rng: deploy_at_speed_limit(model),
+                   lambda model, q, c: block_sigma(DEPLOY_JOINTS)(model, q) / INERTIA_GUARD.threshold,
+                   lambda q, rng: ControlInput(0.0, q, np.zeros(7))),
+}
+
+
+@pytest.mark.parametrize("name", list(RANDOM_CASES))
+def test_commands_reactionless_within_limits_at_random_configurations(
+        model: SpaceRobotModel, rng: np.random.Generator, name: str) -> None:
+    """Issue 3: ||M~wm qdot|| / ||qdot|| < 1e-9 on the controllers' commands, speed limits kept,
+    at random configurations (and, for rns_inspection, random 3-independent splits; about 60% of
+    those leave wrist joints among the compensating ones, which are near-singular and skipped)."""
+    make, margin, make_input = RANDOM_CASES[name]
+    ratios, at_limit = [], 0
+    for q in random_configurations(rng, N_CONFIGURATIONS):
+        controller = make(model, rng)
+        if margin(model, q, controller) < REGULAR_MARGIN:
+            continue
+        inp = make_input(q, rng)
+        controller.reset(inp)
+        qdot = controller.command(replace(inp, t=T_COMMAND))
+        assert controller.last_fallback is None
+        assert np.all(np.isfinite(qdot)) and within_limit(model, qdot)
+        if not np.any(qdot):  # rns_deploy: already at a maximum of the tool distance
+            continue
+        ratios.append(reaction_ratio(model.interference_inertia(q)[1], qdot))
+        at_limit += bool(np.isclose(np.max(np.abs(qdot) / velocity_limit(model)), 1.0))
+    assert len(ratios) >= N_CONFIGURATIONS // 4, f"only {len(ratios)} regular configurations with a command"
+    assert at_limit >= len(ratios) // 4, f"the speed limit was reached only {at_limit} times"
+    assert max(ratios) < REACTION_RATIO_MAX
+
+
+def compass_search(f: Callable[[np.ndarray], float], q0: np.ndarray, target: float,
+                   step: float = 0.2, min_step: float = 1e-4) -> tuple[np.ndarray, float]:
+    """Gradient-free (compass) search from ``q0`` lowering ``f`` below ``target``: take the first
+    joint step of +-``step`` that lowers it, halve the step when none does."""
+    q, fq = np.array(q0, dtype=float), f(q0)
+    while fq >= target and step > min_step:
+        trials = (q + s * e for e in np.eye(len(q)) for s in (step, -step))
+        better = next(((t, ft) for t in trials if (ft := f(t)) < fq), None)
+        if better is None:
+            step /= 2
+        else:
+            q, fq = better
+    return q, fq
+
+
+def wrist_jacobian_sigma(model: SpaceRobotModel, q: np.ndarray) -> float:
+    return sigma_min(model.generalized_jacobian(q)[1][:, list(INSPECTION_SPLIT.independent)])
+
+
+def eq8_jacobian_sigma(model: SpaceRobotModel, q: np.ndarray) -> float:
+    return inspection_rates(*jacobian_and_inertia(model, q), INSPECTION_SPLIT, np.zeros(3))[1][1].sigma_min
+
+
+def wrist_at_90(q: np.ndarray) -> np.ndarray:
     """Joint 6 at 90 deg aligns the axes of joints 5 and 7: the wrist Jacobian is singular."""
-    q = paper_scenarios().inspect.q_start.copy()
-    q[5] = np.pi / 2
-    _, jw_star = model.generalized_jacobian(q)
-    assert sigma_min(jw_star[:, 4:]) < SIGMA_GUARD
-    _assert_reported_and_bounded(model, "conventional", _inspection_input(q))
+    return np.concatenate([q[:5], [np.pi / 2], q[6:]])
 
 
-def test_compensation_singularity_reported(model: SpaceRobotModel) -> None:
-    """Compensating with the wrist alone: joint 7 turns a symmetric link about its own axis, so
-    M~wmD has a tiny singular value (about link 7's Iz, 0.03 N m s) and eq. (5) must not blow up."""
-    q = paper_scenarios().inspect.q_start
-    split = JointSplit(independent=(0, 1, 3), dependent=(4, 5, 6))
-    _, m_wm = model.interference_inertia(q)
-    assert sigma_min(m_wm[:, list(split.dependent)]) < SIGMA_GUARD
-    _assert_reported_and_bounded(model, "rns_inspection", _inspection_input(q), split=split)
-    qdot, inverse = partitioned_compensation(m_wm, split, np.ones(3))
-    assert inverse.fallback and np.all(np.isfinite(qdot))
+WRIST_COMPENSATES = JointSplit(independent=(0, 1, 3), dependent=(4, 5, 6))
+"""Joint 7 turns a symmetric link about its own axis: M~wmD has a tiny singular value (about
+link 7's Iz, 0.03 N m s) by construction."""
+
+_PAPER = paper_scenarios()
+# (controller, options, matrix it inverts as sigma_min(model, q), its guard, search start)
+NEAR_SINGULAR = {
+    "conventional at q6 = 90 deg": ("conventional", {}, wrist_jacobian_sigma, JACOBIAN_GUARD,
+                                    wrist_at_90(_PAPER.inspect.q_start)),
+    "extended_jacobian, [Jw; M~wm] rank drop": ("extended_jacobian", {}, eq7_sigma, JACOBIAN_GUARD,
+                                                _PAPER.inspect.q_start),
+    "rns_inspection, eq. (8) Jacobian": ("rns_inspection", {}, eq8_jacobian_sigma, JACOBIAN_GUARD,
+                                         _PAPER.inspect.q_start),
+    "rns_inspection, wrist compensating": ("rns_inspection", {"split": WRIST_COMPENSATES},
+                                           block_sigma(WRIST_COMPENSATES.dependent), INERTIA_GUARD,
+                                           _PAPER.inspect.q_start),
+    "rns_deploy, M~wmD of joints 1-4": ("rns_deploy", {}, block_sigma(DEPLOY_JOINTS), INERTIA_GUARD,
+                                        _PAPER.deploy.q_stowed),
+    "three_phase, fold M~wmD of joints 1-3": ("three_phase", {}, block_sigma(FOLD_SPLIT.dependent), INERTIA_GUARD,
+                                              _PAPER.ptp.q_start),
+}
+
+
+def near_singular_input(name: str, q: np.ndarray) -> ControlInput:
+    if name in ("conventional", "extended_jacobian", "rns_inspection"):
+        return inspection_input(q, np.array([0.0, 5.0, -3.0]), np.zeros(3))  # rad/s: scaled to the limit
+    return ControlInput(0.0, q, np.zeros(7), q_goal=_PAPER.ptp.q_goal)
+
+
+@pytest.mark.parametrize("case", list(NEAR_SINGULAR))
+def test_fallback_reported_and_bounded_near_singularities(model: SpaceRobotModel, case: str) -> None:
+    """Issue 3: near a singularity (found by search, half the guard or closer) every controller
+    reports its fallback (damped least squares, or rns_deploy's stop) and commands finite rates
+    within the speed limits."""
+    name, options, sigma, guard, q_start = NEAR_SINGULAR[case]
+    q, sigma_found = compass_search(lambda q: sigma(model, q), q_start, guard.threshold / 2)
+    assert sigma_found < guard.threshold / 2, f"{case}: search stopped at sigma_min {sigma_found:.3g}"
+    controller = CONTROLLERS[name](model, **options)
+    inp = near_singular_input(name, q)
+    controller.reset(inp)
+    qdot = controller.command(replace(inp, t=T_COMMAND))
+    assert controller.last_fallback, f"{case}: no fallback reported at sigma_min {sigma_found:.3g}"
+    assert np.all(np.isfinite(qdot)) and within_limit(model, qdot)

@@ -22,11 +22,12 @@ import gymnasium as gym
 import numpy as np
 
 from rn_gym.envs.model_error import perturbed_robot
-from rn_gym.model import SpaceRobotModel, check_vector
+from rn_gym.model import SpaceRobotModel
 from rn_gym.params import DEFAULT_ROBOT
 from rn_gym.reaction_null_space import reaction_null_space_projector
 from rn_gym.rotations import rotation_vector
 from rn_gym.simulator import FreeFloatingSimulator
+from rn_gym.validation import check_nonnegative, check_positive, check_vector
 
 ATTITUDE_TOLERANCE_DEG = 0.05
 """ETS-VII's attitude tolerance (deg): the unit of the base-deviation observation."""
@@ -167,23 +168,6 @@ class ObservationLayout:
         return len(self.high)
 
 
-def _is_number(value: object) -> bool:
-    return isinstance(value, int | float | np.integer | np.floating) and not isinstance(value, bool) \
-        and bool(np.isfinite(value))
-
-
-def _check_nonnegative(**values: float) -> None:
-    for name, value in values.items():
-        if not _is_number(value) or value < 0:
-            raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
-
-
-def _check_positive(**values: float) -> None:
-    for name, value in values.items():
-        if not _is_number(value) or value <= 0:
-            raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
-
-
 class SpaceRobotEnv(gym.Env[np.ndarray, np.ndarray]):
     """Base env; the task envs' docstrings document spaces, rewards and arguments.
 
@@ -209,10 +193,12 @@ class SpaceRobotEnv(gym.Env[np.ndarray, np.ndarray]):
                  model_error: float = 0.0, action_mode: str = "joint_velocity", task_weight: float = 1.0,
                  attitude_weight: float = 0.1, action_weight: float = 0.01, max_base_deviation_deg: float = 45.0,
                  residual_scale: float = 0.2, camera: str = "external", width: int = 480, height: int = 360) -> None:
-        _check_positive(physics_hz=physics_hz, control_hz=control_hz, max_base_deviation_deg=max_base_deviation_deg,
-                        width=width, height=height)
-        _check_nonnegative(model_error=model_error, task_weight=task_weight, attitude_weight=attitude_weight,
-                           action_weight=action_weight, residual_scale=residual_scale)
+        for name, value in {"physics_hz": physics_hz, "control_hz": control_hz, "width": width, "height": height,
+                            "max_base_deviation_deg": max_base_deviation_deg}.items():
+            check_positive(value, name)
+        for name, value in {"model_error": model_error, "task_weight": task_weight, "attitude_weight": attitude_weight,
+                            "action_weight": action_weight, "residual_scale": residual_scale}.items():
+            check_nonnegative(value, name)
         substeps = round(physics_hz / control_hz)
         if substeps < 1 or not np.isclose(substeps * control_hz, physics_hz):
             raise ValueError(f"physics_hz ({physics_hz}) must be a whole multiple of control_hz ({control_hz})")

@@ -1,0 +1,55 @@
+"""Input checks shared by the model, the simulator, the controllers and the envs: each returns the
+checked value or raises ``ValueError`` saying what was wrong."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def check_vector(x: object, n: int, name: str) -> np.ndarray:
+    """``x`` as a float array of shape (n,); ``ValueError`` naming what was wrong otherwise."""
+    try:
+        arr = np.asarray(x, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name} must be {n} numbers, got {type(x).__name__}: {exc}") from None
+    if arr.shape != (n,):
+        raise ValueError(f"{name} must have shape ({n},), got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite, got {arr}")
+    return arr
+
+
+def _finite_number(value: object, name: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating) \
+            or not np.isfinite(value):
+        raise ValueError(f"{name} must be a finite number, got {value!r}")
+    return float(value)
+
+
+def check_positive(value: object, name: str) -> float:
+    """``value`` as a float when it is a finite number > 0 (a rate, a duration, a speed)."""
+    number = _finite_number(value, name)
+    if number <= 0.0:
+        raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
+    return number
+
+
+def check_nonnegative(value: object, name: str) -> float:
+    """``value`` as a float when it is a finite number >= 0 (a weight, a relative error)."""
+    number = _finite_number(value, name)
+    if number < 0.0:
+        raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
+    return number
+
+
+def check_rotation(rotation: object, name: str = "base_rotation") -> np.ndarray:
+    """``rotation`` as a 3x3 rotation matrix; ``ValueError`` unless orthonormal with det +1."""
+    try:
+        matrix = np.asarray(rotation, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a 3x3 rotation matrix, got {type(rotation).__name__}") from None
+    if matrix.shape != (3, 3) or not np.all(np.isfinite(matrix)):
+        raise ValueError(f"{name} must be a finite 3x3 matrix, got shape {matrix.shape}")
+    if not np.allclose(matrix @ matrix.T, np.eye(3), atol=1e-9) or np.linalg.det(matrix) < 0:
+        raise ValueError(f"{name} must be a rotation matrix (orthonormal, det +1), got {matrix.tolist()}")
+    return matrix
