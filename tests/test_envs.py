@@ -304,17 +304,22 @@ def test_docstrings_follow_the_mujoco_v5_layout(env_class: type) -> None:
 
 
 def test_crashing_never_pays_more_than_holding_still() -> None:
-    """All reward terms are costs: a failure ending must not end them early (it is charged for
-    the remaining steps), or agents learn to crash at once."""
-    returns = {}
+    """All reward terms are costs: a failure ending must not end them early, or agents learn to
+    crash. It is charged as the task failed (full cost 1) for every remaining step."""
+    runs = {}
     with gym.make("rn_gym/Deploy-v0") as env:
+        steps_per_episode = env.spec.max_episode_steps
         for name, action in (("crash", [0.0, -0.5, 0.0, 0.0]), ("hold", [0.0, 0.0, 0.0, 0.0])):
             env.reset(seed=0, options=PAPER)
-            returns[name], done = 0.0, False
+            episode_return, done, steps = 0.0, False, 0
             while not done:
                 _, reward, terminated, truncated, info = env.step(np.array(action, np.float32))
-                returns[name] += reward
+                episode_return += reward
+                steps += 1
                 assert reward == info["reward_task"] + info["reward_attitude"] + info["reward_action"]
                 done = terminated or truncated
-            assert info["collision"] == (name == "crash")
-    assert returns["crash"] < returns["hold"]
+            runs[name] = (episode_return, steps, info)
+    crash_return, crash_steps, crash_info = runs["crash"]
+    assert crash_info["collision"] and not runs["hold"][2]["collision"]
+    assert crash_info["reward_task"] <= -(steps_per_episode - crash_steps)
+    assert crash_return < runs["hold"][0]

@@ -32,6 +32,9 @@ from rn_gym.validation import check_nonnegative, check_positive, check_vector
 ATTITUDE_TOLERANCE_DEG = 0.05
 """ETS-VII's attitude tolerance (deg): the unit of the base-deviation observation."""
 
+FULL_TASK_COST = 1.0
+"""A task's cost when it fails (each task scales its cost so that 1 is a failed task)."""
+
 MIN_START_CLEARANCE_M = 0.02
 """Sampled starts and goals keep at least this clearance between non-adjacent parts (m)."""
 
@@ -269,12 +272,13 @@ class SpaceRobotEnv(gym.Env[np.ndarray, np.ndarray]):
         reading = self.task.read(state, time_up)
         failed = bool(collision or deviation_deg > self.max_base_deviation_deg)
         terminated = failed or bool(self.task.ends_on_goal and reading.goal_met)
-        # a failure ending charges the episode's remaining steps at this step's costs: with
-        # costs every step, ending an episode by a crash must never pay
-        charged_steps = 1 + (self._steps_per_episode - self._steps if failed else 0)
+        # every term is a cost, so a failure ending must never pay: it charges the episode's
+        # remaining steps at the task's full cost (the task failed throughout) and at this
+        # step's base deviation
+        steps_left = self._steps_per_episode - self._steps if failed else 0
         task_weight, attitude_weight, action_weight = self.weights
-        terms = (-task_weight * reading.cost * charged_steps,
-                 -attitude_weight * deviation_deg / ATTITUDE_TOLERANCE_DEG * charged_steps,
+        terms = (-task_weight * (reading.cost + steps_left * max(reading.cost, FULL_TASK_COST)),
+                 -attitude_weight * deviation_deg / ATTITUDE_TOLERANCE_DEG * (1 + steps_left),
                  -action_weight * float(np.mean(action**2)))
         self._obs = self._observe(state, reading)
         info = self._info(state, reading, collision, terms)

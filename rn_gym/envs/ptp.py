@@ -91,7 +91,8 @@ class PTPEnv(SpaceRobotEnv):
     ``reward_attitude = -attitude_weight * |base deviation| / 0.05 deg``,
     ``reward_action = -action_weight * mean(action**2)``.
     A failure ending (contact, or base deviation above ``max_base_deviation_deg``) charges the
-    task and attitude terms for the episode's remaining steps as well: a crash never pays.
+    episode's remaining steps as well, the task term at its full cost (at least 1: the task
+    failed throughout) and the attitude term at the last deviation: a crash never pays.
 
     ## Starting State
     Base at rest, unrotated, at the origin; joints at rest. ``options={"scenario": "paper"}``:
