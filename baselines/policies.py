@@ -31,6 +31,7 @@ import numpy as np
 
 from rn_gym.baselines import CONTROLLERS
 from rn_gym.baselines.controller import Controller
+from rn_gym.baselines.ptp import PathTracker
 from rn_gym.control_input import ControlInput
 from rn_gym.envs.core import ObservationLayout
 from rn_gym.model import SpaceRobotModel
@@ -88,6 +89,8 @@ class ControllerPolicy:
         if name not in CONTROLLERS:
             raise ValueError(f"unknown controller {name!r}; known: {sorted(CONTROLLERS)}")
         model = SpaceRobotModel(DEFAULT_ROBOT)
+        if issubclass(CONTROLLERS[name], PathTracker):  # plan over the env's episode, not a default
+            options = {"duration": layout.duration, **options}
         return cls(lambda: CONTROLLERS[name](model, **options), layout)
 
     @classmethod
