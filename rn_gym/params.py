@@ -19,7 +19,7 @@ Frames: the base link's frame is its inertial (principal) frame, origin at the b
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 Vec3 = tuple[float, float, float]
 
@@ -40,12 +40,18 @@ class LinkParams:
         return self.com_xyz if self.box_xyz is None else self.box_xyz
 
     def __post_init__(self) -> None:
-        ix, iy, iz = self.inertia_diag
         if self.mass <= 0 or min(self.inertia_diag) <= 0:
             raise ValueError(f"link {self.name}: mass and inertias must be positive")
-        tol = 1e-12 * (ix + iy + iz)
-        if ix + iy < iz - tol or iy + iz < ix - tol or iz + ix < iy - tol:
+        if not satisfies_triangle_inequality(self.inertia_diag):
             raise ValueError(f"link {self.name}: inertia {self.inertia_diag} breaks the triangle inequality")
+
+
+def satisfies_triangle_inequality(inertia_diag: Vec3) -> bool:
+    """Whether principal moments can belong to a rigid body: each at most the sum of the others
+    (to rounding)."""
+    ix, iy, iz = inertia_diag
+    tol = 1e-12 * (ix + iy + iz)
+    return ix <= iy + iz + tol and iy <= iz + ix + tol and iz <= ix + iy + tol
 
 
 @dataclass(frozen=True)
@@ -81,28 +87,6 @@ class RobotParams:
     @property
     def system_mass(self) -> float:
         return self.base.mass + self.manipulator_mass
-
-    def scaled(self, link_mass_scale: float = 1.0, base_mass_scale: float = 1.0,
-               com_offsets: tuple[Vec3, ...] | None = None) -> RobotParams:
-        """A perturbed copy: masses and inertias scaled together, CoMs moved (for model error)."""
-        offsets = com_offsets or ((0.0, 0.0, 0.0),) * self.dof
-        links = tuple(
-            replace(link, mass=link.mass * link_mass_scale,
-                    inertia_diag=_scale3(link.inertia_diag, link_mass_scale),
-                    com_xyz=_add3(link.com_xyz, offset), box_xyz=link.box_centre)
-            for link, offset in zip(self.links, offsets, strict=True)
-        )
-        base = replace(self.base, mass=self.base.mass * base_mass_scale,
-                       inertia_diag=_scale3(self.base.inertia_diag, base_mass_scale))
-        return replace(self, base=base, links=links)
-
-
-def _scale3(v: Vec3, s: float) -> Vec3:
-    return (v[0] * s, v[1] * s, v[2] * s)
-
-
-def _add3(a: Vec3, b: Vec3) -> Vec3:
-    return (a[0] + b[0], a[1] + b[1], a[2] + b[2])
 
 
 _Q = math.pi / 4

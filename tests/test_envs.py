@@ -22,8 +22,8 @@ from stable_baselines3.common.vec_env import SubprocVecEnv
 
 import rn_gym
 from rn_gym.envs import ENV_CLASSES
-from rn_gym.envs.model_error import perturbed_robot, satisfies_triangle_inequality
-from rn_gym.params import DEFAULT_ROBOT
+from rn_gym.envs.model_error import perturbed_robot
+from rn_gym.params import DEFAULT_ROBOT, satisfies_triangle_inequality
 
 SIZES = {"rn_gym/Inspect-v0": (34, 7, 200), "rn_gym/Deploy-v0": (29, 4, 600), "rn_gym/PTP-v0": (35, 7, 600)}
 INFO_KEYS = {"is_success", "base_deviation_deg", "base_deviation_deg_xyz", "peak_base_deviation_deg", "collision",

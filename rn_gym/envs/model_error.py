@@ -20,13 +20,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from rn_gym.params import LinkParams, RobotParams
-
-
-def satisfies_triangle_inequality(inertia_diag: tuple[float, float, float]) -> bool:
-    """Whether principal moments can belong to a rigid body: each at most the sum of the others."""
-    ix, iy, iz = inertia_diag
-    return ix <= iy + iz and iy <= iz + ix and iz <= ix + iy
+from rn_gym.params import LinkParams, RobotParams, satisfies_triangle_inequality
 
 
 def _scaled_link(link: LinkParams, factor: float, com_shift: np.ndarray) -> LinkParams:
