@@ -56,10 +56,15 @@ class Evaluation:
         return float(np.mean([e.success for e in self.episodes]))
 
     def summary(self) -> dict[str, float]:
-        """Success rate, and mean and standard deviation of return and peak base deviation."""
+        """Success rate, collision rate, mean episode length, mean final task error (natural
+        units of ``error_key``), and mean and standard deviation of return and peak base deviation."""
         peaks = [e.peak_base_deviation_deg for e in self.episodes]
         returns = [e.episode_return for e in self.episodes]
-        return {"success_rate": self.success_rate, "mean_return": float(np.mean(returns)),
+        return {"success_rate": self.success_rate,
+                "collision_rate": float(np.mean([e.collision for e in self.episodes])),
+                "mean_length": float(np.mean([e.length for e in self.episodes])),
+                f"mean_final_{self.error_key}": float(np.mean([e.final_task_error for e in self.episodes])),
+                "mean_return": float(np.mean(returns)),
                 "std_return": float(np.std(returns)), "mean_peak_base_deviation_deg": float(np.mean(peaks)),
                 "std_peak_base_deviation_deg": float(np.std(peaks)),
                 "max_peak_base_deviation_deg": float(np.max(peaks))}
