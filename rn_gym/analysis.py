@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from rn_gym.figures import save_figures
 from rn_gym.model import SpaceRobotModel
 
 N_DEPENDENT = 3  # eq. (5) needs at least 3 dependent joints to cancel a 3-D reaction
@@ -92,12 +93,8 @@ def plot(result: ReactionAnalysis, out: Path) -> list[Path]:
             title=f"Eq. (6) split, joints {result.split_joints} at 1 rad/s")
     ax4.axhline(0, color="k", lw=0.5)
     ax4.legend(fontsize=8)
-    paths = [out / "fig3_interference_per_joint.png", out / "fig4_rotational_vs_translational.png"]
-    for fig, path in zip((fig3, fig4), paths, strict=True):
-        fig.tight_layout()
-        fig.savefig(path, dpi=120)
-        plt.close(fig)
-    return paths
+    return save_figures({fig3: out / "fig3_interference_per_joint.png",
+                         fig4: out / "fig4_rotational_vs_translational.png"}, dpi=120)
 
 
 def run(out: Path) -> ReactionAnalysis:

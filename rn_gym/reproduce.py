@@ -25,6 +25,7 @@ from tqdm import tqdm
 from rn_gym.baselines import CONTROLLERS
 from rn_gym.baselines.deploy import DEPLOY_JOINTS
 from rn_gym.baselines.ptp import PathTracker
+from rn_gym.figures import save_figures
 from rn_gym.model import SpaceRobotModel
 from rn_gym.references import AttitudeReference, FreeReference, GoalReference, Reference
 from rn_gym.rotations import rotation_vector
@@ -41,6 +42,7 @@ from rn_gym.scenarios import paper_scenarios
 from rn_gym.simulator import FreeFloatingSimulator
 
 PHYSICS_HZ = 1000.0
+FIGURE_DPI = 110
 AXES = ("x (roll)", "y (pitch)", "z (yaw)")
 
 #: What the paper reports (or says) for each figure, and the acceptance bound of issue 3.
@@ -179,7 +181,8 @@ def plot_inspection(recordings: dict[tuple[str, str], Recording], axis_world: np
         ax.legend(fontsize=7)
     fig7, ax7 = plt.subplots(figsize=(5.5, 3.5))
     _plot_base_attitude(ax7, recordings["inspect", "conventional"], "Fig. 7 analogue: base attitude, conventional")
-    return _save({fig6: out / "fig6_inspect_reactionless.png", fig7: out / "fig7_inspect_conventional.png"})
+    return save_figures({fig6: out / "fig6_inspect_reactionless.png", fig7: out / "fig7_inspect_conventional.png"},
+                        dpi=FIGURE_DPI)
 
 
 def plot_deployment(sim: FreeFloatingSimulator, recording: Recording, out: Path, n_snapshots: int = 7) -> list[Path]:
@@ -202,7 +205,7 @@ def plot_deployment(sim: FreeFloatingSimulator, recording: Recording, out: Path,
     for ax in axes.flat[len(picks):-1]:
         ax.axis("off")
     fig.suptitle("Fig. 8 analogue: reactionless deployment from the stowed configuration")
-    return _save({fig: out / "fig8_deploy_snapshots.png"})
+    return save_figures({fig: out / "fig8_deploy_snapshots.png"}, dpi=FIGURE_DPI)
 
 
 def plot_ptp(recordings: dict[tuple[str, str], Recording], metrics: dict[str, dict], out: Path) -> list[Path]:
@@ -225,17 +228,8 @@ def plot_ptp(recordings: dict[tuple[str, str], Recording], metrics: dict[str, di
         ax11.bar(x + offset, metrics[name]["peak_base_deviation_deg_xyz"], 0.4, label=name)
     ax11.set(xticks=x, xticklabels=AXES, ylabel="peak |attitude| (deg)", title="Fig. 11 analogue: peak per axis")
     ax11.legend(fontsize=7)
-    return _save({fig10: out / "fig10_ptp_base_attitude.png", fig11: out / "fig11_ptp_peak_per_axis.png"})
-
-
-def _save(figures: dict) -> list[Path]:
-    import matplotlib.pyplot as plt
-
-    for fig, path in figures.items():
-        fig.tight_layout()
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
-    return list(figures.values())
+    return save_figures({fig10: out / "fig10_ptp_base_attitude.png", fig11: out / "fig11_ptp_peak_per_axis.png"},
+                        dpi=FIGURE_DPI)
 
 
 # ---------------------------------------------------------------------- entry point
