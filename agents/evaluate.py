@@ -8,7 +8,7 @@ from typing import Any
 import gymnasium as gym
 import yaml
 
-from rn_gym.evaluation import EVALUATION_SEED, Evaluation, Predictor, evaluate
+from rn_gym.evaluation.episodes import EVALUATION_SEED, Evaluation, Predictor, evaluate
 
 
 def load_agent(path: Path) -> Predictor:
@@ -34,7 +34,7 @@ def evaluate_policy_on(policy: Predictor | str, env_id: str, n_episodes: int, se
                        scenario: str = "random", env_kwargs: dict[str, Any] | None = None) -> Evaluation:
     """``n_episodes`` seeded episodes of ``policy`` (a predictor, or an analytic controller's
     name) on ``env_id``: the same evaluator for learned and analytic policies."""
-    from rn_gym.baselines.policies import ControllerPolicy
+    from rn_gym.policies import ControllerPolicy
 
     with gym.make(env_id, **(env_kwargs or {})) as env:
         predictor = ControllerPolicy.for_env(policy, env) if isinstance(policy, str) else policy

@@ -18,10 +18,8 @@ from abc import abstractmethod
 import numpy as np
 
 from rn_gym.baselines.controller import Controller
-from rn_gym.control_input import ControlInput
-from rn_gym.limits import scale_to_limit
-from rn_gym.model import SpaceRobotModel
-from rn_gym.reaction_null_space import (
+from rn_gym.control.control_input import ControlInput
+from rn_gym.control.reaction_null_space import (
     INSPECTION_SPLIT,
     JACOBIAN_GUARD,
     GuardedInverse,
@@ -31,11 +29,12 @@ from rn_gym.reaction_null_space import (
     guarded_pinv,
     inspection_rates,
 )
+from rn_gym.physics.limits import scale_to_limit
+from rn_gym.physics.model import SpaceRobotModel
+from rn_gym.physics.params import WRIST_JOINTS
 
 K_ATTITUDE = 5.0
 """Attitude feedback gain (1/s) on the orientation error, so tracking error does not drift."""
-
-WRIST = INSPECTION_SPLIT.independent  # joints 5-7, 0-based
 
 
 class AttitudeController(Controller):
@@ -63,12 +62,13 @@ class ConventionalWrist(AttitudeController):
     """Wrist-only resolved-rate attitude control without reaction compensation (paper 4.1)."""
 
     name = "conventional"
+    task = "inspect"
 
     def rates(self, q: np.ndarray, w_cmd_base: np.ndarray) -> tuple[np.ndarray, tuple[GuardedInverse, ...]]:
         _, jw_star = self.model.generalized_jacobian(q)
-        inverse = guarded_pinv(jw_star[:, list(WRIST)], "wrist Jw*", JACOBIAN_GUARD)
+        inverse = guarded_pinv(jw_star[:, list(WRIST_JOINTS)], "wrist Jw*", JACOBIAN_GUARD)
         qdot = np.zeros(self.model.dof)
-        qdot[list(WRIST)] = inverse.matrix @ w_cmd_base
+        qdot[list(WRIST_JOINTS)] = inverse.matrix @ w_cmd_base
         return qdot, (inverse,)
 
 
@@ -76,6 +76,7 @@ class ExtendedJacobian(AttitudeController):
     """Eq. (7): reactionless attitude control with the extended Jacobian ``[Jw; M~wm]``."""
 
     name = "extended_jacobian"
+    task = "inspect"
 
     def rates(self, q: np.ndarray, w_cmd_base: np.ndarray) -> tuple[np.ndarray, tuple[GuardedInverse, ...]]:
         _, m_wm = self.model.interference_inertia(q)
@@ -88,6 +89,8 @@ class RNSInspection(AttitudeController):
     """Eq. (8): the wrist turns the camera, joints 1-4 cancel the reaction (eq. 5)."""
 
     name = "rns_inspection"
+    task = "inspect"
+    expert = True
 
     def __init__(self, model: SpaceRobotModel, split: JointSplit = INSPECTION_SPLIT) -> None:
         super().__init__(model)

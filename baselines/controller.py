@@ -9,10 +9,11 @@ observations, SB3-style ``predict``.
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from typing import ClassVar
 
 import numpy as np
 
-from rn_gym.control_input import ControlInput
+from rn_gym.control.control_input import ControlInput
 
 
 class Controller(ABC):
@@ -20,9 +21,15 @@ class Controller(ABC):
 
     ``last_fallback`` is ``None`` after a regular step, or a short text naming the guarded
     inverse that switched to its documented fallback (damped least squares or stop).
+
+    Each controller declares its ``name``, the ``task`` it serves (``"inspect"``, ``"deploy"``
+    or ``"ptp"``, as the envs' ``Task.name``) and whether it is that task's ``expert``: the best
+    analytic controller of the task, the one the ``residual`` action mode builds on.
     """
 
-    name: str = "controller"
+    name: ClassVar[str]
+    task: ClassVar[str]
+    expert: ClassVar[bool] = False
 
     def __init__(self) -> None:
         self.last_fallback: str | None = None

@@ -21,13 +21,13 @@ from __future__ import annotations
 import numpy as np
 
 from rn_gym.baselines.controller import Controller
-from rn_gym.control_input import ControlInput
-from rn_gym.model import SpaceRobotModel
-from rn_gym.reaction_null_space import INERTIA_GUARD, null_space_direction
-from rn_gym.time_scaling import quintic
+from rn_gym.control.control_input import ControlInput
+from rn_gym.control.reaction_null_space import INERTIA_GUARD, null_space_direction
+from rn_gym.control.time_scaling import quintic
+from rn_gym.physics.model import SpaceRobotModel
+from rn_gym.physics.params import ARM_JOINTS
 from rn_gym.validation import check_positive
 
-DEPLOY_JOINTS = (0, 1, 2, 3)  # joints 1-4, 0-based
 STOP_FRACTION = 0.02  # stop once the speed profile is below this fraction of joint_speed
 
 
@@ -36,11 +36,13 @@ class RNSDeploy(Controller):
     fastest joint's rate), until the tool is farthest from the base centre."""
 
     name = "rns_deploy"
+    task = "deploy"
+    expert = True
 
     def __init__(self, model: SpaceRobotModel, joint_speed: float = 0.1, ramp_s: float = 1.0,
                  r_slow: float = 0.3) -> None:
         super().__init__()
-        limit = min(model.params.joint_velocity_limit[j] for j in DEPLOY_JOINTS)
+        limit = min(model.params.joint_velocity_limit[j] for j in ARM_JOINTS)
         if not 0.0 < joint_speed <= limit:
             raise ValueError(f"joint_speed must be in (0, {limit}] rad/s, got {joint_speed}")
         self.model = model
@@ -60,7 +62,7 @@ class RNSDeploy(Controller):
         if self.stopped is None:
             direction = self._direction(inp.q)
             if direction is not None:
-                qdot[list(DEPLOY_JOINTS)] = direction * self._speed(inp.t, inp.q, direction)
+                qdot[list(ARM_JOINTS)] = direction * self._speed(inp.t, inp.q, direction)
         return qdot
 
     def _speed(self, t: float, q: np.ndarray, direction: np.ndarray) -> float:
@@ -75,7 +77,7 @@ class RNSDeploy(Controller):
     def _direction(self, q: np.ndarray) -> np.ndarray | None:
         """The null-space direction with a consistent sign, ``None`` once stopped."""
         _, m_wm = self.model.interference_inertia(q)
-        direction, sigma_min = null_space_direction(m_wm[:, list(DEPLOY_JOINTS)])
+        direction, sigma_min = null_space_direction(m_wm[:, list(ARM_JOINTS)])
         if direction is None:
             self.stopped = self.last_fallback = (
                 f"M~wmD sigma_min {sigma_min:.3g} < {INERTIA_GUARD.threshold:g} {INERTIA_GUARD.unit}: stop")
@@ -92,4 +94,4 @@ class RNSDeploy(Controller):
         """d|p_tool|/dt (m per unit rate along ``direction``), tool position from the base CoM."""
         p_tool_base, _ = self.model.tool_pose(q)
         jv, _ = self.model.tool_jacobian(q)
-        return float(p_tool_base @ jv[:, list(DEPLOY_JOINTS)] @ direction / np.linalg.norm(p_tool_base))
+        return float(p_tool_base @ jv[:, list(ARM_JOINTS)] @ direction / np.linalg.norm(p_tool_base))

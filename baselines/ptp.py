@@ -16,10 +16,10 @@ from __future__ import annotations
 import numpy as np
 
 from rn_gym.baselines.controller import Controller
-from rn_gym.control_input import ControlInput
-from rn_gym.joint_paths import JointPath, quintic_path, reactionless_fold
-from rn_gym.limits import scale_to_limit
-from rn_gym.model import SpaceRobotModel
+from rn_gym.control.control_input import ControlInput
+from rn_gym.control.joint_paths import JointPath, quintic_path, reactionless_fold
+from rn_gym.physics.limits import scale_to_limit
+from rn_gym.physics.model import SpaceRobotModel
 from rn_gym.validation import check_positive
 
 K_JOINT = 2.0
@@ -66,6 +66,7 @@ class JointInterpolation(PathTracker):
     """Conventional PTP: quintic joint-space interpolation from start to goal (paper 4.3)."""
 
     name = "joint_interpolation"
+    task = "ptp"
 
 
 class ThreePhasePTP(PathTracker):
@@ -79,6 +80,8 @@ class ThreePhasePTP(PathTracker):
     """
 
     name = "three_phase"
+    task = "ptp"
+    expert = True
 
     def __init__(self, model: SpaceRobotModel, duration: float = 30.0, q4_fold: float = 0.0,
                  phase_durations: tuple[float, float, float] | None = None) -> None:

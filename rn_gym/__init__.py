@@ -2,31 +2,31 @@
 
 The analytic model (:class:`SpaceRobotModel`), the pybullet simulator
 (:class:`FreeFloatingSimulator`) and the robot's parameters (:data:`DEFAULT_ROBOT`).
-Importing the package registers the Gymnasium environments listed in :data:`ENV_IDS`.
+Importing the package registers the Gymnasium environments listed in :data:`ENV_IDS`, by
+entry-point strings: no env module is imported until an env is made.
 """
 
 from gymnasium.envs.registration import register
 
-from rn_gym.model import SpaceRobotModel
-from rn_gym.params import DEFAULT_ROBOT, RobotParams
-from rn_gym.simulator import FreeFloatingSimulator
+from rn_gym.physics.model import SpaceRobotModel
+from rn_gym.physics.params import DEFAULT_ROBOT, RobotParams
+from rn_gym.physics.simulator import FreeFloatingSimulator
 
-ENV_IDS: list[str] = []
+__version__ = "0.1.0"
+
+ENV_ENTRY_POINTS: dict[str, str] = {
+    "rn_gym/Inspect-v0": "rn_gym.envs.inspect:InspectEnv",
+    "rn_gym/Deploy-v0": "rn_gym.envs.deploy:DeployEnv",
+    "rn_gym/PTP-v0": "rn_gym.envs.ptp:PTPEnv",
+}
+"""Each registered env id and its class. No ``max_episode_steps``: each env ends its episodes
+at its task's duration, at any control rate."""
+
+ENV_IDS: list[str] = list(ENV_ENTRY_POINTS)
 """The registered env ids, ``rn_gym/<task>-v0``."""
 
-_DEFAULT_CONTROL_HZ = 20
+for _env_id, _entry_point in ENV_ENTRY_POINTS.items():
+    register(id=_env_id, entry_point=_entry_point)
 
-
-def _register_envs() -> None:
-    from rn_gym.envs import ENV_CLASSES
-
-    for name, env_class in ENV_CLASSES.items():
-        env_id = f"rn_gym/{name}-v0"
-        register(id=env_id, entry_point=f"{env_class.__module__}:{env_class.__name__}",
-                 max_episode_steps=round(env_class.task_class.duration * _DEFAULT_CONTROL_HZ))
-        ENV_IDS.append(env_id)
-
-
-_register_envs()
-
-__all__ = ["DEFAULT_ROBOT", "ENV_IDS", "FreeFloatingSimulator", "RobotParams", "SpaceRobotModel"]
+__all__ = ["DEFAULT_ROBOT", "ENV_ENTRY_POINTS", "ENV_IDS", "FreeFloatingSimulator", "RobotParams", "SpaceRobotModel",
+           "__version__"]

@@ -11,9 +11,10 @@ from typing import TYPE_CHECKING
 import gymnasium as gym
 import numpy as np
 
-from rn_gym.model import SpaceRobotModel
-from rn_gym.scenarios import paper_scenarios
-from rn_gym.simulator import FreeFloatingSimulator
+from rn_gym.control.scenarios import paper_scenarios
+from rn_gym.evaluation.paper_bounds import REACTIONLESS_PEAK_DEG
+from rn_gym.physics.model import SpaceRobotModel
+from rn_gym.physics.simulator import FreeFloatingSimulator
 
 if TYPE_CHECKING:
     from stable_baselines3.common.vec_env import VecEnv
@@ -123,12 +124,12 @@ def _steps_per_second(env_id: str, seconds: float, n_workers: int) -> tuple[floa
 
 def _inspection_peak_deg() -> float:
     """Peak base deviation of ``rns_inspection`` on the paper's case through Inspect-v0 at its defaults."""
-    from rn_gym.baselines.policies import ControllerPolicy
-    from rn_gym.evaluation import run_episode
+    from rn_gym.evaluation.episodes import run_policy_episode
+    from rn_gym.policies import ControllerPolicy
 
     with gym.make("rn_gym/Inspect-v0") as env:
         policy = ControllerPolicy.for_env("rns_inspection", env)
-        return run_episode(policy, env, 0, {"scenario": "paper"}).peak_base_deviation_deg
+        return run_policy_episode(policy, env, 0, {"scenario": "paper"}).peak_base_deviation_deg
 
 
 def bench_env(args: argparse.Namespace) -> None:
@@ -147,4 +148,4 @@ def bench_env(args: argparse.Namespace) -> None:
     if reference is None:
         print("(pip install rn-gym[bench] for the PandaReach-v3 and Pusher-v5 peers)")
     print(f"rns_inspection on the paper's case through Inspect-v0 at these settings: peak base deviation "
-          f"{_inspection_peak_deg():.4f} deg (bound 0.005)")
+          f"{_inspection_peak_deg():.4f} deg (bound {REACTIONLESS_PEAK_DEG})")

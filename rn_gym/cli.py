@@ -8,13 +8,13 @@ from pathlib import Path
 
 
 def _analyze(args: argparse.Namespace) -> None:
-    from rn_gym.analysis import run
+    from rn_gym.evaluation.analysis import run
 
     run(args.out)
 
 
 def _reproduce(args: argparse.Namespace) -> None:
-    from rn_gym.reproduce import run
+    from rn_gym.evaluation.reproduce import run
 
     run(args.out)
 
@@ -22,7 +22,7 @@ def _reproduce(args: argparse.Namespace) -> None:
 def _model_error(args: argparse.Namespace) -> None:
     import json
 
-    from rn_gym.evaluation import markdown_table, model_error_study
+    from rn_gym.evaluation.model_error_study import markdown_table, model_error_study
 
     rows = model_error_study(args.model_error, args.episodes, args.seed)
     table = markdown_table(rows)
@@ -67,7 +67,7 @@ def _render(args: argparse.Namespace) -> None:
     import matplotlib.pyplot as plt
     import numpy as np
 
-    from rn_gym.simulator import FreeFloatingSimulator
+    from rn_gym.physics.simulator import FreeFloatingSimulator
     from rn_gym.validation import check_vector
 
     q = np.radians(check_vector(args.q_deg, 7, "--q-deg"))
@@ -101,7 +101,7 @@ def build_parser() -> argparse.ArgumentParser:
     error.add_argument("--out", type=Path, default=Path("out/model_error"), help="output folder")
     error.set_defaults(func=_model_error)
     from rn_gym import ENV_IDS
-    from rn_gym.evaluation import EVALUATION_SEED
+    from rn_gym.evaluation.episodes import EVALUATION_SEED
 
     train = sub.add_parser("train", help="train a Stable-Baselines3 agent (needs the train extra)")
     train.add_argument("--algo", choices=["ppo", "sac", "td3"], default="ppo")

@@ -7,8 +7,8 @@ from collections.abc import Iterator
 import numpy as np
 import pytest
 
-from rn_gym.model import SpaceRobotModel
-from rn_gym.simulator import FreeFloatingSimulator
+from rn_gym.physics.model import SpaceRobotModel
+from rn_gym.physics.simulator import FreeFloatingSimulator
 
 
 @pytest.fixture(scope="session")

@@ -7,9 +7,9 @@ from pathlib import Path
 
 import numpy as np
 
-from rn_gym.analysis import analyze
 from rn_gym.cli import main
-from rn_gym.model import SpaceRobotModel
+from rn_gym.evaluation.analysis import analyze
+from rn_gym.physics.model import SpaceRobotModel
 
 
 def test_fig3_joints_1_and_2_react_most_and_the_wrist_little(model: SpaceRobotModel) -> None:

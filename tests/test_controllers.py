@@ -11,12 +11,12 @@ import numpy as np
 import pytest
 
 from rn_gym.baselines import CONTROLLERS, ControlInput, ThreePhasePTP
-from rn_gym.model import SpaceRobotModel
-from rn_gym.reaction_null_space import JointSplit
-from rn_gym.reproduce import PHYSICS_HZ, run_all
-from rn_gym.scenario_runner import Recording
-from rn_gym.scenarios import paper_scenarios
-from rn_gym.simulator import FreeFloatingSimulator
+from rn_gym.control.reaction_null_space import JointSplit
+from rn_gym.control.scenarios import paper_scenarios
+from rn_gym.evaluation.reproduce import PHYSICS_HZ, run_all
+from rn_gym.evaluation.scenario_runner import Recording
+from rn_gym.physics.model import SpaceRobotModel
+from rn_gym.physics.simulator import FreeFloatingSimulator
 
 Metrics = dict[str, dict[str, dict]]
 

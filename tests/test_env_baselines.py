@@ -11,14 +11,14 @@ from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.vec_env import DummyVecEnv
 
 from rn_gym.baselines import CONTROLLERS
-from rn_gym.baselines.policies import ControllerPolicy
-from rn_gym.evaluation import EpisodeMetrics, evaluate, markdown_table, model_error_study, run_episode
-from rn_gym.model import SpaceRobotModel
-from rn_gym.references import AttitudeReference, GoalReference
-from rn_gym.scenario_runner import common_metrics
-from rn_gym.scenario_runner import run_episode as run_scenario
-from rn_gym.scenarios import paper_scenarios
-from rn_gym.simulator import FreeFloatingSimulator
+from rn_gym.control.references import AttitudeReference, GoalReference
+from rn_gym.control.scenarios import paper_scenarios
+from rn_gym.evaluation.episodes import EpisodeMetrics, evaluate, run_policy_episode
+from rn_gym.evaluation.model_error_study import markdown_table, model_error_study
+from rn_gym.evaluation.scenario_runner import common_metrics, run_scenario
+from rn_gym.physics.model import SpaceRobotModel
+from rn_gym.physics.simulator import FreeFloatingSimulator
+from rn_gym.policies import ControllerPolicy
 
 PAPER = {"scenario": "paper"}
 REACTIONLESS_BOUND_DEG = 0.005  # issue 3's bound for inspection and deploy
@@ -26,7 +26,7 @@ REACTIONLESS_BOUND_DEG = 0.005  # issue 3's bound for inspection and deploy
 
 def paper_episode(env_id: str, controller: str) -> EpisodeMetrics:
     with gym.make(env_id) as env:
-        return run_episode(ControllerPolicy.for_env(controller, env), env, 0, PAPER)
+        return run_policy_episode(ControllerPolicy.for_env(controller, env), env, 0, PAPER)
 
 
 @pytest.fixture(scope="module")

@@ -21,9 +21,11 @@ from stable_baselines3.common.env_checker import check_env as sb3_check_env
 from stable_baselines3.common.vec_env import SubprocVecEnv
 
 import rn_gym
-from rn_gym.envs import ENV_CLASSES
+from rn_gym.envs import DeployEnv, InspectEnv, PTPEnv
+
+ENV_CLASSES = {"Inspect": InspectEnv, "Deploy": DeployEnv, "PTP": PTPEnv}
 from rn_gym.envs.model_error import perturbed_robot
-from rn_gym.params import DEFAULT_ROBOT, satisfies_triangle_inequality
+from rn_gym.physics.params import DEFAULT_ROBOT, satisfies_triangle_inequality
 
 SIZES = {"rn_gym/Inspect-v0": (34, 7, 200), "rn_gym/Deploy-v0": (29, 4, 600), "rn_gym/PTP-v0": (35, 7, 600)}
 INFO_KEYS = {"is_success", "base_deviation_deg", "base_deviation_deg_xyz", "peak_base_deviation_deg", "collision",
@@ -51,7 +53,31 @@ def rollout(env: gym.Env, seed: int, n_steps: int, action_seed: int = 0) -> list
 
 def test_registration_lists_the_three_envs() -> None:
     assert rn_gym.ENV_IDS == ["rn_gym/Inspect-v0", "rn_gym/Deploy-v0", "rn_gym/PTP-v0"]
-    assert all(gym.spec(env_id).max_episode_steps == SIZES[env_id][2] for env_id in rn_gym.ENV_IDS)
+    assert all(gym.spec(env_id).max_episode_steps is None for env_id in rn_gym.ENV_IDS)
+
+
+TASK_SECONDS = {"rn_gym/Inspect-v0": 10.0, "rn_gym/Deploy-v0": 30.0, "rn_gym/PTP-v0": 30.0}  # the paper's durations
+
+
+@pytest.mark.parametrize("control_hz", [10, 20, 40, 60])
+def test_an_episode_lasts_the_task_duration_at_any_control_rate(env_id: str, control_hz: int) -> None:
+    """Held still, every env runs one full task duration and truncates there, at any rate."""
+    with gym.make(env_id, control_hz=control_hz) as env:
+        env.reset(seed=0)
+        steps, done, zero = 0, False, np.zeros(env.action_space.shape, np.float32)
+        while not done:
+            _, _, terminated, truncated, info = env.step(zero)
+            steps += 1
+            done = terminated or truncated
+    assert truncated and not terminated and not info["collision"]
+    assert steps == round(TASK_SECONDS[env_id] * control_hz)
+
+
+def test_max_episode_steps_passed_to_make_is_honoured(env_id: str) -> None:
+    with gym.make(env_id, max_episode_steps=5) as env:
+        env.reset(seed=0)
+        ends = [env.step(np.zeros(env.action_space.shape, np.float32))[3] for _ in range(5)]
+    assert ends == [False] * 4 + [True]
 
 
 def test_make_with_module_prefix_needs_no_import() -> None:
@@ -308,7 +334,6 @@ def test_crashing_never_pays_more_than_holding_still() -> None:
     crash. It is charged as the task failed (full cost 1) for every remaining step."""
     runs = {}
     with gym.make("rn_gym/Deploy-v0") as env:
-        steps_per_episode = env.spec.max_episode_steps
         for name, action in (("crash", [0.0, -0.5, 0.0, 0.0]), ("hold", [0.0, 0.0, 0.0, 0.0])):
             env.reset(seed=0, options=PAPER)
             episode_return, done, steps = 0.0, False, 0
@@ -320,6 +345,7 @@ def test_crashing_never_pays_more_than_holding_still() -> None:
                 done = terminated or truncated
             runs[name] = (episode_return, steps, info)
     crash_return, crash_steps, crash_info = runs["crash"]
-    assert crash_info["collision"] and not runs["hold"][2]["collision"]
+    steps_per_episode = runs["hold"][1]  # holding still runs the whole episode
+    assert steps_per_episode == 600 and crash_info["collision"] and not runs["hold"][2]["collision"]
     assert crash_info["reward_task"] <= -(steps_per_episode - crash_steps)
     assert crash_return < runs["hold"][0]

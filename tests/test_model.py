@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from rn_gym.model import SpaceRobotModel
-from rn_gym.rotations import axis_angle_matrix, matrix_to_quaternion
-from rn_gym.simulator import FreeFloatingSimulator
+from rn_gym.physics.model import SpaceRobotModel
+from rn_gym.physics.rotations import axis_angle_matrix, matrix_to_quaternion
+from rn_gym.physics.simulator import FreeFloatingSimulator
 
 
 def random_q(rng: np.random.Generator) -> np.ndarray:

@@ -10,9 +10,7 @@ import numpy as np
 import pytest
 
 from rn_gym.baselines import CONTROLLERS, ControlInput, Controller, RNSDeploy, RNSInspection
-from rn_gym.baselines.deploy import DEPLOY_JOINTS
-from rn_gym.model import SpaceRobotModel
-from rn_gym.reaction_null_space import (
+from rn_gym.control.reaction_null_space import (
     FOLD_SPLIT,
     INERTIA_GUARD,
     INSPECTION_SPLIT,
@@ -26,7 +24,9 @@ from rn_gym.reaction_null_space import (
     partitioned_compensation,
     reaction_null_space_projector,
 )
-from rn_gym.scenarios import paper_scenarios
+from rn_gym.control.scenarios import paper_scenarios
+from rn_gym.physics.model import SpaceRobotModel
+from rn_gym.physics.params import ARM_JOINTS as DEPLOY_JOINTS
 
 REACTION_RATIO_MAX = 1e-9  # issue 3: ||M~wm qdot|| / ||qdot|| (N m s) away from singularities
 REGULAR_MARGIN = 2.0  # "away from singularities": every inverted matrix has sigma_min >= this x its guard

@@ -6,11 +6,11 @@ import numpy as np
 import pybullet as p
 import pytest
 
-from rn_gym.model import SpaceRobotModel
-from rn_gym.params import DEFAULT_ROBOT, LinkParams
-from rn_gym.scenarios import paper_scenarios
-from rn_gym.simulator import FreeFloatingSimulator
-from rn_gym.urdf import DEFAULT_URDF_PATH, urdf_text
+from rn_gym.control.scenarios import paper_scenarios
+from rn_gym.physics.model import SpaceRobotModel
+from rn_gym.physics.params import DEFAULT_ROBOT, LinkParams
+from rn_gym.physics.simulator import FreeFloatingSimulator
+from rn_gym.physics.urdf import DEFAULT_URDF_PATH, urdf_text
 
 # The paper's Table 1: mass (kg), Ix, Iy, Iz (kg m^2) about each link's CoM.
 TABLE_1 = [

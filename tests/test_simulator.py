@@ -10,11 +10,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from rn_gym.model import SpaceRobotModel
-from rn_gym.params import DEFAULT_ROBOT
-from rn_gym.rotations import axis_angle_matrix
-from rn_gym.scenarios import paper_scenarios
-from rn_gym.simulator import FreeFloatingSimulator
+from rn_gym.control.scenarios import paper_scenarios
+from rn_gym.physics.model import SpaceRobotModel
+from rn_gym.physics.params import DEFAULT_ROBOT
+from rn_gym.physics.rotations import axis_angle_matrix
+from rn_gym.physics.simulator import FreeFloatingSimulator
 
 Q0 = paper_scenarios().inspect.q_start
 BASE_INERTIA = np.diag(DEFAULT_ROBOT.base.inertia_diag)

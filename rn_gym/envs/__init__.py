@@ -1,11 +1,33 @@
-"""The Gymnasium environments of rn-gym: one small file per task on the shared core."""
+"""The Gymnasium environments of rn-gym: one small file per task on the shared env.
 
-from rn_gym.envs.core import SpaceRobotEnv
+``task.py`` (what a task is), ``layout.py`` (the observation vector), ``env.py`` (simulator,
+action modes, reward, info), ``model_error.py`` (the perturbed simulated robot), then one file
+per task: ``inspect.py``, ``deploy.py``, ``ptp.py``.
+"""
+
+import gymnasium as gym
+from gymnasium.envs.registration import load_env_creator
+
 from rn_gym.envs.deploy import DeployEnv
+from rn_gym.envs.env import SpaceRobotEnv
 from rn_gym.envs.inspect import InspectEnv
 from rn_gym.envs.ptp import PTPEnv
 
-ENV_CLASSES: dict[str, type[SpaceRobotEnv]] = {"Inspect": InspectEnv, "Deploy": DeployEnv, "PTP": PTPEnv}
-"""Registered as ``rn_gym/<name>-v0``."""
 
-__all__ = ["ENV_CLASSES", "DeployEnv", "InspectEnv", "PTPEnv", "SpaceRobotEnv"]
+def env_class(env_id: str) -> type[SpaceRobotEnv]:
+    """The env class registered as ``env_id`` (``ValueError`` unless it is an rn-gym env)."""
+    try:
+        creator = load_env_creator(gym.spec(env_id).entry_point)
+    except gym.error.Error as exc:
+        raise ValueError(f"unknown env {env_id!r}: {exc}") from None
+    if not (isinstance(creator, type) and issubclass(creator, SpaceRobotEnv)):
+        raise ValueError(f"{env_id!r} is not an rn-gym env")
+    return creator
+
+
+def task_of(env_id: str) -> str:
+    """The task (``Task.name``) of the rn-gym env ``env_id``."""
+    return env_class(env_id).task_class.name
+
+
+__all__ = ["DeployEnv", "InspectEnv", "PTPEnv", "SpaceRobotEnv", "env_class", "task_of"]

@@ -6,32 +6,27 @@ from collections.abc import Callable
 
 import numpy as np
 
-from rn_gym.envs.core import (
-    ATTITUDE_TOLERANCE_DEG,
-    RobotState,
-    SpaceRobotEnv,
-    Task,
-    TaskReading,
-    jittered,
-    rejection_sample,
-)
-from rn_gym.scenarios import paper_scenarios
+from rn_gym.control.references import FreeReference
+from rn_gym.control.scenarios import paper_scenarios
+from rn_gym.envs.env import SpaceRobotEnv
+from rn_gym.envs.task import ATTITUDE_TOLERANCE_DEG, Task, TaskReading, jittered, rejection_sample
+from rn_gym.physics.params import ARM_JOINTS
+from rn_gym.physics.robot_state import RobotState
 
 DEPLOYED_GAIN_M = 1.0  # "deployed": the tool is this much farther from the base centre than stowed
 STOWED_SPREAD_DEG = 5.0  # random starts: the stowed pose plus uniform +-5 deg on joints 1-4
-ARM_JOINTS = (0, 1, 2, 3)
 
 
 class DeployTask(Task):
     """Unfold the arm until the tool distance from the base centre has grown by 1 m."""
 
+    name = "deploy"
     duration = paper_scenarios().deploy.duration
     actuated_joints = ARM_JOINTS
     observation_fields = (("tool_distance_gain", 1, 10.0),)
     error_key = "tool_distance_gain_m"
     ends_on_goal = True
     attitude_gate_deg = ATTITUDE_TOLERANCE_DEG
-    residual_controller = "rns_deploy"
 
     def sample(self, rng: np.random.Generator, paper: bool, is_clear: Callable[[np.ndarray], bool]) -> np.ndarray:
         q_stowed = paper_scenarios().deploy.q_stowed
@@ -41,6 +36,7 @@ class DeployTask(Task):
                                 is_clear, "stowed configuration")
 
     def begin(self, state: RobotState) -> None:
+        self.reference = FreeReference()
         self.tool_distance_start_m = state.tool_distance_m
 
     def read(self, state: RobotState, time_up: bool) -> TaskReading:
@@ -90,12 +86,14 @@ class DeployEnv(SpaceRobotEnv):
 
     ## Episode End
     Terminates when deployed (tool distance gain >= 1 m), on contact (arm-base or arm-arm) or
-    when the base deviation exceeds ``max_base_deviation_deg``; truncates after 30 s (600 steps
-    at 20 Hz). ``info["is_success"]``: deployed, no contact and peak base deviation <= 0.05 deg.
+    when the base deviation exceeds ``max_base_deviation_deg``; truncates after 30 s
+    (``30 * control_hz`` steps, 600 at 20 Hz). ``info["is_success"]``: deployed, no contact and
+    peak base deviation <= 0.05 deg.
 
     ## Arguments
-    As :class:`~rn_gym.envs.inspect.InspectEnv` (see :class:`~rn_gym.envs.core.SpaceRobotEnv`).
-    A ``control_hz`` other than 20 needs ``max_episode_steps = 30 * control_hz``.
+    ``gym.make(id, **kwargs)`` with any of (the same for every rn-gym env):
+
+    %ARGUMENTS%
 
     ## Version History
     - v0: initial release.

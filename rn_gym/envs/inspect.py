@@ -6,18 +6,19 @@ from collections.abc import Callable
 
 import numpy as np
 
-from rn_gym.envs.core import (
+from rn_gym.control.reaction_null_space import INSPECTION_SPLIT, inspection_rates
+from rn_gym.control.references import AttitudeReference
+from rn_gym.control.scenarios import paper_scenarios
+from rn_gym.envs.env import SpaceRobotEnv
+from rn_gym.envs.task import (
     ATTITUDE_TOLERANCE_DEG,
-    RobotState,
-    SpaceRobotEnv,
+    SUCCESS_ERROR_DEG,
     Task,
     TaskReading,
     jittered,
     rejection_sample,
 )
-from rn_gym.reaction_null_space import INSPECTION_SPLIT, inspection_rates
-from rn_gym.references import AttitudeReference
-from rn_gym.scenarios import paper_scenarios
+from rn_gym.physics.robot_state import RobotState
 
 START_SPREAD_DEG = 10.0  # random starts: the paper's start plus uniform +-10 deg per joint
 ANGLE_RANGE_RAD = (np.pi / 2, np.pi)  # random rotation angles
@@ -25,20 +26,19 @@ MIN_AXIS_TO_JOINT7_DEG = 20.0  # random axes keep away from joint 7's own axis (
 MIN_SIGMA_INSPECTION = 0.2  # random axes keep eq. (8)'s 3x3 matrix this far from singular
 MIN_SIGMA_COMPENSATION = 2.0  # ... and M~wmD (N m s) this far
 ROLLOUT_STEPS = 20  # kinematic rollout of eq. (8) that screens random axes
-SUCCESS_ERROR_DEG = 1.0
 
 
 class InspectTask(Task):
     """The tool follows ``R_ref(t) = exp(axis * angle * s(t)) R_tool(0)`` (world = initial base
     frame), ``s`` a quintic over the duration: the reference of ``rn-gym reproduce``."""
 
+    name = "inspect"
     duration = paper_scenarios().inspect.duration
     actuated_joints = tuple(range(7))
     observation_fields = (("orientation_error_base", 3, np.pi), ("angular_velocity_ref_base", 3, np.pi))
     error_key = "orientation_error_deg"
     ends_on_goal = False
     attitude_gate_deg = ATTITUDE_TOLERANCE_DEG
-    residual_controller = "rns_inspection"
 
     def sample(self, rng: np.random.Generator, paper: bool, is_clear: Callable[[np.ndarray], bool]) -> np.ndarray:
         scenario = paper_scenarios().inspect
@@ -73,11 +73,12 @@ class InspectTask(Task):
         return True
 
     def begin(self, state: RobotState) -> None:
-        self.reference = AttitudeReference(state.tool_rotation_world, self.axis_world, self.angle, self.duration)
+        self.attitude = AttitudeReference(state.tool_rotation_world, self.axis_world, self.angle, self.duration)
+        self.reference = self.attitude
 
     def read(self, state: RobotState, time_up: bool) -> TaskReading:
-        error_world = self.reference.error_world(state.t, state.tool_rotation_world)
-        w_ref_world = self.reference.angular_velocity_world(state.t)
+        error_world = self.attitude.error_world(state.t, state.tool_rotation_world)
+        w_ref_world = self.attitude.angular_velocity_world(state.t)
         error_rad = float(np.linalg.norm(error_world))
         rotation_to_base = state.base_rotation_world.T
         return TaskReading(np.concatenate([rotation_to_base @ error_world, rotation_to_base @ w_ref_world]),
@@ -130,15 +131,13 @@ class InspectEnv(SpaceRobotEnv):
 
     ## Episode End
     Terminates on contact (arm-base or arm-arm) or when the base deviation exceeds
-    ``max_base_deviation_deg``; truncates after 10 s (200 steps at 20 Hz). ``info["is_success"]``
-    at the last step: orientation error <= 1 deg and peak base deviation <= 0.05 deg.
+    ``max_base_deviation_deg``; truncates after 10 s (``10 * control_hz`` steps, 200 at 20 Hz).
+    ``info["is_success"]`` at the last step: orientation error <= 1 deg and peak base deviation <= 0.05 deg.
 
     ## Arguments
-    ``gym.make("rn_gym/Inspect-v0", render_mode=None, physics_hz=240, control_hz=20,
-    model_error=0.0, action_mode="joint_velocity", task_weight=1.0, attitude_weight=0.1,
-    action_weight=0.01, max_base_deviation_deg=45.0, residual_scale=0.2, camera="external",
-    width=480, height=360)``; see :class:`~rn_gym.envs.core.SpaceRobotEnv`. A ``control_hz``
-    other than 20 needs ``max_episode_steps = 10 * control_hz``.
+    ``gym.make(id, **kwargs)`` with any of (the same for every rn-gym env):
+
+    %ARGUMENTS%
 
     ## Version History
     - v0: initial release.

@@ -10,7 +10,7 @@ With relative size ``e`` (``model_error``) and ``u`` uniform in [-1, 1], drawn i
   ``1 + e u``, redrawn until they satisfy the triangle inequality (the base cube's moments are
   close to each other, so above ``e`` of about 0.26 a draw can break it).
 
-Every perturbed link is a :class:`~rn_gym.params.LinkParams`, whose constructor asserts the
+Every perturbed link is a :class:`~rn_gym.physics.params.LinkParams`, whose constructor asserts the
 triangle inequality. The analytic model the baselines use stays nominal.
 """
 
@@ -20,7 +20,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from rn_gym.params import LinkParams, RobotParams, satisfies_triangle_inequality
+from rn_gym.physics.params import LinkParams, RobotParams, satisfies_triangle_inequality
 
 
 def _scaled_link(link: LinkParams, factor: float, com_shift: np.ndarray) -> LinkParams:

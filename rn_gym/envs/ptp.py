@@ -6,14 +6,16 @@ from collections.abc import Callable
 
 import numpy as np
 
-from rn_gym.envs.core import RobotState, SpaceRobotEnv, Task, TaskReading, jittered, rejection_sample
-from rn_gym.joint_paths import reactionless_fold
-from rn_gym.reaction_null_space import FOLD_SPLIT
-from rn_gym.scenarios import paper_scenarios
+from rn_gym.control.joint_paths import reactionless_fold
+from rn_gym.control.reaction_null_space import FOLD_SPLIT
+from rn_gym.control.references import GoalReference
+from rn_gym.control.scenarios import paper_scenarios
+from rn_gym.envs.env import SpaceRobotEnv
+from rn_gym.envs.task import SUCCESS_ERROR_DEG, Task, TaskReading, jittered, rejection_sample
+from rn_gym.physics.params import ARM_JOINTS
+from rn_gym.physics.robot_state import RobotState
 
 SPREAD_DEG = 20.0  # random starts and goals: the paper's plus uniform +-20 deg on joints 1-4
-ARM_JOINTS = (0, 1, 2, 3)
-SUCCESS_ERROR_DEG = 1.0
 FOLD_Q4 = 0.0  # the paper's folded configurations: joint 4 at 0 (link 4 back along link 3)
 FOLD_SCREEN_STEP_S = 1.0  # coarse integration step of the fold that screens random starts and goals
 MIN_SIGMA_FOLD = 2.0  # M~wmD of the fold (N m s) stays this far from singular (the paper's: 5.5 and 6.9)
@@ -22,13 +24,13 @@ MIN_SIGMA_FOLD = 2.0  # M~wmD of the fold (N m s) stays this far from singular (
 class PTPTask(Task):
     """Reach ``q_goal``; the error is the worst joint's."""
 
+    name = "ptp"
     duration = paper_scenarios().ptp.duration
     actuated_joints = tuple(range(7))
     observation_fields = (("joint_goal_error", 7, 8.0 * np.pi),)
     error_key = "joint_error_deg"
     ends_on_goal = True
     attitude_gate_deg = None  # base deviation is PTP's score, not its gate
-    residual_controller = "three_phase"
 
     def sample(self, rng: np.random.Generator, paper: bool, is_clear: Callable[[np.ndarray], bool]) -> np.ndarray:
         scenario = paper_scenarios().ptp
@@ -52,6 +54,9 @@ class PTPTask(Task):
         dependent = list(FOLD_SPLIT.dependent)
         return all(np.linalg.svd(self.model.interference_inertia(q_k)[1][:, dependent], compute_uv=False)[-1]
                    >= MIN_SIGMA_FOLD and is_clear(q_k) for q_k in fold.q)
+
+    def begin(self, state: RobotState) -> None:
+        self.reference = GoalReference(self.q_goal)
 
     def read(self, state: RobotState, time_up: bool) -> TaskReading:
         goal_error = self.q_goal - state.q
@@ -104,13 +109,15 @@ class PTPEnv(SpaceRobotEnv):
 
     ## Episode End
     Terminates when every joint is within 1 deg of the goal, on contact (arm-base or arm-arm) or
-    when the base deviation exceeds ``max_base_deviation_deg``; truncates after 30 s (600 steps
-    at 20 Hz). ``info["is_success"]``: the goal reached without contact (the base deviation is
-    the score, reported in ``info["peak_base_deviation_deg"]``, not a gate).
+    when the base deviation exceeds ``max_base_deviation_deg``; truncates after 30 s
+    (``30 * control_hz`` steps, 600 at 20 Hz). ``info["is_success"]``: the goal reached without
+    contact (the base deviation is the score, reported in ``info["peak_base_deviation_deg"]``,
+    not a gate).
 
     ## Arguments
-    As :class:`~rn_gym.envs.inspect.InspectEnv` (see :class:`~rn_gym.envs.core.SpaceRobotEnv`).
-    A ``control_hz`` other than 20 needs ``max_episode_steps = 30 * control_hz``.
+    ``gym.make(id, **kwargs)`` with any of (the same for every rn-gym env):
+
+    %ARGUMENTS%
 
     ## Version History
     - v0: initial release.

@@ -9,7 +9,7 @@ axis; the spread keeps the three axes distinct), drawn as a 2 m cube centred on 
 Arm: 7 revolute joints with offsets between joints, SSRMS/ETS-VII-like, mounted off-centre on
 the base's +z face. Masses and principal inertias are the paper's Table 1 exactly; each link's
 box has the length those inertias imply for a uniform rod. The geometry (axis order, offsets,
-mount point, zero pose) is the reference geometry of issue 2, calibrated so that the paper's
+mount point, zero pose) is the project's reference geometry, calibrated so that the paper's
 reaction analysis (Figs. 3 and 4) and its reactionless tasks hold for this robot.
 
 Frames: the base link's frame is its inertial (principal) frame, origin at the base CoM; the
@@ -19,9 +19,17 @@ Frames: the base link's frame is its inertial (principal) frame, origin at the b
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass, field, fields, replace
+from typing import Any
 
 Vec3 = tuple[float, float, float]
+
+ARM_JOINTS = (0, 1, 2, 3)
+"""Joints 1-4 (0-based): shoulder and elbow, the joints that move the arm's mass (and react most)."""
+
+WRIST_JOINTS = (4, 5, 6)
+"""Joints 5-7 (0-based): the wrist; joint 5's origin is "the wrist" of paper 4.1."""
 
 
 @dataclass(frozen=True)
@@ -88,6 +96,21 @@ class RobotParams:
     def system_mass(self) -> float:
         return self.base.mass + self.manipulator_mass
 
+    def to_dict(self) -> dict[str, Any]:
+        """Every parameter as plain data (lists, floats, strings): survives YAML and JSON."""
+        return _plain(asdict(self))
+
+    def updated(self, overrides: Mapping[str, Any]) -> RobotParams:
+        """These parameters with ``overrides`` applied: a mapping shaped like :meth:`to_dict`, any
+        part of it (``{"base": {"mass": 5000.0}}``; ``links`` and ``joints`` as lists of
+        per-link mappings, ``{}`` for a link left as it is). Unknown names raise ``ValueError``."""
+        return _updated(self, overrides, "robot")
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any] | None) -> RobotParams:
+        """The default robot updated by ``data`` (``None``: the default robot itself)."""
+        return DEFAULT_ROBOT if not data else DEFAULT_ROBOT.updated(data)
+
 
 _Q = math.pi / 4
 _H = math.pi / 2
@@ -116,3 +139,57 @@ DEFAULT_JOINTS: tuple[JointParams, ...] = (
 DEFAULT_BASE = LinkParams("base", 2500.0, (1700.0, 1900.0, 2100.0), (0.0, 0.0, 0.0), (2.0, 2.0, 2.0))
 
 DEFAULT_ROBOT = RobotParams(base=DEFAULT_BASE, links=DEFAULT_LINKS, joints=DEFAULT_JOINTS)
+
+
+def _plain(value: Any) -> Any:
+    """Tuples as lists, recursively (what YAML's safe dumper and JSON write)."""
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_plain(v) for v in value]
+    return value
+
+
+def _updated(obj: Any, overrides: Any, where: str) -> Any:
+    """``obj`` (a params dataclass) with the fields of ``overrides`` replaced, recursively."""
+    if not isinstance(overrides, Mapping):
+        raise ValueError(f"{where} must be a mapping of parameter names to values, got {overrides!r}")
+    known = {f.name: f for f in fields(obj)}
+    unknown = sorted(set(overrides) - set(known))
+    if unknown:
+        raise ValueError(f"unknown {where} parameters {unknown}; known: {sorted(known)}")
+    changes = {name: _updated_value(getattr(obj, name), value, f"{where}.{name}") for name, value in overrides.items()}
+    try:
+        return replace(obj, **changes)
+    except TypeError as exc:
+        raise ValueError(f"{where}: {exc}") from None
+
+
+def _updated_value(current: Any, value: Any, where: str) -> Any:
+    if hasattr(current, "__dataclass_fields__"):
+        return _updated(current, value, where)
+    if isinstance(current, tuple) and current and hasattr(current[0], "__dataclass_fields__"):
+        if not isinstance(value, list | tuple) or len(value) != len(current):
+            raise ValueError(f"{where} must be a list of {len(current)} mappings (one per item), got {value!r}")
+        return tuple(_updated(c, v, f"{where}[{i}]") for i, (c, v) in enumerate(zip(current, value, strict=True)))
+    if isinstance(current, tuple):
+        if not isinstance(value, list | tuple) or len(value) != len(current) or not all(map(_is_number, value)):
+            raise ValueError(f"{where} must be {len(current)} numbers, got {value!r}")
+        return tuple(float(v) for v in value)
+    if isinstance(current, str):
+        if not isinstance(value, str):
+            raise ValueError(f"{where} must be a string, got {value!r}")
+        return value
+    if current is None or isinstance(current, float):
+        if value is None and current is None:
+            return None
+        if isinstance(value, list | tuple) and current is None:
+            return tuple(float(v) for v in value)
+        if not _is_number(value):
+            raise ValueError(f"{where} must be a number, got {value!r}")
+        return float(value)
+    raise ValueError(f"{where} cannot be set")
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)

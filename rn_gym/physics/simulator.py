@@ -23,30 +23,34 @@ from contextlib import contextmanager
 from typing import Literal
 
 import numpy as np
-import pybullet as p
-from pybullet_utils.bullet_client import BulletClient
 
-from rn_gym.limits import scale_to_limit
-from rn_gym.params import DEFAULT_ROBOT, RobotParams
-from rn_gym.rotations import matrix_to_quaternion, quaternion_to_matrix, rotation_vector
-from rn_gym.urdf import urdf_file
+from rn_gym.physics.limits import scale_to_limit
+from rn_gym.physics.params import DEFAULT_ROBOT, RobotParams
+from rn_gym.physics.rotations import matrix_to_quaternion, quaternion_to_matrix, rotation_vector
+from rn_gym.physics.urdf import urdf_file
 from rn_gym.validation import check_rotation, check_vector
 
 BASE = -1  # pybullet's link index of the base
 
 
 @contextmanager
-def _stdout_silenced() -> Iterator[None]:
-    """pybullet's C code prints "argv[0]=" on every connection: keep it off the user's stdout."""
-    sys.stdout.flush()
-    saved = os.dup(1)
+def _silenced(fd: int) -> Iterator[None]:
+    """pybullet's C code prints its build time on import (stderr) and "argv[0]=" on every
+    connection (stdout): keep them off the user's terminal and logs."""
+    (sys.stdout if fd == 1 else sys.stderr).flush()
+    saved = os.dup(fd)
     try:
         with open(os.devnull, "w") as devnull:
-            os.dup2(devnull.fileno(), 1)
+            os.dup2(devnull.fileno(), fd)
             yield
     finally:
-        os.dup2(saved, 1)
+        os.dup2(saved, fd)
         os.close(saved)
+
+
+with _silenced(2):
+    import pybullet as p
+    from pybullet_utils.bullet_client import BulletClient
 
 
 class FreeFloatingSimulator:
@@ -70,7 +74,7 @@ class FreeFloatingSimulator:
         self.velocity_limit = np.array(params.joint_velocity_limit, dtype=float)
         self.torque_limit = np.array(params.joint_torque_limit, dtype=float)
         self._torque_limit_list = self.torque_limit.tolist()
-        with _stdout_silenced():
+        with _silenced(1):
             self._client: BulletClient | None = BulletClient(p.GUI if mode == "gui" else p.DIRECT)
         self._cid: int = self._client._client
         self._client.setGravity(0, 0, 0)

@@ -1,7 +1,7 @@
 """Reaction null-space tools on the analytic model: eqs. (4), (5), (7) and (8) of the paper,
 and the paper's partitions of the joints into independent and dependent ones.
 
-All matrices are in base-frame coordinates, as :class:`rn_gym.model.SpaceRobotModel` gives them.
+All matrices are in base-frame coordinates, as :class:`rn_gym.physics.model.SpaceRobotModel` gives them.
 
 Guarded inverses. Every matrix these laws invert goes through :func:`guarded_pinv`, which watches
 its smallest singular value ``sigma_min`` against a :class:`Guard` stated in that matrix's own
@@ -34,6 +34,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
+from rn_gym.physics.params import ARM_JOINTS, WRIST_JOINTS
 
 
 @dataclass(frozen=True)
@@ -164,8 +166,8 @@ def fallback_text(*inverses: GuardedInverse) -> str | None:
     return "; ".join(texts) if texts else None
 
 
-INSPECTION_SPLIT = JointSplit(independent=(4, 5, 6), dependent=(0, 1, 2, 3))
+INSPECTION_SPLIT = JointSplit(independent=WRIST_JOINTS, dependent=ARM_JOINTS)
 """Paper 4.1, eq. (8): the wrist (joints 5-7) turns the camera, joints 1-4 compensate."""
 
-FOLD_SPLIT = JointSplit(independent=(3,), dependent=(0, 1, 2))
+FOLD_SPLIT = JointSplit(independent=ARM_JOINTS[3:], dependent=ARM_JOINTS[:3])
 """Paper 4.3: joint 4 folds the arm, joints 1-3 compensate, the wrist is fixed."""

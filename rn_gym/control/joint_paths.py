@@ -7,9 +7,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rn_gym.model import SpaceRobotModel
-from rn_gym.reaction_null_space import FOLD_SPLIT, partitioned_compensation
-from rn_gym.time_scaling import quintic
+from rn_gym.control.reaction_null_space import FOLD_SPLIT, partitioned_compensation
+from rn_gym.control.time_scaling import quintic
+from rn_gym.physics.model import SpaceRobotModel
 from rn_gym.validation import check_positive
 
 PLAN_STEP_S = 0.01  # sampling (and RK4) step of the planned paths (s)

@@ -1,12 +1,13 @@
 """Analytic controllers as policies on env observations, with SB3's ``predict`` signature.
 
 :class:`ControllerPolicy` decodes each observation into a
-:class:`~rn_gym.baselines.controller.ControlInput` (using the env's
-:class:`~rn_gym.envs.core.ObservationLayout`), asks its controller for joint rates and returns
+:class:`~rn_gym.control.control_input.ControlInput` (using the env's
+:class:`~rn_gym.envs.layout.ObservationLayout`), asks its controller for joint rates and returns
 them as the env's action (rates over the speed limits, actuated joints only). It offers
 ``predict(obs, state=None, episode_start=None, deterministic=True) -> (action, state)``, so
-``stable_baselines3.common.evaluation.evaluate_policy`` and :func:`rn_gym.evaluation.evaluate`
-accept it, on one env or on a vectorised env (one controller per sub-env).
+``stable_baselines3.common.evaluation.evaluate_policy`` and
+:func:`rn_gym.evaluation.episodes.evaluate` accept it, on one env or on a vectorised env (one
+controller per sub-env). Its controllers use the analytic model of the env's own (nominal) robot.
 
 Decoding: joint angles come back from their sin and cos, unwrapped from step to step so they
 stay continuous (the controllers plan in joint space); time from the fraction left. An episode
@@ -14,28 +15,22 @@ starts where the observation's time is zero, so ``episode_start`` is not needed 
 ignored). Use it with ``action_mode="joint_velocity"``, the default.
 
 Sample and hold: the env holds each action for ``control_dt`` (50 ms at the defaults), while
-the controllers are continuous-time laws. The policy evaluates its controller at the middle of
-that interval, ``t + dt/2`` and ``q + qdot dt/2`` (predicted from the observed rates), so the
-held command is the midpoint rule of the continuous law: the reaction the hold leaves drops from
-O(dt) to O(dt^2) (measured on the paper's deploy case at 20 Hz: 0.0071 deg evaluated at the
-sample, 0.0023 deg at the midpoint).
+the controllers are continuous-time laws: the policy asks its controller at the middle of the
+hold (:meth:`~rn_gym.control.control_input.ControlInput.at_midpoint`).
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import replace
 from typing import Any
 
 import numpy as np
 
-from rn_gym.baselines import CONTROLLERS
-from rn_gym.baselines.controller import Controller
-from rn_gym.baselines.ptp import PathTracker
-from rn_gym.control_input import ControlInput
-from rn_gym.envs.core import ObservationLayout
-from rn_gym.model import SpaceRobotModel
-from rn_gym.params import DEFAULT_ROBOT
+from rn_gym.baselines import Controller, check_controller_task, make_controller
+from rn_gym.control.control_input import ControlInput
+from rn_gym.envs.layout import ObservationLayout
+from rn_gym.physics.model import SpaceRobotModel
+from rn_gym.physics.params import DEFAULT_ROBOT, RobotParams
 
 
 def _wrap(angle: np.ndarray) -> np.ndarray:
@@ -83,21 +78,24 @@ class ControllerPolicy:
         self._workers: list[tuple[Controller, _Decoder]] = []
 
     @classmethod
-    def for_layout(cls, name: str, layout: ObservationLayout, **options: Any) -> ControllerPolicy:
-        """The registered controller ``name`` (``rn_gym.baselines.CONTROLLERS``) on the nominal
-        model, built with ``options``."""
-        if name not in CONTROLLERS:
-            raise ValueError(f"unknown controller {name!r}; known: {sorted(CONTROLLERS)}")
-        model = SpaceRobotModel(DEFAULT_ROBOT)
-        if issubclass(CONTROLLERS[name], PathTracker):  # plan over the env's episode, not a default
-            options = {"duration": layout.duration, **options}
-        return cls(lambda: CONTROLLERS[name](model, **options), layout)
+    def for_layout(cls, name: str, layout: ObservationLayout, robot: RobotParams = DEFAULT_ROBOT,
+                   **options: Any) -> ControllerPolicy:
+        """The registered controller ``name`` (``rn_gym.baselines.CONTROLLERS``) on the analytic
+        model of ``robot``, built with ``options``; path trackers plan over the episode.
+        ``ValueError`` unless the controller serves the layout's task."""
+        check_controller_task(name, layout.task)
+        model = SpaceRobotModel(robot)
+        return cls(lambda: make_controller(name, model, layout.task, layout.duration, **options), layout)
 
     @classmethod
     def for_env(cls, name: str, env: Any, **options: Any) -> ControllerPolicy:
-        """As :meth:`for_layout`, reading the layout from a Gymnasium env or an SB3 VecEnv."""
-        layout = env.get_attr("layout")[0] if hasattr(env, "get_attr") else env.unwrapped.layout
-        return cls.for_layout(name, layout, **options)
+        """As :meth:`for_layout`, reading the layout and the nominal robot from a Gymnasium env
+        or an SB3 VecEnv."""
+        if hasattr(env, "get_attr"):
+            layout, robot = env.get_attr("layout")[0], env.get_attr("robot_params")[0]
+        else:
+            layout, robot = env.unwrapped.layout, env.unwrapped.robot_params
+        return cls.for_layout(name, layout, robot, **options)
 
     def predict(self, observation: np.ndarray, state: Any = None, episode_start: np.ndarray | None = None,
                 deterministic: bool = True) -> tuple[np.ndarray, Any]:
@@ -118,8 +116,7 @@ class ControllerPolicy:
         inp, start = decode(obs)
         if start:
             controller.reset(inp)
-        half_dt = 0.5 * self.layout.control_dt
-        qdot = controller.command(replace(inp, t=inp.t + half_dt, q=inp.q + inp.qdot * half_dt))
+        qdot = controller.command(inp.at_midpoint(self.layout.control_dt))
         action = qdot[list(self.layout.actuated_joints)] / self._velocity_limit_actuated
         return np.clip(action, -1.0, 1.0).astype(np.float32)
 

@@ -1,7 +1,7 @@
 """Step a :class:`~rn_gym.baselines.controller.Controller` on the simulator and score the run.
 
-A *reference* (:mod:`rn_gym.references`) is the task's side: what the controller is told at
-each control step and the task error. :func:`run_episode`
+A *reference* (:mod:`rn_gym.control.references`) is the task's side: what the controller is told at
+each control step and the task error. :func:`run_scenario`
 records the base attitude, tool, wrist, clearance and fallbacks at every control step; the
 metric functions below turn a :class:`Recording` into the figures of ``rn-gym reproduce``.
 """
@@ -13,15 +13,16 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from rn_gym.baselines.controller import Controller
-from rn_gym.model import SpaceRobotModel
-from rn_gym.references import Reference
-from rn_gym.rotations import rotation_vector
-from rn_gym.simulator import FreeFloatingSimulator
+from rn_gym.control.references import Reference
+from rn_gym.physics.model import SpaceRobotModel
+from rn_gym.physics.params import WRIST_JOINTS
+from rn_gym.physics.robot_state import RobotState, read_state
+from rn_gym.physics.rotations import rotation_vector
+from rn_gym.physics.simulator import FreeFloatingSimulator
 
 CONTROL_HZ = 100.0
 """Control rate of the scenarios (Hz); the simulator's physics runs faster (1 kHz)."""
 
-WRIST_JOINT = 4  # joint 5, 0-based: its origin is "the wrist" of paper 4.1
 
 
 @dataclass
@@ -40,25 +41,22 @@ class Recording:
     task_error_deg: list[float] = field(default_factory=list)
     fallbacks: list[tuple[float, str]] = field(default_factory=list)
 
-    def sample(self, sim: FreeFloatingSimulator, reference: Reference, t: float) -> None:
-        """Append the simulator's state at time ``t``."""
-        q, _ = sim.joint_states()
-        base_position, base_rotation = sim.base_pose()
-        tool_position, tool_rotation = sim.tool_pose()
-        wrist_position = sim.link_frame_positions()[WRIST_JOINT]
-        rotation_start = self.base_rotation_world[0] if self.base_rotation_world else base_rotation
-        self.t.append(t)
-        self.q.append(q)
-        self.base_rotation_world.append(base_rotation)
-        self.base_deviation_deg.append(sim.attitude_deviation(rotation_start))
-        self.tool_position_base.append(base_rotation.T @ (tool_position - base_position))
-        self.tool_rotation_world.append(tool_rotation)
-        self.wrist_position_base.append(base_rotation.T @ (wrist_position - base_position))
+    def sample(self, sim: FreeFloatingSimulator, reference: Reference, state: RobotState) -> None:
+        """Append ``state``, the wrist (joint 5's origin), the clearance and the task error."""
+        wrist_position = sim.link_frame_positions()[WRIST_JOINTS[0]]
+        rotation_start = self.base_rotation_world[0] if self.base_rotation_world else state.base_rotation_world
+        self.t.append(state.t)
+        self.q.append(state.q)
+        self.base_rotation_world.append(state.base_rotation_world)
+        self.base_deviation_deg.append(np.degrees(rotation_vector(rotation_start.T @ state.base_rotation_world)))
+        self.tool_position_base.append(state.tool_position_base)
+        self.tool_rotation_world.append(state.tool_rotation_world)
+        self.wrist_position_base.append(state.base_rotation_world.T @ (wrist_position - state.base_position_world))
         self.clearance_m.append(sim.clearance())
-        self.task_error_deg.append(reference.task_error_deg(t, q, tool_rotation))
+        self.task_error_deg.append(reference.task_error_deg(state.t, state.q, state.tool_rotation_world))
 
 
-def run_episode(sim: FreeFloatingSimulator, controller: Controller, reference: Reference, q_start: np.ndarray,
+def run_scenario(sim: FreeFloatingSimulator, controller: Controller, reference: Reference, q_start: np.ndarray,
                 duration: float, control_hz: float = CONTROL_HZ) -> Recording:
     """Reset the robot at rest at ``q_start`` (base at the origin, unrotated), then apply the
     controller's command, held for ``1 / control_hz`` s, until ``duration``."""
@@ -69,18 +67,17 @@ def run_episode(sim: FreeFloatingSimulator, controller: Controller, reference: R
     recording = Recording()
     n_steps = round(duration * control_hz)
     for k in range(n_steps + 1):
-        t = k / control_hz
-        recording.sample(sim, reference, t)
+        state = read_state(sim, k / control_hz)
+        recording.sample(sim, reference, state)
         if k == n_steps:
             break
-        q, qdot = sim.joint_states()
-        _, base_rotation = sim.base_pose()
-        inp = reference.control_input(t, q, qdot, base_rotation, recording.tool_rotation_world[-1])
+        inp = reference.control_input(state.t, state.q, state.qdot, state.base_rotation_world,
+                                      state.tool_rotation_world)
         if k == 0:
             controller.reset(inp)
         qdot_cmd = controller.command(inp)
         if controller.last_fallback:
-            recording.fallbacks.append((t, controller.last_fallback))
+            recording.fallbacks.append((state.t, controller.last_fallback))
         sim.step(qdot_cmd, substeps)
     return recording
 

@@ -11,9 +11,9 @@ from typing import Protocol
 
 import numpy as np
 
-from rn_gym.control_input import ControlInput
-from rn_gym.rotations import axis_angle_matrix, rotation_vector
-from rn_gym.time_scaling import quintic
+from rn_gym.control.control_input import ControlInput
+from rn_gym.control.time_scaling import quintic
+from rn_gym.physics.rotations import axis_angle_matrix, rotation_vector
 
 
 class Reference(Protocol):

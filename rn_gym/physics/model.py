@@ -15,8 +15,8 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from rn_gym.params import DEFAULT_ROBOT, RobotParams
-from rn_gym.urdf import write_urdf
+from rn_gym.physics.params import DEFAULT_ROBOT, RobotParams
+from rn_gym.physics.urdf import write_urdf
 from rn_gym.validation import check_vector
 
 _NB = 6  # free-flyer velocity size (pinocchio: linear first, then angular)
@@ -45,7 +45,7 @@ class SpaceRobotModel:
 
     @classmethod
     def default(cls) -> SpaceRobotModel:
-        """The model of the default robot of :mod:`rn_gym.params`."""
+        """The model of the default robot of :mod:`rn_gym.physics.params`."""
         return cls(DEFAULT_ROBOT)
 
     # ------------------------------------------------------------------ inertia

@@ -1,6 +1,6 @@
-"""URDF made from :mod:`rn_gym.params`: the file pybullet and pinocchio both load.
+"""URDF made from :mod:`rn_gym.physics.params`: the file pybullet and pinocchio both load.
 
-The default robot's URDF is committed as ``rn_gym/assets/space_robot.urdf``; a test checks it
+The default robot's URDF is committed as ``rn_gym/physics/assets/space_robot.urdf``; a test checks it
 equals :func:`urdf_text` of the default parameters. Perturbed robots (model error) are written
 to a temporary file by :func:`write_urdf`.
 """
@@ -13,7 +13,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
-from rn_gym.params import DEFAULT_ROBOT, JointParams, LinkParams, RobotParams
+from rn_gym.physics.params import DEFAULT_ROBOT, JointParams, LinkParams, RobotParams
 
 DEFAULT_URDF_PATH = Path(__file__).parent / "assets" / "space_robot.urdf"
 

@@ -1,11 +1,12 @@
 """`rn-gym reproduce`: the paper's three scenarios (section 4) on the simulator, figures and table.
 
-Runs every controller of :data:`rn_gym.baselines.CONTROLLERS` on its scenario of
+Runs every controller of :data:`rn_gym.baselines.CONTROLLERS` on its task's scenario of
 ``configs/scenarios.yaml`` with physics at 1 kHz and control at
-:data:`rn_gym.scenario_runner.CONTROL_HZ`, then writes into ``out``:
+:data:`rn_gym.evaluation.scenario_runner.CONTROL_HZ`, then writes into ``out``:
 
 - ``metrics.json``: ``{"inspect" | "deploy" | "ptp": {controller: {metric: value}}}``;
-- ``results.md``: the metrics next to the paper's values and the acceptance bounds of issue 3;
+- ``results.md``: the metrics next to the paper's values and the project's acceptance bounds
+  (:mod:`rn_gym.evaluation.paper_bounds`), with whether each holds;
 - ``fig6_inspect_reactionless.png`` (base and end-effector attitude under eq. 8 and eq. 7),
   ``fig7_inspect_conventional.png``, ``fig8_deploy_snapshots.png``, ``fig10_ptp_base_attitude.png``
   and ``fig11_ptp_peak_per_axis.png``: the analogues of the paper's figures for our robot.
@@ -18,53 +19,34 @@ import json
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
-from tqdm import tqdm
 
-from rn_gym.baselines import CONTROLLERS
-from rn_gym.baselines.deploy import DEPLOY_JOINTS
+from rn_gym.baselines import CONTROLLERS, TASKS, controllers_for
 from rn_gym.baselines.ptp import PathTracker
-from rn_gym.figures import save_figures
-from rn_gym.model import SpaceRobotModel
-from rn_gym.references import AttitudeReference, FreeReference, GoalReference, Reference
-from rn_gym.rotations import rotation_vector
-from rn_gym.scenario_runner import (
+from rn_gym.control.references import AttitudeReference, FreeReference, GoalReference, Reference
+from rn_gym.control.scenarios import paper_scenarios
+from rn_gym.evaluation.figures import save_figures
+from rn_gym.evaluation.paper_bounds import BOUNDS, PAPER_NOTES, Metrics
+from rn_gym.evaluation.scenario_runner import (
     Recording,
     common_metrics,
     min_singular_value,
     phase_base_change_deg,
-    run_episode,
+    run_scenario,
     tool_distance_gain_m,
     wrist_displacement_m,
 )
-from rn_gym.scenarios import paper_scenarios
-from rn_gym.simulator import FreeFloatingSimulator
+from rn_gym.physics.model import SpaceRobotModel
+from rn_gym.physics.params import ARM_JOINTS
+from rn_gym.physics.rotations import rotation_vector
+from rn_gym.physics.simulator import FreeFloatingSimulator
+from rn_gym.progress import progress_bar
 
 PHYSICS_HZ = 1000.0
 FIGURE_DPI = 110
 AXES = ("x (roll)", "y (pitch)", "z (yaw)")
-
-#: What the paper reports (or says) for each figure, and the acceptance bound of issue 3.
-PAPER_AND_BOUND: dict[tuple[str, str, str], tuple[str, str]] = {
-    ("inspect", "rns_inspection", "peak_base_deviation_deg"): ("reactionless (Fig. 6)", "<= 0.005 per axis"),
-    ("inspect", "conventional", "peak_base_deviation_deg"): ("about 0.15 (Fig. 7)", ">= 0.1; rns/conv <= 0.02"),
-    ("inspect", "rns_inspection", "final_task_error_deg"): ("tracked (Fig. 6)", "<= 0.01"),
-    ("inspect", "rns_inspection", "wrist_displacement_m"): ("about 0.10", "0.05 to 0.25"),
-    ("inspect", "extended_jacobian", "wrist_displacement_m"): ("moves a lot", "reported"),
-    ("deploy", "rns_deploy", "peak_base_deviation_deg"): ("reactionless", "<= 0.005"),
-    ("deploy", "rns_deploy", "tool_distance_gain_m"): ("deploys (Fig. 8)", ">= 1.0"),
-    ("deploy", "rns_deploy", "min_singular_value"): ("not treated", ">= 1.0"),
-    ("deploy", "rns_deploy", "min_clearance_m"): ("passes near the surface", ">= 0.02"),
-    ("ptp", "three_phase", "peak_base_deviation_deg"): ("below joint interpolation (Fig. 10)",
-                                                        "<= 0.6 x joint_interpolation"),
-    ("ptp", "three_phase", "peak_base_deviation_deg_xyz"): ("about 50% less on pitch (Fig. 11)",
-                                                            "<= 0.65 x per axis > 1 deg"),
-    ("ptp", "three_phase", "phase_base_change_deg"): ("fold, unfold reactionless", "fold, unfold <= 0.02"),
-    ("ptp", "three_phase", "final_task_error_deg"): ("goal reached", "<= 0.05"),
-    ("ptp", "three_phase", "min_clearance_m"): ("not treated", ">= 0.02"),
-}
-
 
 @dataclass(frozen=True)
 class Episode:
@@ -78,43 +60,41 @@ class Episode:
 
 
 def paper_episodes(model: SpaceRobotModel) -> list[Episode]:
-    """The paper's section 4 as episodes: inspection (3 controllers), deployment, PTP (2)."""
+    """The paper's section 4 as episodes: every controller on its task's scenario."""
     paper = paper_scenarios()
     ins, dep, ptp = paper.inspect, paper.deploy, paper.ptp
     # at reset the base frame is the world frame, so the base-frame axis is the world axis
-    inspect_ref = AttitudeReference(model.tool_pose(ins.q_start)[1], ins.axis_base, ins.angle, ins.duration)
-    ptp_ref = GoalReference(ptp.q_goal)
-    return [
-        *(Episode("inspect", name, inspect_ref, ins.q_start, ins.duration)
-          for name in ("conventional", "extended_jacobian", "rns_inspection")),
-        Episode("deploy", "rns_deploy", FreeReference(), dep.q_stowed, dep.duration),
-        *(Episode("ptp", name, ptp_ref, ptp.q_start, ptp.duration) for name in ("joint_interpolation", "three_phase")),
-    ]
+    cases: dict[str, tuple[Reference, np.ndarray, float]] = {
+        "inspect": (AttitudeReference(model.tool_pose(ins.q_start)[1], ins.axis_base, ins.angle, ins.duration),
+                    ins.q_start, ins.duration),
+        "deploy": (FreeReference(), dep.q_stowed, dep.duration),
+        "ptp": (GoalReference(ptp.q_goal), ptp.q_start, ptp.duration),
+    }
+    return [Episode(task, name, *cases[task]) for task in TASKS for name in controllers_for(task)]
 
 
 def episode_metrics(model: SpaceRobotModel, episode: Episode, recording: Recording,
                     phase_ends: list[float]) -> dict[str, float | list[float] | None]:
-    """The metrics of issue 3 for one episode."""
+    """The metrics of one episode: the common ones and its scenario's own."""
     metrics = common_metrics(recording)
     if episode.scenario == "inspect":
         metrics["wrist_displacement_m"] = wrist_displacement_m(recording)
     elif episode.scenario == "deploy":
         metrics["tool_distance_gain_m"] = tool_distance_gain_m(recording)
-        metrics["min_singular_value"] = min_singular_value(model, recording, DEPLOY_JOINTS)
+        metrics["min_singular_value"] = min_singular_value(model, recording, ARM_JOINTS)
     elif len(phase_ends) > 1:
         metrics["phase_base_change_deg"] = phase_base_change_deg(recording, phase_ends)
     return metrics
 
 
-def run_all(sim: FreeFloatingSimulator, model: SpaceRobotModel
-            ) -> tuple[dict[str, dict[str, dict]], dict[tuple[str, str], Recording]]:
+def run_all(sim: FreeFloatingSimulator, model: SpaceRobotModel) -> tuple[Metrics, dict[tuple[str, str], Recording]]:
     """Run every paper episode; metrics as in ``metrics.json`` and the recordings."""
-    metrics: dict[str, dict[str, dict]] = {}
+    metrics: Metrics = {}
     recordings: dict[tuple[str, str], Recording] = {}
-    for episode in (bar := tqdm(paper_episodes(model), desc="reproduce", unit="episode")):
+    for episode in (bar := progress_bar(paper_episodes(model), desc="reproduce", unit="episode")):
         bar.set_postfix_str(f"{episode.scenario}/{episode.controller}")
         controller = CONTROLLERS[episode.controller](model)
-        recording = run_episode(sim, controller, episode.reference, episode.q_start, episode.duration)
+        recording = run_scenario(sim, controller, episode.reference, episode.q_start, episode.duration)
         phase_ends = controller.phase_ends if isinstance(controller, PathTracker) else []
         metrics.setdefault(episode.scenario, {})[episode.controller] = episode_metrics(
             model, episode, recording, phase_ends)
@@ -131,16 +111,28 @@ def _format(value: float | list[float] | None) -> str:
     return f"{value:.4g}"
 
 
-def results_table(metrics: dict[str, dict[str, dict]], recordings: dict[tuple[str, str], Recording]) -> str:
-    """``results.md``: every metric, with the paper's value and the bound where one applies."""
-    lines = ["# Reproducing the paper: our robot on the three scenarios", "",
-             f"Physics {PHYSICS_HZ:g} Hz. Angles in deg, lengths in m, singular values in N m s.", "",
-             "| scenario | controller | metric | ours | paper | bound (issue 3) |", "|---|---|---|---|---|---|"]
+def metrics_table(metrics: Metrics) -> str:
+    """Every metric as a markdown table, with the paper's value, the project's bound where one
+    applies and whether it holds."""
+    bounds = {(b.scenario, b.controller, b.metric): b for b in BOUNDS}
+    lines = ["| scenario | controller | metric | ours | paper | bound | holds |", "|---|---|---|---|---|---|---|"]
     for scenario, by_controller in metrics.items():
         for controller, values in by_controller.items():
             for metric, value in values.items():
-                paper, bound = PAPER_AND_BOUND.get((scenario, controller, metric), ("", ""))
-                lines.append(f"| {scenario} | {controller} | {metric} | {_format(value)} | {paper} | {bound} |")
+                key = (scenario, controller, metric)
+                bound = bounds.get(key)
+                paper = bound.paper if bound else PAPER_NOTES.get(key, "")
+                text, holds = (bound.text, "yes" if bound.holds(metrics) else "**no**") if bound else ("", "")
+                cells = (scenario, controller, metric, _format(value), paper, text, holds)
+                lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def results_table(metrics: Metrics, recordings: dict[tuple[str, str], Recording]) -> str:
+    """``results.md``: the metrics table and the guarded inverses' fallbacks."""
+    lines = ["# Reproducing the paper: our robot on the three scenarios", "",
+             f"Physics {PHYSICS_HZ:g} Hz. Angles in deg, lengths in m, singular values in N m s.", "",
+             metrics_table(metrics)]
     fallbacks = [f"- {s}/{c}: {len(r.fallbacks)} steps, first at t = {r.fallbacks[0][0]:.2f} s: {r.fallbacks[0][1]}"
                  for (s, c), r in recordings.items() if r.fallbacks]
     lines += ["", "## Guarded inverses", "", *(fallbacks or ["No controller step needed a fallback."])]
@@ -208,7 +200,7 @@ def plot_deployment(sim: FreeFloatingSimulator, recording: Recording, out: Path,
     return save_figures({fig: out / "fig8_deploy_snapshots.png"}, dpi=FIGURE_DPI)
 
 
-def plot_ptp(recordings: dict[tuple[str, str], Recording], metrics: dict[str, dict], out: Path) -> list[Path]:
+def plot_ptp(recordings: dict[tuple[str, str], Recording], metrics: dict[str, dict[str, Any]], out: Path) -> list[Path]:
     """Figs. 10 and 11: base attitude per axis under both PTP controllers, and its peak per axis."""
     import matplotlib.pyplot as plt
 
@@ -233,7 +225,7 @@ def plot_ptp(recordings: dict[tuple[str, str], Recording], metrics: dict[str, di
 
 
 # ---------------------------------------------------------------------- entry point
-def run(out: Path) -> dict[str, dict[str, dict]]:
+def run(out: Path) -> Metrics:
     """`rn-gym reproduce`: run the scenarios, write ``metrics.json``, ``results.md`` and the figures."""
     import matplotlib
 

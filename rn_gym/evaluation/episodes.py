@@ -1,11 +1,8 @@
 """Score any policy with SB3's ``predict`` on an rn-gym env: N seeded episodes, one table.
 
-Every policy, learned or analytic (:class:`rn_gym.baselines.policies.ControllerPolicy`), is
+Every policy, learned or analytic (:class:`rn_gym.policies.ControllerPolicy`), is
 scored the same way: episode ``i`` is reset with ``seed + i``, run to its end, and judged by the
 env's own ``info["is_success"]``; the base deviation is the score.
-
-``rn-gym model-error [--model-error 0.2] [--episodes 20]`` runs the model-error study: the
-analytic controllers on the paper's scenarios, nominal and with a perturbed simulated robot.
 """
 
 from __future__ import annotations
@@ -15,7 +12,8 @@ from typing import Any, Protocol
 
 import gymnasium as gym
 import numpy as np
-from tqdm import tqdm
+
+from rn_gym.progress import progress_bar
 
 EVALUATION_SEED = 1_000_000
 """First seed of held-out evaluation episodes: far from the seeds agents train on."""
@@ -70,7 +68,7 @@ class Evaluation:
                 "max_peak_base_deviation_deg": float(np.max(peaks))}
 
 
-def run_episode(policy: Predictor, env: gym.Env, seed: int, options: dict[str, Any] | None = None,
+def run_policy_episode(policy: Predictor, env: gym.Env, seed: int, options: dict[str, Any] | None = None,
                 deterministic: bool = True) -> EpisodeMetrics:
     """Reset ``env`` with ``seed`` and ``options`` and run ``policy`` to the episode's end."""
     obs, info = env.reset(seed=seed, options=options)
@@ -89,54 +87,13 @@ def run_episode(policy: Predictor, env: gym.Env, seed: int, options: dict[str, A
 
 
 def evaluate(policy: Predictor, env: gym.Env, n_episodes: int, seed: int = 0, options: dict[str, Any] | None = None,
-             deterministic: bool = True) -> Evaluation:
-    """``n_episodes`` episodes of ``policy`` on ``env``, episode ``i`` seeded ``seed + i``."""
-    if n_episodes < 1:
-        raise ValueError(f"n_episodes must be >= 1, got {n_episodes}")
-    episodes = tuple(run_episode(policy, env, seed + i, options, deterministic) for i in range(n_episodes))
+             deterministic: bool = True, progress: bool = False) -> Evaluation:
+    """``n_episodes`` episodes of ``policy`` on ``env``, episode ``i`` seeded ``seed + i``
+    (with a progress bar over the episodes when ``progress``)."""
+    if isinstance(n_episodes, bool) or not isinstance(n_episodes, int) or n_episodes < 1:
+        raise ValueError(f"n_episodes must be a positive integer, got {n_episodes!r}")
+    seeds = range(seed, seed + n_episodes)
+    if progress:
+        seeds = progress_bar(seeds, desc="evaluate", unit="episode")
+    episodes = tuple(run_policy_episode(policy, env, s, options, deterministic) for s in seeds)
     return Evaluation(env.unwrapped.task.error_key, episodes)
-
-
-# ---------------------------------------------------------------------- model-error study
-ANALYTIC_CONTROLLERS: dict[str, tuple[str, ...]] = {
-    "rn_gym/Inspect-v0": ("rns_inspection", "extended_jacobian", "conventional"),
-    "rn_gym/Deploy-v0": ("rns_deploy",),
-    "rn_gym/PTP-v0": ("three_phase", "joint_interpolation"),
-}
-"""The analytic controllers of each env."""
-
-
-def model_error_study(model_error: float = 0.2, n_episodes: int = 20, seed: int = 0) -> list[dict[str, Any]]:
-    """Each analytic controller on its env's paper scenario: nominal (one episode) and with
-    ``model_error`` (``n_episodes`` perturbed robots, seeds ``seed ...``)."""
-    from rn_gym.baselines.policies import ControllerPolicy
-
-    rows = []
-    paper = {"scenario": "paper"}
-    progress = tqdm(total=sum(map(len, ANALYTIC_CONTROLLERS.values())), desc="model-error study", unit="controller")
-    for env_id, names in ANALYTIC_CONTROLLERS.items():
-        with gym.make(env_id) as nominal_env, gym.make(env_id, model_error=model_error) as perturbed_env:
-            for name in names:
-                progress.set_postfix_str(f"{env_id}/{name}")
-                nominal = run_episode(ControllerPolicy.for_env(name, nominal_env), nominal_env, seed, paper)
-                perturbed = evaluate(ControllerPolicy.for_env(name, perturbed_env), perturbed_env, n_episodes,
-                                     seed, paper)
-                rows.append({"env_id": env_id, "controller": name, "model_error": model_error,
-                             "nominal_peak_base_deviation_deg": nominal.peak_base_deviation_deg,
-                             "nominal_success": nominal.success, **perturbed.summary()})
-                progress.update()
-    progress.close()
-    return rows
-
-
-def markdown_table(rows: list[dict[str, Any]]) -> str:
-    """The study as a markdown table (deviations in deg)."""
-    n = rows[0]["model_error"]
-    lines = [f"| env | controller | nominal peak | peak, model_error={n} (mean +- std) | max "
-             "| success nominal -> perturbed |",
-             "|---|---|---|---|---|---|"]
-    lines += [f"| {r['env_id']} | {r['controller']} | {r['nominal_peak_base_deviation_deg']:.4g} | "
-              f"{r['mean_peak_base_deviation_deg']:.4g} +- {r['std_peak_base_deviation_deg']:.2g} | "
-              f"{r['max_peak_base_deviation_deg']:.4g} | {r['nominal_success']:d} -> {r['success_rate']:.0%} |"
-              for r in rows]
-    return "\n".join(lines)

@@ -1,0 +1,255 @@
+"""The base of every rn-gym environment: the simulator, a task, the action modes, the reward and
+the info.
+
+Data flows one way: the env steps :class:`~rn_gym.physics.simulator.FreeFloatingSimulator` (the
+*simulated* robot, perturbed per episode under ``model_error``), reads its state once per control
+step into a :class:`~rn_gym.physics.robot_state.RobotState`, and hands that to its
+:class:`~rn_gym.envs.task.Task`, which supplies the task part of the observation, the task
+error and the success test. The env's analytic model (:class:`~rn_gym.physics.model.SpaceRobotModel`
+of its nominal robot) serves the ``null_space`` and ``residual`` action modes.
+
+Frames: the base starts unrotated at the origin, so the world frame *is* the initial base frame;
+"base frame" is the current base frame.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any, ClassVar
+
+import gymnasium as gym
+import numpy as np
+
+from rn_gym.baselines import Controller, expert_for, make_controller
+from rn_gym.control.reaction_null_space import reaction_null_space_projector
+from rn_gym.envs.layout import ObservationLayout
+from rn_gym.envs.model_error import perturbed_robot
+from rn_gym.envs.task import ATTITUDE_TOLERANCE_DEG, FULL_TASK_COST, MIN_START_CLEARANCE_M, Task, TaskReading
+from rn_gym.physics.model import SpaceRobotModel
+from rn_gym.physics.params import RobotParams
+from rn_gym.physics.robot_state import RobotState, read_state
+from rn_gym.physics.simulator import FreeFloatingSimulator
+from rn_gym.validation import check_nonnegative, check_positive, check_vector
+
+ACTION_MODES = ("joint_velocity", "null_space", "residual")
+CAMERAS = ("external", "hand")
+
+ARGUMENTS_TABLE = """\
+| argument | default | description |
+|---|---|---|
+| `render_mode` | `None` | `None` or `"rgb_array"` |
+| `physics_hz` | `240.0` | physics rate (Hz), a whole multiple of `control_hz` |
+| `control_hz` | `20.0` | control rate (Hz): each action is held for `1 / control_hz` s |
+| `model_error` | `0.0` | relative size of the per-episode perturbation of the simulated robot, in [0, 1) |
+| `action_mode` | `"joint_velocity"` | `"joint_velocity"`, `"null_space"` (projected into the reaction null space \
+of the env's analytic model) or `"residual"` (added to the task's expert controller) |
+| `task_weight` | `1.0` | weight of the task cost in the reward (>= 0) |
+| `attitude_weight` | `0.1` | weight of the base deviation in the reward (>= 0) |
+| `action_weight` | `0.01` | weight of the action's mean square in the reward (>= 0) |
+| `max_base_deviation_deg` | `45.0` | the episode terminates above this base deviation (deg, > 0) |
+| `residual_scale` | `0.2` | size of the residual action relative to the speed limits (>= 0) |
+| `robot` | `None` | robot parameters overriding the default robot, as plain data (`{"base": {"mass": 5000.0}}`; \
+`RobotParams.to_dict()` gives them all): the simulated robot, the analytic model and `model_error` follow it |
+| `camera` | `"external"` | `"external"` or `"hand"` (the hand camera) |
+| `width` | `480` | image width (pixels) |
+| `height` | `360` | image height (pixels) |"""
+"""The table of every env's constructor arguments, with defaults: each task env's docstring
+shows it under ``## Arguments`` (a test checks it against the constructor's signature)."""
+
+
+def _check_choice(value: object, choices: tuple[Any, ...], name: str) -> None:
+    if value not in choices:
+        raise ValueError(f"{name} must be one of {list(choices)}, got {value!r}")
+
+
+class SpaceRobotEnv(gym.Env[np.ndarray, np.ndarray]):
+    """Base env; the task envs' docstrings document spaces, rewards and arguments.
+
+    An episode lasts its task's duration at any control rate: the env truncates it itself
+    (registration sets no ``max_episode_steps``; one passed to ``gym.make`` still applies).
+    """
+
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 20}
+    task_class: ClassVar[type[Task]]
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        if cls.__doc__:
+            cls.__doc__ = cls.__doc__.replace("%ARGUMENTS%", ARGUMENTS_TABLE.replace("\n", "\n    "))
+
+    def __init__(self, render_mode: str | None = None, physics_hz: float = 240.0, control_hz: float = 20.0,
+                 model_error: float = 0.0, action_mode: str = "joint_velocity", task_weight: float = 1.0,
+                 attitude_weight: float = 0.1, action_weight: float = 0.01, max_base_deviation_deg: float = 45.0,
+                 residual_scale: float = 0.2, robot: Mapping[str, Any] | None = None, camera: str = "external",
+                 width: int = 480, height: int = 360) -> None:
+        for name, value in {"physics_hz": physics_hz, "control_hz": control_hz, "width": width, "height": height,
+                            "max_base_deviation_deg": max_base_deviation_deg}.items():
+            check_positive(value, name)
+        for name, value in {"model_error": model_error, "task_weight": task_weight, "attitude_weight": attitude_weight,
+                            "action_weight": action_weight, "residual_scale": residual_scale}.items():
+            check_nonnegative(value, name)
+        substeps = round(physics_hz / control_hz)
+        if substeps < 1 or not np.isclose(substeps * control_hz, physics_hz):
+            raise ValueError(f"physics_hz ({physics_hz}) must be a whole multiple of control_hz ({control_hz})")
+        if model_error >= 1.0:
+            raise ValueError(f"model_error must be in [0, 1), got {model_error}")
+        _check_choice(action_mode, ACTION_MODES, "action_mode")
+        _check_choice(render_mode, (None, *self.metadata["render_modes"]), "render_mode")
+        _check_choice(camera, CAMERAS, "camera")
+        if robot is not None and not isinstance(robot, Mapping):
+            raise ValueError(f"robot must be a mapping of robot parameters (RobotParams.to_dict()), got {robot!r}")
+        self.metadata = {**self.metadata, "render_fps": control_hz}
+        self.render_mode = render_mode
+        self.control_dt = 1.0 / control_hz
+        self.substeps = substeps
+        self.steps_per_episode = round(self.task_class.duration * control_hz)
+        self.model_error = model_error
+        self.action_mode = action_mode
+        self.weights = (task_weight, attitude_weight, action_weight)
+        self.max_base_deviation_deg = max_base_deviation_deg
+        self.residual_scale = residual_scale
+        self.camera, self.width, self.height = camera, int(width), int(height)
+
+        self.robot_params = RobotParams.from_dict(robot)  # nominal: what the analytic model knows
+        self.model = SpaceRobotModel(self.robot_params)
+        self.sim = FreeFloatingSimulator(self.robot_params, physics_hz)
+        self.task = self.task_class(self.model)
+        self.layout = ObservationLayout.of(self.task_class, self.control_dt, self.sim.velocity_limit)
+        self._actuated = list(self.task.actuated_joints)
+        self._velocity_limit_actuated = self.sim.velocity_limit[self._actuated]
+        self.action_space = gym.spaces.Box(-1.0, 1.0, (len(self._actuated),), np.float32)
+        self.observation_space = gym.spaces.Box(-self.layout.high, self.layout.high, dtype=np.float32)
+        self._residual_controller: Controller | None = None
+        self._state: RobotState | None = None
+        self._peak_deviation_deg = 0.0
+        self._steps = 0
+
+    # ------------------------------------------------------------------ gymnasium API
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None
+              ) -> tuple[np.ndarray, dict[str, Any]]:
+        super().reset(seed=seed)
+        paper = self._parse_options(options)
+        # one draw seeds the model error, so the scenario's draws do not depend on model_error
+        error_rng = np.random.default_rng(int(self.np_random.integers(2**63)))
+        if self.model_error > 0:
+            self.sim.rebuild(perturbed_robot(self.robot_params, self.model_error, error_rng))
+        q_start = self.task.sample(self.np_random, paper, self._is_clear)
+        self.sim.reset(q_start)
+        self._steps = 0
+        self._state = read_state(self.sim, 0.0)
+        self.task.begin(self._state)
+        if self.action_mode == "residual":
+            self._start_residual_controller(self._state)
+        self._peak_deviation_deg = 0.0
+        reading = self.task.read(self._state, time_up=False)
+        _, terms = self._get_rew(reading, 0.0, None, failed=False)
+        return self._observe(self._state, reading), self._info(self._state, reading, self.sim.detect_contact(), terms)
+
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        if self._state is None:
+            raise RuntimeError("call reset() before step()")
+        action = np.clip(check_vector(action, len(self._actuated), "action"), -1.0, 1.0)
+        self.sim.step(self._joint_rate_command(self._state, action), self.substeps)
+        self._steps += 1
+        state = self._state = read_state(self.sim, self._steps * self.control_dt)
+        collision = self.sim.in_contact()
+        deviation_deg = float(np.linalg.norm(state.base_deviation_deg_xyz))
+        self._peak_deviation_deg = max(self._peak_deviation_deg, deviation_deg)
+        time_up = self._steps >= self.steps_per_episode
+        reading = self.task.read(state, time_up)
+        failed = bool(collision or deviation_deg > self.max_base_deviation_deg)
+        terminated = failed or bool(self.task.ends_on_goal and reading.goal_met)
+        reward, terms = self._get_rew(reading, deviation_deg, action, failed)
+        info = self._info(state, reading, collision, terms)
+        return self._observe(state, reading), reward, terminated, bool(time_up and not terminated), info
+
+    def render(self) -> np.ndarray | None:  # type: ignore[override]
+        if self.render_mode != "rgb_array":
+            return None
+        return self.sim.render(self.width, self.height, camera=self.camera)  # type: ignore[arg-type]
+
+    def close(self) -> None:
+        self.sim.close()
+
+    # ------------------------------------------------------------------ reward
+    def _get_rew(self, reading: TaskReading, deviation_deg: float, action: np.ndarray | None, failed: bool
+                 ) -> tuple[float, dict[str, float]]:
+        """The reward and its terms (``reward_task``, ``reward_attitude``, ``reward_action``).
+
+        Every term is a cost, so a failure ending must never pay: it charges the episode's
+        remaining steps at the task's full cost (the task failed throughout) and at this step's
+        base deviation. ``action`` is ``None`` at reset, where every term is 0."""
+        if action is None:
+            return 0.0, {"reward_task": 0.0, "reward_attitude": 0.0, "reward_action": 0.0}
+        steps_left = self.steps_per_episode - self._steps if failed else 0
+        task_weight, attitude_weight, action_weight = self.weights
+        terms = {"reward_task": -task_weight * (reading.cost + steps_left * max(reading.cost, FULL_TASK_COST)),
+                 "reward_attitude": -attitude_weight * deviation_deg / ATTITUDE_TOLERANCE_DEG * (1 + steps_left),
+                 "reward_action": -action_weight * float(np.mean(action**2))}
+        return float(sum(terms.values())), terms
+
+    # ------------------------------------------------------------------ parts
+    def _parse_options(self, options: dict[str, Any] | None) -> bool:
+        """Whether the episode is the paper's scenario (``options={"scenario": "paper"}``)."""
+        options = {} if options is None else options
+        if not isinstance(options, dict):
+            raise ValueError(f"reset options must be a dict such as {{'scenario': 'paper'}}, got {options!r}")
+        unknown = set(options) - {"scenario"}
+        if unknown:
+            raise ValueError(f"unknown reset options {sorted(unknown)}; the only option is 'scenario'")
+        scenario = options.get("scenario", "random")
+        _check_choice(scenario, ("paper", "random"), "options['scenario']")
+        return scenario == "paper"
+
+    def _is_clear(self, q: np.ndarray) -> bool:
+        self.sim.reset(q)
+        return self.sim.clearance(MIN_START_CLEARANCE_M) >= MIN_START_CLEARANCE_M
+
+    def _joint_rate_command(self, state: RobotState, action: np.ndarray) -> np.ndarray:
+        """Joint rates (rad/s, all joints) for a clipped action under the env's action mode."""
+        rates = action * self._velocity_limit_actuated
+        if self.action_mode == "null_space":
+            _, m_wm = self.model.interference_inertia(state.q)
+            projector, _ = reaction_null_space_projector(m_wm[:, self._actuated])
+            rates = projector @ rates
+        elif self.action_mode == "residual":
+            rates = self.residual_scale * rates + self._residual_action(state) * self._velocity_limit_actuated
+        qdot = np.zeros(self.sim.dof)
+        qdot[self._actuated] = rates
+        return qdot
+
+    def _start_residual_controller(self, state: RobotState) -> None:
+        """A fresh expert controller of the task for the episode (``residual`` mode)."""
+        self._residual_controller = make_controller(expert_for(self.task.name), self.model, self.task.name,
+                                                    self.task.duration)
+        self._residual_controller.reset(self.task.control_input(state))
+
+    def _residual_action(self, state: RobotState) -> np.ndarray:
+        """The expert controller's action at ``state``, asked at the middle of the hold."""
+        assert self._residual_controller is not None
+        qdot = self._residual_controller.command(self.task.control_input(state).at_midpoint(self.control_dt))
+        return np.clip(qdot[self._actuated] / self._velocity_limit_actuated, -1.0, 1.0)
+
+    def _observe(self, state: RobotState, reading: TaskReading) -> np.ndarray:
+        time_left = max(0.0, 1.0 - state.t / self.task.duration)
+        return np.concatenate([
+            np.sin(state.q), np.cos(state.q), state.qdot / self.sim.velocity_limit,
+            state.base_deviation_deg_xyz / ATTITUDE_TOLERANCE_DEG,
+            np.degrees(state.base_angular_velocity_base) / ATTITUDE_TOLERANCE_DEG,
+            [time_left], reading.observation,
+        ]).astype(np.float32).clip(-self.layout.high, self.layout.high)
+
+    def _info(self, state: RobotState, reading: TaskReading, collision: bool, terms: dict[str, float]
+              ) -> dict[str, Any]:
+        deviation_xyz = state.base_deviation_deg_xyz
+        gate = self.task.attitude_gate_deg
+        success = reading.goal_met and not collision and (gate is None or self._peak_deviation_deg <= gate)
+        return {
+            "is_success": bool(success),
+            "base_deviation_deg": float(np.linalg.norm(deviation_xyz)),
+            "base_deviation_deg_xyz": deviation_xyz,
+            "peak_base_deviation_deg": self._peak_deviation_deg,
+            "collision": bool(collision),
+            self.task.error_key: reading.error,
+            **terms,
+        }

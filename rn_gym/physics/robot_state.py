@@ -1,0 +1,50 @@
+"""The simulated robot's state at one instant, read once from the simulator and shared by every
+reader of it (the envs' observation, reward and info; the scenario runner's recording)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from rn_gym.physics.rotations import rotation_vector
+from rn_gym.physics.simulator import FreeFloatingSimulator
+
+
+@dataclass(frozen=True)
+class RobotState:
+    """The simulated robot at time ``t``. Every reset puts the base unrotated at the origin, so
+    the world frame is the initial base frame."""
+
+    t: float
+    q: np.ndarray
+    qdot: np.ndarray
+    base_position_world: np.ndarray
+    base_rotation_world: np.ndarray  # base frame to world (= initial base frame)
+    base_angular_velocity_base: np.ndarray
+    tool_position_world: np.ndarray
+    tool_rotation_world: np.ndarray
+
+    @property
+    def base_deviation_deg_xyz(self) -> np.ndarray:
+        """Base rotation since the start: rotation vector (deg) on the initial base axes."""
+        return np.degrees(rotation_vector(self.base_rotation_world))
+
+    @property
+    def tool_position_base(self) -> np.ndarray:
+        """Tool position from the base CoM, current base frame (m)."""
+        return self.base_rotation_world.T @ (self.tool_position_world - self.base_position_world)
+
+    @property
+    def tool_distance_m(self) -> float:
+        """Tool distance from the base centre (m)."""
+        return float(np.linalg.norm(self.tool_position_world - self.base_position_world))
+
+
+def read_state(sim: FreeFloatingSimulator, t: float) -> RobotState:
+    """The state of ``sim`` at time ``t``."""
+    q, qdot = sim.joint_states()
+    base_position, base_rotation = sim.base_pose()
+    tool_position, tool_rotation = sim.tool_pose()
+    return RobotState(t, q, qdot, base_position, base_rotation, sim.base_angular_velocity_base(),
+                      tool_position, tool_rotation)
