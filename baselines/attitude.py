@@ -41,8 +41,7 @@ class AttitudeController(Controller):
     """Shared part of the inspection controllers: feedback, speed limit, fallback report."""
 
     def __init__(self, model: SpaceRobotModel) -> None:
-        super().__init__()
-        self.model = model
+        super().__init__(model)
         self.velocity_limit = np.array(model.params.joint_velocity_limit, dtype=float)
 
     def command(self, inp: ControlInput) -> np.ndarray:

@@ -14,6 +14,7 @@ from typing import ClassVar
 import numpy as np
 
 from rn_gym.control.control_input import ControlInput
+from rn_gym.physics.model import SpaceRobotModel
 
 
 class Controller(ABC):
@@ -31,7 +32,8 @@ class Controller(ABC):
     task: ClassVar[str]
     expert: ClassVar[bool] = False
 
-    def __init__(self) -> None:
+    def __init__(self, model: SpaceRobotModel) -> None:
+        self.model = model
         self.last_fallback: str | None = None
 
     def reset(self, inp: ControlInput) -> None:  # noqa: B027 - stateless controllers need nothing

@@ -41,11 +41,10 @@ class RNSDeploy(Controller):
 
     def __init__(self, model: SpaceRobotModel, joint_speed: float = 0.1, ramp_s: float = 1.0,
                  r_slow: float = 0.3) -> None:
-        super().__init__()
+        super().__init__(model)
         limit = min(model.params.joint_velocity_limit[j] for j in ARM_JOINTS)
         if not 0.0 < joint_speed <= limit:
             raise ValueError(f"joint_speed must be in (0, {limit}] rad/s, got {joint_speed}")
-        self.model = model
         self.joint_speed = joint_speed
         self.ramp_s = check_positive(ramp_s, "ramp_s")
         self.r_slow = check_positive(r_slow, "r_slow")

@@ -33,8 +33,7 @@ class PathTracker(Controller):
     A step reports the fallback met while planning its phase, if any."""
 
     def __init__(self, model: SpaceRobotModel, duration: float = 30.0) -> None:
-        super().__init__()
-        self.model = model
+        super().__init__(model)
         self.duration = check_positive(duration, "duration")
         self.velocity_limit = np.array(model.params.joint_velocity_limit, dtype=float)
         self.phases: list[JointPath] = []

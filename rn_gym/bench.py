@@ -128,8 +128,8 @@ def _inspection_peak_deg() -> float:
     from rn_gym.policies import ControllerPolicy
 
     with gym.make("rn_gym/Inspect-v0") as env:
-        policy = ControllerPolicy.for_env("rns_inspection", env)
-        return run_policy_episode(policy, env, 0, {"scenario": "paper"}).peak_base_deviation_deg
+        episode = run_policy_episode(ControllerPolicy.for_env("rns_inspection", env), env, 0, {"scenario": "paper"})
+    return episode.peak_base_deviation_deg
 
 
 def bench_env(args: argparse.Namespace) -> None:

@@ -45,19 +45,24 @@ class _Decoder:
         self.q: np.ndarray | None = None
 
     def field(self, obs: np.ndarray, name: str) -> np.ndarray | None:
+        """The field ``name`` of ``obs`` (``None`` where the task has no such field)."""
         where = self.layout.slices.get(name)
         return None if where is None else obs[where].astype(float)
+
+    def common(self, obs: np.ndarray, name: str) -> np.ndarray:
+        """A field every task has."""
+        return obs[self.layout.slices[name]].astype(float)
 
     def __call__(self, obs: np.ndarray) -> tuple[ControlInput, bool]:
         """The ControlInput of ``obs``, and whether ``obs`` starts an episode."""
         layout = self.layout
         t = layout.duration * (1.0 - float(obs[layout.slices["time_left"]][0]))
         start = t <= 0.0 or self.q is None
-        q_wrapped = np.arctan2(self.field(obs, "joint_sin"), self.field(obs, "joint_cos"))
-        self.q = q_wrapped if start else self.q + _wrap(q_wrapped - self.q)
+        q_wrapped = np.arctan2(self.common(obs, "joint_sin"), self.common(obs, "joint_cos"))
+        self.q = q_wrapped if start or self.q is None else self.q + _wrap(q_wrapped - self.q)
         goal_error = self.field(obs, "joint_goal_error")
         return ControlInput(
-            t=max(t, 0.0), q=self.q.copy(), qdot=self.field(obs, "joint_velocity") * layout.velocity_limit,
+            t=max(t, 0.0), q=self.q.copy(), qdot=self.common(obs, "joint_velocity") * layout.velocity_limit,
             orientation_error_base=self.field(obs, "orientation_error_base"),
             angular_velocity_ref_base=self.field(obs, "angular_velocity_ref_base"),
             q_goal=None if goal_error is None else self.q + goal_error), start

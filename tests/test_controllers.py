@@ -1,4 +1,4 @@
-"""The paper's controllers on the simulator at 1 kHz: the acceptance bounds of issue 3.
+"""The paper's controllers on the simulator at 1 kHz: the project's acceptance bounds.
 
 Every episode of ``rn-gym reproduce`` runs once per module (about 8 s on one core).
 """
@@ -13,12 +13,11 @@ import pytest
 from rn_gym.baselines import CONTROLLERS, ControlInput, ThreePhasePTP
 from rn_gym.control.reaction_null_space import JointSplit
 from rn_gym.control.scenarios import paper_scenarios
+from rn_gym.evaluation.paper_bounds import BOUNDS, Bound, Metrics
 from rn_gym.evaluation.reproduce import PHYSICS_HZ, run_all
 from rn_gym.evaluation.scenario_runner import Recording
 from rn_gym.physics.model import SpaceRobotModel
 from rn_gym.physics.simulator import FreeFloatingSimulator
-
-Metrics = dict[str, dict[str, dict]]
 
 
 @pytest.fixture(scope="module")
@@ -68,51 +67,29 @@ def test_inspection_axis_is_not_joint7_axis(model: SpaceRobotModel) -> None:
     assert abs(ins.axis_base @ tool_rotation_base[:, 2]) < np.cos(np.radians(10.0))
 
 
-def test_inspection_rns_keeps_base_within_0_005_deg_per_axis(metrics: Metrics) -> None:
-    assert max(metrics["inspect"]["rns_inspection"]["peak_base_deviation_deg_xyz"]) <= 0.005
+@pytest.mark.parametrize("bound", BOUNDS, ids=lambda b: f"{b.scenario}-{b.controller}-{b.metric}")
+def test_paper_bound_holds(metrics: Metrics, bound: Bound) -> None:
+    """Each of the project's bounds (rn_gym.evaluation.paper_bounds), on the reproduced scenarios."""
+    assert bound.holds(metrics), f"{bound.metric} = {metrics[bound.scenario][bound.controller][bound.metric]}"
 
 
-def test_inspection_conventional_turns_base_at_least_0_1_deg(metrics: Metrics) -> None:
-    assert metrics["inspect"]["conventional"]["peak_base_deviation_deg"] >= 0.1
+def test_every_bound_can_fail(metrics: Metrics) -> None:
+    """A bound's check reads its metric: scaling that metric far off breaks it."""
+    import copy
 
-
-def test_inspection_rns_to_conventional_ratio_at_most_0_02(metrics: Metrics) -> None:
-    ins = metrics["inspect"]
-    ratio = ins["rns_inspection"]["peak_base_deviation_deg"] / ins["conventional"]["peak_base_deviation_deg"]
-    assert ratio <= 0.02
-
-
-def test_inspection_rns_final_orientation_error_at_most_0_01_deg(metrics: Metrics) -> None:
-    assert metrics["inspect"]["rns_inspection"]["final_task_error_deg"] <= 0.01
-
-
-def test_inspection_rns_wrist_moves_5_to_25_cm(metrics: Metrics) -> None:
-    assert 0.05 <= metrics["inspect"]["rns_inspection"]["wrist_displacement_m"] <= 0.25
-
-
-def test_inspection_extended_jacobian_runs_and_reports_wrist(metrics: Metrics) -> None:
-    ext = metrics["inspect"]["extended_jacobian"]
-    assert np.isfinite(ext["wrist_displacement_m"]) and ext["wrist_displacement_m"] > 0
-    assert ext["final_task_error_deg"] <= 0.01  # eq. (7) tracks too; it just moves the wrist more
+    for bound in BOUNDS:
+        broken = copy.deepcopy(metrics)
+        value = broken[bound.scenario][bound.controller][bound.metric]
+        for factor in (1e3, 1e-3):
+            broken[bound.scenario][bound.controller][bound.metric] = (
+                [v * factor for v in value] if isinstance(value, list) else value * factor)
+            if not bound.holds(broken):
+                break
+        else:
+            pytest.fail(f"{bound.metric} of {bound.controller}: no change of the metric breaks its bound")
 
 
 # ---------------------------------------------------------------------- deployment (paper 4.2)
-def test_deploy_peak_base_deviation_at_most_0_005_deg(metrics: Metrics) -> None:
-    assert metrics["deploy"]["rns_deploy"]["peak_base_deviation_deg"] <= 0.005
-
-
-def test_deploy_tool_distance_gain_at_least_1_m(metrics: Metrics) -> None:
-    assert metrics["deploy"]["rns_deploy"]["tool_distance_gain_m"] >= 1.0
-
-
-def test_deploy_min_singular_value_at_least_1(metrics: Metrics) -> None:
-    assert metrics["deploy"]["rns_deploy"]["min_singular_value"] >= 1.0
-
-
-def test_deploy_clearance_at_least_2_cm(metrics: Metrics) -> None:
-    assert metrics["deploy"]["rns_deploy"]["min_clearance_m"] >= 0.02
-
-
 def test_deploy_stops_at_maximum_tool_distance_with_wrist_fixed(results: tuple[Metrics, dict]) -> None:
     recording = results[1]["deploy", "rns_deploy"]
     distance = np.linalg.norm(recording.tool_position_base, axis=1)
@@ -139,33 +116,6 @@ def test_deploy_keeps_null_space_sign(model: SpaceRobotModel) -> None:
 
 
 # ---------------------------------------------------------------------- PTP (paper 4.3)
-def test_ptp_three_phase_total_at_most_0_6_of_joint_interpolation(metrics: Metrics) -> None:
-    ptp = metrics["ptp"]
-    assert ptp["three_phase"]["peak_base_deviation_deg"] <= 0.6 * ptp["joint_interpolation"]["peak_base_deviation_deg"]
-
-
-def test_ptp_three_phase_per_axis_at_most_0_65_where_above_1_deg(metrics: Metrics) -> None:
-    ptp = metrics["ptp"]
-    pairs = zip(ptp["three_phase"]["peak_base_deviation_deg_xyz"],
-                ptp["joint_interpolation"]["peak_base_deviation_deg_xyz"], strict=True)
-    compared = [(ours, conventional) for ours, conventional in pairs if conventional > 1.0]
-    assert compared, "joint interpolation never exceeds 1 deg on an axis: nothing compared"
-    assert all(ours <= 0.65 * conventional for ours, conventional in compared)
-
-
-def test_ptp_fold_and_unfold_change_base_at_most_0_02_deg(metrics: Metrics) -> None:
-    fold, _, unfold = metrics["ptp"]["three_phase"]["phase_base_change_deg"]
-    assert fold <= 0.02 and unfold <= 0.02
-
-
-def test_ptp_three_phase_final_joint_error_at_most_0_05_deg(metrics: Metrics) -> None:
-    assert metrics["ptp"]["three_phase"]["final_task_error_deg"] <= 0.05
-
-
-def test_ptp_three_phase_clearance_at_least_2_cm(metrics: Metrics) -> None:
-    assert metrics["ptp"]["three_phase"]["min_clearance_m"] >= 0.02
-
-
 def test_three_phase_plan(model: SpaceRobotModel) -> None:
     """Fold: joint 4 to the fold angle, wrist fixed; unfold ends on the goal exactly; the
     phases are contiguous; fold and unfold are reactionless on the model."""

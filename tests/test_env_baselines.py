@@ -10,18 +10,29 @@ from stable_baselines3.common.evaluation import evaluate_policy
 from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.vec_env import DummyVecEnv
 
-from rn_gym.baselines import CONTROLLERS
+import rn_gym
+from rn_gym.baselines import CONTROLLERS, controllers_for, expert_for
 from rn_gym.control.references import AttitudeReference, GoalReference
 from rn_gym.control.scenarios import paper_scenarios
+from rn_gym.envs import task_of
+from rn_gym.envs.task import SUCCESS_ERROR_DEG
 from rn_gym.evaluation.episodes import EpisodeMetrics, evaluate, run_policy_episode
 from rn_gym.evaluation.model_error_study import markdown_table, model_error_study
+from rn_gym.evaluation.paper_bounds import (
+    CONVENTIONAL_MIN_PEAK_DEG,
+    PER_AXIS_MIN_DEG,
+    REACTIONLESS_PEAK_DEG,
+    THREE_PHASE_PER_AXIS_MAX,
+    THREE_PHASE_TO_INTERPOLATION_MAX,
+)
 from rn_gym.evaluation.scenario_runner import common_metrics, run_scenario
 from rn_gym.physics.model import SpaceRobotModel
 from rn_gym.physics.simulator import FreeFloatingSimulator
 from rn_gym.policies import ControllerPolicy
 
 PAPER = {"scenario": "paper"}
-REACTIONLESS_BOUND_DEG = 0.005  # issue 3's bound for inspection and deploy
+ENV_OF_CONTROLLER = {name: env_id for env_id in rn_gym.ENV_IDS for name in controllers_for(task_of(env_id))}
+EXPERTS = [(env_id, expert_for(task_of(env_id))) for env_id in rn_gym.ENV_IDS]
 
 
 def paper_episode(env_id: str, controller: str) -> EpisodeMetrics:
@@ -31,16 +42,13 @@ def paper_episode(env_id: str, controller: str) -> EpisodeMetrics:
 
 @pytest.fixture(scope="module")
 def paper_runs() -> dict[str, EpisodeMetrics]:
-    cases = {"rns_inspection": "rn_gym/Inspect-v0", "extended_jacobian": "rn_gym/Inspect-v0",
-             "conventional": "rn_gym/Inspect-v0", "rns_deploy": "rn_gym/Deploy-v0",
-             "three_phase": "rn_gym/PTP-v0", "joint_interpolation": "rn_gym/PTP-v0"}
-    return {name: paper_episode(env_id, name) for name, env_id in cases.items()}
+    return {name: paper_episode(env_id, name) for name, env_id in ENV_OF_CONTROLLER.items()}
 
 
 @pytest.fixture(scope="module")
 def scenario_runner_figures() -> dict[str, float]:
-    """Issue 3's figures for the conventional controllers, from its scenario runner at its own
-    settings (1 kHz physics, 100 Hz control)."""
+    """The conventional controllers' figures from the scenario runner of ``rn-gym reproduce``, at
+    its own settings (1 kHz physics, 100 Hz control)."""
     model, scenarios = SpaceRobotModel.default(), paper_scenarios()
     inspect, ptp = scenarios.inspect, scenarios.ptp
     with FreeFloatingSimulator(physics_hz=1000.0) as sim:
@@ -58,8 +66,8 @@ def scenario_runner_figures() -> dict[str, float]:
 def test_reactionless_controllers_keep_the_base_within_the_bound(paper_runs: dict, name: str) -> None:
     run = paper_runs[name]
     assert run.success and not run.collision
-    assert run.peak_base_deviation_deg <= REACTIONLESS_BOUND_DEG
-    assert max(run.peak_base_deviation_deg_xyz) <= REACTIONLESS_BOUND_DEG
+    assert run.peak_base_deviation_deg <= REACTIONLESS_PEAK_DEG
+    assert max(run.peak_base_deviation_deg_xyz) <= REACTIONLESS_PEAK_DEG
 
 
 def test_extended_jacobian_succeeds_on_the_paper_case(paper_runs: dict) -> None:
@@ -69,13 +77,14 @@ def test_extended_jacobian_succeeds_on_the_paper_case(paper_runs: dict) -> None:
 def test_three_phase_ptp_meets_the_ratios(paper_runs: dict) -> None:
     three_phase, interpolation = paper_runs["three_phase"], paper_runs["joint_interpolation"]
     assert three_phase.success and interpolation.success
-    assert three_phase.final_task_error <= 1.0
-    assert three_phase.peak_base_deviation_deg <= 0.6 * interpolation.peak_base_deviation_deg
+    assert three_phase.final_task_error <= SUCCESS_ERROR_DEG
+    ratio = three_phase.peak_base_deviation_deg / interpolation.peak_base_deviation_deg
+    assert ratio <= THREE_PHASE_TO_INTERPOLATION_MAX
     compared = 0
     for ours, theirs in zip(three_phase.peak_base_deviation_deg_xyz, interpolation.peak_base_deviation_deg_xyz,
                             strict=True):
-        if theirs > 1.0:
-            assert ours <= 0.65 * theirs
+        if theirs > PER_AXIS_MIN_DEG:
+            assert ours <= THREE_PHASE_PER_AXIS_MAX * theirs
             compared += 1
     assert compared >= 1
 
@@ -88,15 +97,14 @@ def test_conventional_controllers_match_the_scenario_runner(paper_runs: dict, sc
 
 def test_conventional_inspection_fails_the_attitude_gate(paper_runs: dict) -> None:
     run = paper_runs["conventional"]
-    assert run.final_task_error <= 1.0 and run.peak_base_deviation_deg > 0.1 and not run.success
+    assert run.final_task_error <= SUCCESS_ERROR_DEG and run.peak_base_deviation_deg > CONVENTIONAL_MIN_PEAK_DEG
+    assert not run.success
 
 
-@pytest.mark.parametrize(("env_id", "name", "n_episodes"), [
-    ("rn_gym/Inspect-v0", "rns_inspection", 4), ("rn_gym/Deploy-v0", "rns_deploy", 4),
-    ("rn_gym/PTP-v0", "three_phase", 2)])
-def test_reactionless_controllers_succeed_on_random_episodes(env_id: str, name: str, n_episodes: int) -> None:
+@pytest.mark.parametrize(("env_id", "name"), EXPERTS)
+def test_reactionless_controllers_succeed_on_random_episodes(env_id: str, name: str) -> None:
     with gym.make(env_id) as env:
-        result = evaluate(ControllerPolicy.for_env(name, env), env, n_episodes, seed=100)
+        result = evaluate(ControllerPolicy.for_env(name, env), env, 2 if name == "three_phase" else 4, seed=100)
     assert result.success_rate == 1.0
 
 
@@ -121,6 +129,8 @@ def test_policy_refuses_bad_observations_and_unknown_controllers() -> None:
             policy.predict(np.zeros(34, np.float32))
         with pytest.raises(ValueError, match="unknown controller"):
             ControllerPolicy.for_env("pid", env)
+        with pytest.raises(ValueError, match="serves the inspect task, not deploy"):
+            ControllerPolicy.for_env("rns_inspection", env)
 
 
 def test_evaluate_refuses_zero_episodes() -> None:
@@ -129,8 +139,7 @@ def test_evaluate_refuses_zero_episodes() -> None:
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize(("env_id", "name"), [
-    ("rn_gym/Inspect-v0", "rns_inspection"), ("rn_gym/Deploy-v0", "rns_deploy"), ("rn_gym/PTP-v0", "three_phase")])
+@pytest.mark.parametrize(("env_id", "name"), EXPERTS)
 def test_reactionless_controllers_succeed_on_20_random_episodes(env_id: str, name: str) -> None:
     with gym.make(env_id) as env:
         result = evaluate(ControllerPolicy.for_env(name, env), env, 20, seed=100)

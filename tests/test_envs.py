@@ -22,11 +22,10 @@ from stable_baselines3.common.vec_env import SubprocVecEnv
 
 import rn_gym
 from rn_gym.envs import DeployEnv, InspectEnv, PTPEnv
-
-ENV_CLASSES = {"Inspect": InspectEnv, "Deploy": DeployEnv, "PTP": PTPEnv}
 from rn_gym.envs.model_error import perturbed_robot
 from rn_gym.physics.params import DEFAULT_ROBOT, satisfies_triangle_inequality
 
+ENV_CLASSES = {"Inspect": InspectEnv, "Deploy": DeployEnv, "PTP": PTPEnv}
 SIZES = {"rn_gym/Inspect-v0": (34, 7, 200), "rn_gym/Deploy-v0": (29, 4, 600), "rn_gym/PTP-v0": (35, 7, 600)}
 INFO_KEYS = {"is_success", "base_deviation_deg", "base_deviation_deg_xyz", "peak_base_deviation_deg", "collision",
              "reward_task", "reward_attitude", "reward_action"}

@@ -8,6 +8,7 @@ per task: ``inspect.py``, ``deploy.py``, ``ptp.py``.
 import gymnasium as gym
 from gymnasium.envs.registration import load_env_creator
 
+from rn_gym import ENV_IDS
 from rn_gym.envs.deploy import DeployEnv
 from rn_gym.envs.env import SpaceRobotEnv
 from rn_gym.envs.inspect import InspectEnv
@@ -17,11 +18,12 @@ from rn_gym.envs.ptp import PTPEnv
 def env_class(env_id: str) -> type[SpaceRobotEnv]:
     """The env class registered as ``env_id`` (``ValueError`` unless it is an rn-gym env)."""
     try:
-        creator = load_env_creator(gym.spec(env_id).entry_point)
+        entry_point = gym.spec(env_id).entry_point
     except gym.error.Error as exc:
         raise ValueError(f"unknown env {env_id!r}: {exc}") from None
+    creator = load_env_creator(entry_point) if isinstance(entry_point, str) else entry_point
     if not (isinstance(creator, type) and issubclass(creator, SpaceRobotEnv)):
-        raise ValueError(f"{env_id!r} is not an rn-gym env")
+        raise ValueError(f"{env_id!r} is not an rn-gym env; rn-gym's are {list(ENV_IDS)}")
     return creator
 
 

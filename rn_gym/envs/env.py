@@ -69,7 +69,7 @@ class SpaceRobotEnv(gym.Env[np.ndarray, np.ndarray]):
     (registration sets no ``max_episode_steps``; one passed to ``gym.make`` still applies).
     """
 
-    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 20}
+    metadata: dict[str, Any] = {"render_modes": ["rgb_array"], "render_fps": 20}  # noqa: RUF012 - gymnasium's
     task_class: ClassVar[type[Task]]
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
@@ -163,7 +163,7 @@ class SpaceRobotEnv(gym.Env[np.ndarray, np.ndarray]):
         info = self._info(state, reading, collision, terms)
         return self._observe(state, reading), reward, terminated, bool(time_up and not terminated), info
 
-    def render(self) -> np.ndarray | None:  # type: ignore[override]
+    def render(self) -> np.ndarray | None:  # rgb_array only
         if self.render_mode != "rgb_array":
             return None
         return self.sim.render(self.width, self.height, camera=self.camera)  # type: ignore[arg-type]

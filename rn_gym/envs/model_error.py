@@ -20,21 +20,24 @@ from dataclasses import replace
 
 import numpy as np
 
-from rn_gym.physics.params import LinkParams, RobotParams, satisfies_triangle_inequality
+from rn_gym.physics.params import LinkParams, RobotParams, Vec3, satisfies_triangle_inequality
+
+
+def _vec3(values: np.ndarray) -> Vec3:
+    """Three Python floats: the URDF writer prints them with repr()."""
+    x, y, z = (float(v) for v in values)
+    return x, y, z
 
 
 def _scaled_link(link: LinkParams, factor: float, com_shift: np.ndarray) -> LinkParams:
-    # Python floats throughout: the URDF writer prints them with repr()
-    return replace(link, mass=float(link.mass * factor),
-                   inertia_diag=tuple(float(i * factor) for i in link.inertia_diag),
-                   com_xyz=tuple(float(c) for c in np.add(link.com_xyz, com_shift)),
-                   box_xyz=link.box_centre)
+    return replace(link, mass=float(link.mass * factor), inertia_diag=_vec3(np.multiply(link.inertia_diag, factor)),
+                   com_xyz=_vec3(np.add(link.com_xyz, com_shift)), box_xyz=link.box_centre)
 
 
 def _perturbed_base(base: LinkParams, model_error: float, rng: np.random.Generator) -> LinkParams:
     mass_factor = 1.0 + model_error * float(rng.uniform(-1.0, 1.0))
     while True:  # terminates: u = 0 is valid, and each draw is valid with positive probability
-        inertia = tuple(float(i * (1.0 + model_error * rng.uniform(-1.0, 1.0))) for i in base.inertia_diag)
+        inertia = _vec3(np.multiply(base.inertia_diag, 1.0 + model_error * rng.uniform(-1.0, 1.0, 3)))
         if satisfies_triangle_inequality(inertia):
             return replace(base, mass=base.mass * mass_factor, inertia_diag=inertia)
 

@@ -7,12 +7,14 @@ env's own ``info["is_success"]``; the base deviation is the score.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import Any, Protocol
 
 import gymnasium as gym
 import numpy as np
 
+from rn_gym.envs.env import SpaceRobotEnv
 from rn_gym.progress import progress_bar
 
 EVALUATION_SEED = 1_000_000
@@ -68,6 +70,14 @@ class Evaluation:
                 "max_peak_base_deviation_deg": float(np.max(peaks))}
 
 
+def task_error_key(env: gym.Env) -> str:
+    """The info key of ``env``'s task error; ``ValueError`` unless it is an rn-gym env."""
+    unwrapped = env.unwrapped
+    if not isinstance(unwrapped, SpaceRobotEnv):
+        raise ValueError(f"the evaluator scores rn-gym envs, got {type(unwrapped).__name__}")
+    return unwrapped.task.error_key
+
+
 def run_policy_episode(policy: Predictor, env: gym.Env, seed: int, options: dict[str, Any] | None = None,
                 deterministic: bool = True) -> EpisodeMetrics:
     """Reset ``env`` with ``seed`` and ``options`` and run ``policy`` to the episode's end."""
@@ -81,9 +91,10 @@ def run_policy_episode(policy: Predictor, env: gym.Env, seed: int, options: dict
         length += 1
         peak_xyz = np.maximum(peak_xyz, np.abs(info["base_deviation_deg_xyz"]))
         done = terminated or truncated
-    error_key = env.unwrapped.task.error_key
+    error_key = task_error_key(env)
+    x, y, z = (float(v) for v in peak_xyz)
     return EpisodeMetrics(seed, bool(info["is_success"]), episode_return, length, info["peak_base_deviation_deg"],
-                          tuple(float(x) for x in peak_xyz), float(info[error_key]), bool(info["collision"]))
+                          (x, y, z), float(info[error_key]), bool(info["collision"]))
 
 
 def evaluate(policy: Predictor, env: gym.Env, n_episodes: int, seed: int = 0, options: dict[str, Any] | None = None,
@@ -92,8 +103,8 @@ def evaluate(policy: Predictor, env: gym.Env, n_episodes: int, seed: int = 0, op
     (with a progress bar over the episodes when ``progress``)."""
     if isinstance(n_episodes, bool) or not isinstance(n_episodes, int) or n_episodes < 1:
         raise ValueError(f"n_episodes must be a positive integer, got {n_episodes!r}")
-    seeds = range(seed, seed + n_episodes)
+    seeds: Iterable[int] = range(seed, seed + n_episodes)
     if progress:
         seeds = progress_bar(seeds, desc="evaluate", unit="episode")
     episodes = tuple(run_policy_episode(policy, env, s, options, deterministic) for s in seeds)
-    return Evaluation(env.unwrapped.task.error_key, episodes)
+    return Evaluation(task_error_key(env), episodes)

@@ -19,7 +19,7 @@ import json
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -43,6 +43,9 @@ from rn_gym.physics.params import ARM_JOINTS
 from rn_gym.physics.rotations import rotation_vector
 from rn_gym.physics.simulator import FreeFloatingSimulator
 from rn_gym.progress import progress_bar
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
 
 PHYSICS_HZ = 1000.0
 FIGURE_DPI = 110
@@ -140,7 +143,7 @@ def results_table(metrics: Metrics, recordings: dict[tuple[str, str], Recording]
 
 
 # ---------------------------------------------------------------------- figures
-def _plot_base_attitude(ax: object, recording: Recording, title: str) -> None:
+def _plot_base_attitude(ax: Axes, recording: Recording, title: str) -> None:
     deviation = np.array(recording.base_deviation_deg)
     for axis, label in enumerate(AXES):
         ax.plot(recording.t, deviation[:, axis], label=label)
