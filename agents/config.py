@@ -3,21 +3,36 @@
 ``default`` applies to every env, the env's own entry overrides it, and ``key:value`` overrides
 (the ``-params`` of ``rn-gym train``) override both. Values are parsed as YAML, never evaluated
 as Python.
+
+A configuration is checked whole before a run folder or a training env exists (a run that
+fails at its first step leaves a folder to clean up and hides the mistake among its logs):
+counts are positive integers, every hyperparameter is an argument of the algorithm's
+constructor (close names suggested), an off-policy run is longer than its ``learning_starts``,
+and the env accepts ``env_kwargs`` (it is made once and closed). Every refusal is a
+``ValueError`` naming the problem.
 """
 
 from __future__ import annotations
 
+import difflib
+import inspect
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from importlib import resources
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
+import gymnasium as gym
 import yaml
 
-ALGORITHMS = ("ppo", "sac", "td3")
+if TYPE_CHECKING:
+    from stable_baselines3.common.base_class import BaseAlgorithm
 
 #: Keys the trainer reads itself; every other key goes to the SB3 algorithm's constructor.
-RUN_KEYS = ("n_timesteps", "n_envs", "eval_freq", "n_eval_episodes", "checkpoint_freq", "env_kwargs",
-            "torch_threads")
+RUN_KEYS = ("n_timesteps", "n_envs", "eval_freq", "n_eval_episodes", "checkpoint_freq", "env_kwargs", "torch_threads")
+_COUNTS = tuple(key for key in RUN_KEYS if key != "env_kwargs")
+
+#: Constructor arguments the trainer sets (the run's env, --seed, --verbose, the run's tb/ folder).
+TRAINER_ARGUMENTS = ("self", "env", "seed", "verbose", "tensorboard_log", "_init_setup_model")
 
 
 @dataclass(frozen=True)
@@ -36,11 +51,39 @@ class TrainConfig:
     algo_kwargs: dict[str, Any] = field(default_factory=dict)
 
     def as_dict(self) -> dict[str, Any]:
-        """The YAML-ready record of the run's configuration."""
-        return {"algo": self.algo, "env_id": self.env_id, "n_timesteps": self.n_timesteps,
-                "n_envs": self.n_envs, "eval_freq": self.eval_freq, "n_eval_episodes": self.n_eval_episodes,
-                "checkpoint_freq": self.checkpoint_freq, "torch_threads": self.torch_threads,
-                "env_kwargs": self.env_kwargs, "algo_kwargs": self.algo_kwargs}
+        """The YAML-ready record of the run's configuration (read back by :func:`config_from_record`)."""
+        return {
+            "algo": self.algo,
+            "env_id": self.env_id,
+            "n_timesteps": self.n_timesteps,
+            "n_envs": self.n_envs,
+            "eval_freq": self.eval_freq,
+            "n_eval_episodes": self.n_eval_episodes,
+            "checkpoint_freq": self.checkpoint_freq,
+            "torch_threads": self.torch_threads,
+            "env_kwargs": self.env_kwargs,
+            "algo_kwargs": self.algo_kwargs,
+        }
+
+
+def algo_class(algo: object) -> type[BaseAlgorithm]:
+    """The SB3 class of ``algo``, a key of :data:`rn_gym.agents.algos.ALGOS`.
+
+    The map is imported here, not at module level, so that the env checks of this module serve
+    ``rn-gym evaluate --controller`` without importing torch."""
+    from rn_gym.agents.algos import ALGOS
+
+    if not isinstance(algo, str) or algo not in ALGOS:
+        raise ValueError(f"unknown algorithm {algo!r}; choose one of {list(ALGOS)}")
+    return ALGOS[algo]
+
+
+def _yaml(text: str, what: str) -> Any:
+    """``text`` parsed as YAML; a syntax error as a one-line ``ValueError`` naming ``what``."""
+    try:
+        return yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise ValueError(f"{what} is not valid YAML: {getattr(exc, 'problem', None) or exc}") from exc
 
 
 def parse_overrides(items: list[str]) -> dict[str, Any]:
@@ -51,22 +94,111 @@ def parse_overrides(items: list[str]) -> dict[str, Any]:
         key, sep, value = item.partition(":")
         if not sep or not key:
             raise ValueError(f"a hyperparameter override must read key:value, got {item!r}")
-        overrides[key.strip()] = yaml.safe_load(value)
+        overrides[key.strip()] = _yaml(value, f"the value of {item!r}")
     return overrides
+
+
+def check_env_kwargs(value: object, name: str) -> dict[str, Any]:
+    """``value`` (``None`` for none) as a dict of env arguments; ``ValueError`` unless a mapping
+    with string keys."""
+    if value is None:
+        return {}
+    if not isinstance(value, Mapping) or not all(isinstance(key, str) for key in value):
+        raise ValueError(
+            f"{name} must be a mapping of env arguments such as {{action_mode: null_space}}, got {value!r}"
+        )
+    return dict(value)
+
+
+def parse_env_kwargs(text: str | None) -> dict[str, Any]:
+    """The env arguments of a YAML mapping such as ``"{action_mode: null_space}"`` (the
+    ``--env-kwargs`` of ``rn-gym evaluate``)."""
+    return check_env_kwargs(None if text is None else _yaml(text, "--env-kwargs"), "--env-kwargs")
+
+
+def make_env(env_id: str, env_kwargs: Mapping[str, Any]) -> gym.Env:
+    """``gym.make(env_id, **env_kwargs)``, with a refusal of the id or of an argument as one
+    ``ValueError`` naming both (Gymnasium raises its own errors for an unknown id and
+    ``TypeError`` for an unknown argument; the envs raise ``ValueError`` for a bad value)."""
+    try:
+        return gym.make(env_id, **env_kwargs)
+    except (gym.error.Error, TypeError, ValueError) as exc:
+        raise ValueError(f"cannot make {env_id} with env_kwargs {dict(env_kwargs)}: {exc}") from exc
+
+
+def _check_counts(run: Mapping[str, Any]) -> None:
+    """Every count of the trainer a positive integer (``True`` is not a count)."""
+    for key in _COUNTS:
+        value = run.get(key)
+        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+            raise ValueError(f"{key} must be a positive integer, got {value!r}")
+
+
+def _check_hyperparameters(cls: type[BaseAlgorithm], algo_kwargs: Mapping[str, Any]) -> None:
+    """Every key an argument of ``cls``'s constructor that the trainer does not set: a misspelt
+    name would otherwise reach SB3 as a ``TypeError`` after the run folder exists."""
+    accepted = [name for name in inspect.signature(cls.__init__).parameters if name not in TRAINER_ARGUMENTS]
+    for key in algo_kwargs:
+        if key in TRAINER_ARGUMENTS:
+            raise ValueError(
+                f"{key} is not a hyperparameter: rn-gym train sets it (from --seed, --verbose, the "
+                f"run's env and its tb/ folder)"
+            )
+        if key not in accepted:
+            close = difflib.get_close_matches(key, [*accepted, *RUN_KEYS], n=3)
+            hint = f"did you mean {' or '.join(close)}?" if close else f"{cls.__name__} takes {accepted}"
+            raise ValueError(f"unknown hyperparameter {key!r} for {cls.__name__}; {hint}")
+
+
+def _check_learning_starts(cls: type[BaseAlgorithm], algo_kwargs: Mapping[str, Any], n_timesteps: int) -> None:
+    """An off-policy algorithm (one with ``learning_starts``) only acts at random until then: a
+    run no longer than it would never update its networks."""
+    parameter = inspect.signature(cls.__init__).parameters.get("learning_starts")
+    if parameter is None:
+        return
+    starts = algo_kwargs.get("learning_starts", parameter.default)
+    if isinstance(starts, bool) or not isinstance(starts, int) or starts < 0:
+        raise ValueError(f"learning_starts must be an integer >= 0, got {starts!r}")
+    if n_timesteps <= starts:
+        raise ValueError(
+            f"n_timesteps ({n_timesteps}) must exceed learning_starts ({starts}): {cls.__name__} "
+            f"would never update; give more timesteps or a smaller learning_starts"
+        )
+
+
+def build_config(algo: str, env_id: str, values: Mapping[str, Any]) -> TrainConfig:
+    """The checked configuration of ``algo`` on ``env_id`` from flat ``values``: the trainer's
+    :data:`RUN_KEYS` and the algorithm's hyperparameters (see the module's docstring)."""
+    cls = algo_class(algo)
+    algo_kwargs = dict(values)
+    run = {key: algo_kwargs.pop(key) for key in RUN_KEYS if key in algo_kwargs}
+    _check_counts(run)
+    env_kwargs = check_env_kwargs(run.pop("env_kwargs", None), "env_kwargs")
+    _check_hyperparameters(cls, algo_kwargs)
+    _check_learning_starts(cls, algo_kwargs, run["n_timesteps"])
+    make_env(env_id, env_kwargs).close()
+    return TrainConfig(algo=algo, env_id=env_id, env_kwargs=env_kwargs, algo_kwargs=algo_kwargs, **run)
 
 
 def load_config(algo: str, env_id: str, overrides: dict[str, Any] | None = None) -> TrainConfig:
     """The hyperparameters of ``algo`` on ``env_id``: default, then the env's entry, then ``overrides``."""
-    if algo not in ALGORITHMS:
-        raise ValueError(f"unknown algorithm {algo!r}; choose one of {ALGORITHMS}")
+    algo_class(algo)  # before its YAML file is looked for
     table = yaml.safe_load(resources.files("rn_gym.configs").joinpath(f"{algo}.yaml").read_text())
     if env_id not in table:
         known = sorted(k for k in table if k != "default")
         raise ValueError(f"configs/{algo}.yaml has no entry for {env_id!r}; known: {known}")
-    merged = {**table["default"], **(table[env_id] or {}), **(overrides or {})}
-    run = {key: merged.pop(key) for key in RUN_KEYS if key in merged}
-    for key in ("n_timesteps", "n_envs", "eval_freq", "n_eval_episodes", "checkpoint_freq", "torch_threads"):
-        if not isinstance(run.get(key), int) or run[key] < 1:
-            raise ValueError(f"{key} must be a positive integer, got {run.get(key)!r}")
-    return TrainConfig(algo=algo, env_id=env_id, env_kwargs=dict(run.pop("env_kwargs", None) or {}),
-                       algo_kwargs=merged, **run)
+    return build_config(algo, env_id, {**table["default"], **(table[env_id] or {}), **(overrides or {})})
+
+
+def config_from_record(record: Mapping[str, Any], n_timesteps: int | None = None) -> TrainConfig:
+    """The configuration a run's ``config.yaml`` records (:meth:`TrainConfig.as_dict`), checked
+    again, with its ``n_timesteps`` replaced when one is given."""
+    values = {key: record[key] for key in RUN_KEYS if key in record}
+    if n_timesteps is not None:
+        values["n_timesteps"] = n_timesteps
+    algo, env_id, algo_kwargs = record.get("algo"), record.get("env_id"), record.get("algo_kwargs")
+    if not isinstance(algo, str) or not isinstance(env_id, str) or not isinstance(algo_kwargs, Mapping):
+        raise ValueError(
+            "the run's config.yaml lacks its algo, env_id or algo_kwargs: it was not written by rn-gym train"
+        )
+    return build_config(algo, env_id, {**values, **algo_kwargs})

@@ -1,41 +1,88 @@
-"""Score a trained agent or an analytic controller with the one evaluator (`rn-gym evaluate`)."""
+"""Score a trained agent or an analytic controller with the one evaluator (`rn-gym evaluate`).
+
+A trained agent is scored on the env its run trained it on: the env id and ``env_kwargs`` of the
+run's ``config.yaml`` (an ``action_mode`` changes what its actions mean, so the same network
+scores differently on the default env), unless the caller overrides them on purpose.
+"""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import gymnasium as gym
-import yaml
 
+from rn_gym.agents.config import algo_class, check_env_kwargs, make_env
+from rn_gym.agents.run_folder import BEST_MODEL, CONFIG, latest_model, read_record
 from rn_gym.evaluation.episodes import EVALUATION_SEED, Evaluation, Predictor, evaluate
 
+if TYPE_CHECKING:
+    from stable_baselines3.common.base_class import BaseAlgorithm
 
-def load_agent(path: Path) -> Predictor:
-    """A trained SB3 model from a ``.zip``, or from a run folder (its ``best_model.zip``, else
-    ``final_model.zip``); the algorithm is read from the run's ``config.yaml``."""
-    from rn_gym.agents.train import ALGORITHM_CLASSES
 
+@dataclass(frozen=True)
+class TrainedAgent:
+    """A trained SB3 model, the file it was loaded from, and the env (id and arguments) its run
+    trained it on."""
+
+    model: BaseAlgorithm
+    path: Path
+    env_id: str
+    env_kwargs: dict[str, Any]
+
+
+def load_agent(path: Path) -> TrainedAgent:
+    """The model of a run folder (its ``best_model.zip``, else its latest model: interrupted,
+    final or newest checkpoint) or a model ``.zip`` inside a run folder; the algorithm and the env
+    are read from the run's ``config.yaml``."""
+    if not path.exists():
+        raise ValueError(f"{path} does not exist: give a run folder of rn-gym train or a model .zip in one")
     run_dir = path if path.is_dir() else path.parent
-    model_path = path
+    record = read_record(run_dir)
     if path.is_dir():
-        model_path = next((run_dir / n for n in ("best_model.zip", "final_model.zip") if (run_dir / n).exists()),
-                          None)
-        if model_path is None:
-            raise ValueError(f"{run_dir} holds no best_model.zip or final_model.zip")
-    config_path = run_dir / "config.yaml"
-    if not config_path.exists():
-        raise ValueError(f"{config_path} is missing: cannot tell which algorithm made {model_path}")
-    algo = yaml.safe_load(config_path.read_text())["algo"]
-    return ALGORITHM_CLASSES[algo].load(model_path, device="cpu")
+        path = run_dir / BEST_MODEL if (run_dir / BEST_MODEL).is_file() else latest_model(run_dir)
+    env_id, env_kwargs = record.get("env_id"), check_env_kwargs(record.get("env_kwargs"), "env_kwargs")
+    if not isinstance(env_id, str):
+        raise ValueError(f"{run_dir / CONFIG} records no env_id")
+    return TrainedAgent(algo_class(record.get("algo")).load(path, device="cpu"), path, env_id, env_kwargs)
 
 
-def evaluate_policy_on(policy: Predictor | str, env_id: str, n_episodes: int, seed: int = EVALUATION_SEED,
-                       scenario: str = "random", env_kwargs: dict[str, Any] | None = None) -> Evaluation:
+def check_spaces(policy: Predictor, env: gym.Env) -> None:
+    """``ValueError`` unless a policy that knows its spaces (an SB3 model) observes and acts in
+    shapes of ``env``: another env's observations mean other things, its actions other joints."""
+    observation_space, action_space = getattr(policy, "observation_space", None), getattr(policy, "action_space", None)
+    if observation_space is None or action_space is None:
+        return
+    trained = observation_space.shape, action_space.shape
+    offered = env.observation_space.shape, env.action_space.shape
+    if trained != offered:
+        raise ValueError(
+            f"the model observes shape {trained[0]} and acts in shape {trained[1]}, but "
+            f"{getattr(env.spec, 'id', 'the env')} observes {offered[0]} and acts in {offered[1]}: "
+            f"evaluate it on the env it was trained on"
+        )
+
+
+def evaluate_policy_on(
+    policy: Predictor | str,
+    env_id: str,
+    n_episodes: int,
+    seed: int = EVALUATION_SEED,
+    scenario: str = "random",
+    env_kwargs: dict[str, Any] | None = None,
+    progress: bool = False,
+) -> Evaluation:
     """``n_episodes`` seeded episodes of ``policy`` (a predictor, or an analytic controller's
-    name) on ``env_id``: the same evaluator for learned and analytic policies."""
+    name) on ``env_id`` made with ``env_kwargs``: the same evaluator for learned and analytic
+    policies (a bar over the episodes when ``progress``)."""
     from rn_gym.policies import ControllerPolicy
 
-    with gym.make(env_id, **(env_kwargs or {})) as env:
-        predictor = ControllerPolicy.for_env(policy, env) if isinstance(policy, str) else policy
-        return evaluate(predictor, env, n_episodes, seed, {"scenario": scenario})
+    env = make_env(env_id, env_kwargs or {})
+    try:
+        if isinstance(policy, str):
+            policy = ControllerPolicy.for_env(policy, env)
+        check_spaces(policy, env)
+        return evaluate(policy, env, n_episodes, seed, {"scenario": scenario}, progress=progress)
+    finally:
+        env.close()

@@ -1,33 +1,49 @@
-"""Train a Stable-Baselines3 agent on an rn-gym env into a run folder (`rn-gym train`).
+"""Train a Stable-Baselines3 agent on an rn-gym env into a run folder (`rn-gym train`), and go on
+with a run that stopped or needs more steps (`rn-gym train --resume`).
 
-A run folder ``runs/<env>_<algo>_seed<seed>_<time>/`` holds ``config.yaml`` (the resolved
-hyperparameters, seed and package versions), ``monitor/`` (one Monitor CSV per training env),
-``evaluations.npz`` and ``best_model.zip`` (SB3's EvalCallback on held-out random episodes),
-``checkpoints/`` and ``final_model.zip``. A run that fails or is interrupted still saves the
-model it had as ``interrupted_model.zip``.
+The files of a run folder are listed in :mod:`rn_gym.agents.run_folder`. Nothing is lost: a run
+that fails or is interrupted saves the model it had (and its replay buffer), evaluations and
+monitor logs of a resumed run are added to those before, and a resume continues the timestep
+counter of the latest model to the run's ``n_timesteps``.
 """
 
 from __future__ import annotations
 
-import time
+import dataclasses
+import sys
 from importlib import metadata
 from pathlib import Path
 
-import yaml
-from stable_baselines3 import PPO, SAC, TD3
+import numpy as np
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback, EvalCallback
 from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
+from stable_baselines3.common.vec_env import VecEnv
 from tqdm import tqdm
 
-from rn_gym.agents.config import TrainConfig
+from rn_gym.agents.config import TrainConfig, algo_class, config_from_record
+from rn_gym.agents.run_folder import (
+    CHECKPOINTS,
+    CONFIG,
+    append_command,
+    latest_model,
+    model_file,
+    monitor_dir,
+    new_run_dir,
+    next_segment,
+    read_record,
+    replay_buffer_file,
+    saved_timesteps,
+    write_record,
+)
+from rn_gym.progress import progress_bar
 
-ALGORITHM_CLASSES: dict[str, type[BaseAlgorithm]] = {"ppo": PPO, "sac": SAC, "td3": TD3}
 EVAL_SEED_OFFSET = 10_000  # the evaluation env's seeds stay clear of the training envs'
 
 
 class ProgressBar(BaseCallback):
-    """A tqdm bar over the run's timesteps."""
+    """A bar over the run's timesteps, from where a resumed run starts (silent off a terminal)."""
 
     def __init__(self, total: int) -> None:
         super().__init__()
@@ -35,11 +51,13 @@ class ProgressBar(BaseCallback):
         self.bar: tqdm | None = None
 
     def _on_training_start(self) -> None:
-        self.bar = tqdm(total=self.total, desc="train", unit="step", smoothing=0.05)
+        self.bar = progress_bar(
+            total=self.total, initial=self.model.num_timesteps, desc="train", unit="step", smoothing=0.05
+        )
 
     def _on_step(self) -> bool:
         assert self.bar is not None
-        self.bar.update(min(self.training_env.num_envs, self.total - self.bar.n))  # SB3 ends on a full rollout
+        self.bar.update(min(self.num_timesteps, self.total) - self.bar.n)  # SB3 ends on a full rollout
         return True
 
     def _on_training_end(self) -> None:
@@ -47,48 +65,201 @@ class ProgressBar(BaseCallback):
         self.bar.close()
 
 
-def new_run_dir(root: Path, config: TrainConfig, seed: int) -> Path:
-    """A fresh run folder under ``root``, named by env, algorithm, seed and start time."""
-    name = config.env_id.split("/")[-1]
-    run_dir = root / f"{name}_{config.algo}_seed{seed}_{time.strftime('%Y%m%d-%H%M%S')}"
-    run_dir.mkdir(parents=True, exist_ok=False)
-    return run_dir
+class TaskMetrics(BaseCallback):
+    """Logs each finished episode's ``info["peak_base_deviation_deg"]`` (mean per log interval) as
+    ``rollout/peak_base_deviation_deg``, the benchmark's score next to SB3's own
+    ``rollout/success_rate`` (from ``info["is_success"]``)."""
+
+    def _on_step(self) -> bool:
+        for info, done in zip(self.locals["infos"], self.locals["dones"], strict=True):
+            if done:
+                self.logger.record_mean("rollout/peak_base_deviation_deg", info["peak_base_deviation_deg"])
+        return True
 
 
-def _record(config: TrainConfig, seed: int) -> dict:
-    versions = {pkg: metadata.version(pkg) for pkg in ("rn-gym", "stable-baselines3", "torch", "gymnasium",
-                                                         "pybullet")}
-    return {**config.as_dict(), "seed": seed, "versions": versions}
+class ResumableEval(EvalCallback):
+    """SB3's EvalCallback, made to keep what a run folder already holds and to end on an evaluation.
+
+    SB3 starts ``evaluations.npz`` afresh and its best reward at minus infinity: a resumed run
+    would overwrite the evaluations before it, and its first evaluation would replace
+    ``best_model.zip`` whatever its score. This one starts from the saved arrays and their best
+    mean reward. It also evaluates at the end of training when the last evaluation is older, so
+    every finished run, however short, has evaluations of its final model."""
+
+    def _init_callback(self) -> None:
+        super()._init_callback()
+        path = Path(f"{self.log_path}.npz")
+        if not path.exists():
+            return
+        with np.load(path) as saved:
+            self.evaluations_timesteps = saved["timesteps"].tolist()
+            self.evaluations_results = saved["results"].tolist()
+            self.evaluations_length = saved["ep_lengths"].tolist()
+            if "successes" in saved:
+                self.evaluations_successes = saved["successes"].tolist()
+            self.best_mean_reward = float(np.max(np.mean(saved["results"], axis=1)))
+
+    def _on_training_end(self) -> None:
+        if self.evaluations_timesteps[-1:] != [self.num_timesteps]:
+            self.eval_freq, period = 1, self.eval_freq  # every call is an evaluation call
+            self._on_step()
+            self.eval_freq = period
 
 
-def train(config: TrainConfig, seed: int, root: Path = Path("runs"), verbose: int = 0) -> Path:
-    """Train ``config.algo`` on ``config.env_id`` with ``seed``; returns the run folder."""
+def _versions() -> dict[str, str]:
+    """The versions that decide what a run computes, recorded with its configuration."""
+    return {pkg: metadata.version(pkg) for pkg in ("rn-gym", "stable-baselines3", "torch", "gymnasium", "pybullet")}
+
+
+def _new_model(config: TrainConfig, seed: int, verbose: int) -> BaseAlgorithm:
+    """``config.algo`` built on envs that write nothing, before the run folder exists, so that
+    hyperparameter values SB3 refuses leave no folder behind (:func:`_learn` gives it the run's
+    envs)."""
+    cls = algo_class(config.algo)
+    env = make_vec_env(config.env_id, config.n_envs, env_kwargs=config.env_kwargs)
+    try:
+        return cls(env=env, seed=seed, verbose=verbose, **config.algo_kwargs)
+    except (AssertionError, TypeError, ValueError) as exc:
+        env.close()
+        raise ValueError(f"{cls.__name__} refused the configuration: {exc}") from exc
+
+
+def _load_model(config: TrainConfig, model_path: Path, verbose: int) -> BaseAlgorithm:
+    """The saved model at ``model_path`` with, for an off-policy algorithm, the replay buffer
+    saved with it: without it the run would go on from an empty buffer, a different run."""
+    cls = algo_class(config.algo)
+    buffer = replay_buffer_file(model_path)
+    if issubclass(cls, OffPolicyAlgorithm) and not buffer.is_file():
+        raise ValueError(
+            f"{buffer} is missing: {cls.__name__} cannot go on from {model_path} without its replay buffer"
+        )
+    model = cls.load(model_path, verbose=verbose)
+    if isinstance(model, OffPolicyAlgorithm):
+        model.load_replay_buffer(buffer)
+    return model
+
+
+def _save(model: BaseAlgorithm, run_dir: Path, name: str) -> Path:
+    """Save ``model`` as ``<name>_model.zip`` with, for an off-policy algorithm, its replay buffer."""
+    path = model_file(run_dir, name)
+    model.save(path)
+    if isinstance(model, OffPolicyAlgorithm):
+        model.save_replay_buffer(replay_buffer_file(path))
+    return path
+
+
+def _callbacks(run_dir: Path, config: TrainConfig, eval_env: VecEnv, verbose: int) -> list[BaseCallback]:
+    """Evaluation, checkpoints (with the replay buffer), progress bar and task metrics; SB3
+    counts callback periods in calls, each of which is ``n_envs`` steps."""
+
+    def calls(steps: int) -> int:
+        return max(steps // config.n_envs, 1)
+
+    return [
+        ResumableEval(
+            eval_env,
+            n_eval_episodes=config.n_eval_episodes,
+            eval_freq=calls(config.eval_freq),
+            log_path=str(run_dir),
+            best_model_save_path=str(run_dir),
+            verbose=verbose,
+        ),
+        CheckpointCallback(
+            calls(config.checkpoint_freq), str(run_dir / CHECKPOINTS), name_prefix=config.algo, save_replay_buffer=True
+        ),
+        ProgressBar(config.n_timesteps),
+        TaskMetrics(),
+    ]
+
+
+def _learn(model: BaseAlgorithm, run_dir: Path, config: TrainConfig, seed: int) -> None:
+    """Train ``model`` in ``run_dir`` up to ``config.n_timesteps`` steps in all, then save it as
+    the final model; on any exception (a Ctrl-C included) save it as the interrupted model first.
+
+    Each invocation's training envs write their own Monitor files and start from their own seeds
+    (a resume does not replay the first episodes); the evaluation env's seeds stay the same, so
+    evaluations before and after a resume compare."""
     import torch
 
-    run_dir = new_run_dir(root, config, seed)
-    (run_dir / "config.yaml").write_text(yaml.safe_dump(_record(config, seed), sort_keys=False))
     torch.set_num_threads(config.torch_threads)
-    env = make_vec_env(config.env_id, config.n_envs, seed=seed, monitor_dir=str(run_dir / "monitor"),
-                       env_kwargs=config.env_kwargs)
+    build_env = model.get_env()  # the envs _new_model built it on: closed before the run's are made
+    if build_env is not None:
+        build_env.close()
+    segment = next_segment(run_dir)
+    env = make_vec_env(
+        config.env_id,
+        config.n_envs,
+        seed=seed + segment * config.n_envs,
+        monitor_dir=str(monitor_dir(run_dir, segment)),
+        env_kwargs=config.env_kwargs,
+    )
     eval_env = make_vec_env(config.env_id, 1, seed=seed + EVAL_SEED_OFFSET, env_kwargs=config.env_kwargs)
     try:
-        model = ALGORITHM_CLASSES[config.algo](env=env, seed=seed, verbose=verbose, **config.algo_kwargs)
-        callbacks = [
-            EvalCallback(eval_env, n_eval_episodes=config.n_eval_episodes,
-                         eval_freq=max(config.eval_freq // config.n_envs, 1), log_path=str(run_dir),
-                         best_model_save_path=str(run_dir), verbose=verbose),
-            CheckpointCallback(max(config.checkpoint_freq // config.n_envs, 1), str(run_dir / "checkpoints"),
-                               name_prefix=config.algo),
-            ProgressBar(config.n_timesteps),
-        ]
+        model.set_env(env)
+        model.tensorboard_log = str(run_dir / "tb")
         try:
-            model.learn(config.n_timesteps, callback=callbacks)
+            model.learn(
+                config.n_timesteps - model.num_timesteps,
+                reset_num_timesteps=segment == 0,
+                callback=_callbacks(run_dir, config, eval_env, model.verbose),
+            )
         except BaseException:
-            model.save(run_dir / "interrupted_model")
-            print(f"training stopped: the model so far is in {run_dir / 'interrupted_model.zip'}")
+            path = _save(model, run_dir, "interrupted")
+            print(
+                f"training stopped at {model.num_timesteps} steps: the model so far is in {path}; "
+                f"go on with rn-gym train --resume {run_dir}",
+                file=sys.stderr,
+            )
             raise
-        model.save(run_dir / "final_model")
+        _save(model, run_dir, "final")
     finally:
         env.close()
         eval_env.close()
+
+
+def train(
+    config: TrainConfig, seed: int, root: Path = Path("runs"), verbose: int = 0, command: str | None = None
+) -> Path:
+    """Train ``config.algo`` on ``config.env_id`` with ``seed`` in a new run folder under
+    ``root``; returns the folder. ``command`` (default: this process's ``sys.argv``) goes to its
+    ``command.txt``, as each resume's does."""
+    model = _new_model(config, seed, verbose)
+    run_dir = new_run_dir(root, config, seed)
+    write_record(run_dir, {**config.as_dict(), "seed": seed, "versions": _versions()})
+    append_command(run_dir, command)
+    _learn(model, run_dir, config, seed)
+    return run_dir
+
+
+def _resumed_total(run_dir: Path, recorded: int, requested: int | None, done: int) -> int:
+    """The run's total steps after a resume: its own, or ``requested`` when that raises it;
+    ``ValueError`` when it would lower it or leave nothing to train."""
+    if requested is not None and requested < recorded:
+        raise ValueError(f"--timesteps with --resume can only raise the run's total ({recorded}), got {requested}")
+    total = recorded if requested is None else requested
+    if done >= total:
+        raise ValueError(
+            f"{run_dir} has trained {done} of its {total} steps: give --timesteps above {done} to train on"
+        )
+    return total
+
+
+def resume(run_dir: Path, n_timesteps: int | None = None, verbose: int = 0, command: str | None = None) -> Path:
+    """Go on with the run in ``run_dir`` from its latest model (:func:`~rn_gym.agents.run_folder.latest_model`)
+    with the configuration of its ``config.yaml``, up to its ``n_timesteps``, or up to
+    ``n_timesteps`` when that raises it (the new total is recorded). Everything is checked before
+    anything is written."""
+    record = read_record(run_dir)
+    recorded = config_from_record(record)
+    seed = record.get("seed")
+    if isinstance(seed, bool) or not isinstance(seed, int):
+        raise ValueError(f"{run_dir / CONFIG} records no integer seed")
+    model_path = latest_model(run_dir)
+    total = _resumed_total(run_dir, recorded.n_timesteps, n_timesteps, saved_timesteps(model_path))
+    config = dataclasses.replace(recorded, n_timesteps=total)  # a raise keeps every check of the record
+    model = _load_model(config, model_path, verbose)
+    if total != recorded.n_timesteps:
+        write_record(run_dir, {**record, "n_timesteps": total})
+    append_command(run_dir, command)
+    _learn(model, run_dir, config, seed)
     return run_dir

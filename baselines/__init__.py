@@ -43,8 +43,10 @@ def check_controller_task(name: str, task: str) -> type[Controller]:
         raise ValueError(f"unknown controller {name!r}; known: {sorted(CONTROLLERS)}")
     cls = CONTROLLERS[name]
     if cls.task != task:
-        raise ValueError(f"controller {name!r} serves the {cls.task} task, not {task}; "
-                         f"the {task} controllers are {list(controllers_for(task))}")
+        raise ValueError(
+            f"controller {name!r} serves the {cls.task} task, not {task}; "
+            f"the {task} controllers are {list(controllers_for(task))}"
+        )
     return cls
 
 
@@ -56,6 +58,19 @@ def make_controller(name: str, model: SpaceRobotModel, task: str, duration: floa
     return cls(model, **options)
 
 
-__all__ = ["CONTROLLERS", "TASKS", "ControlInput", "Controller", "ConventionalWrist", "ExtendedJacobian",
-           "JointInterpolation", "RNSDeploy", "RNSInspection", "ThreePhasePTP", "check_controller_task",
-           "controllers_for", "expert_for", "make_controller"]
+__all__ = [
+    "CONTROLLERS",
+    "TASKS",
+    "ControlInput",
+    "Controller",
+    "ConventionalWrist",
+    "ExtendedJacobian",
+    "JointInterpolation",
+    "RNSDeploy",
+    "RNSInspection",
+    "ThreePhasePTP",
+    "check_controller_task",
+    "controllers_for",
+    "expert_for",
+    "make_controller",
+]

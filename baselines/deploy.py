@@ -39,8 +39,9 @@ class RNSDeploy(Controller):
     task = "deploy"
     expert = True
 
-    def __init__(self, model: SpaceRobotModel, joint_speed: float = 0.1, ramp_s: float = 1.0,
-                 r_slow: float = 0.3) -> None:
+    def __init__(
+        self, model: SpaceRobotModel, joint_speed: float = 0.1, ramp_s: float = 1.0, r_slow: float = 0.3
+    ) -> None:
         super().__init__(model)
         limit = min(model.params.joint_velocity_limit[j] for j in ARM_JOINTS)
         if not 0.0 < joint_speed <= limit:
@@ -79,7 +80,8 @@ class RNSDeploy(Controller):
         direction, sigma_min = null_space_direction(m_wm[:, list(ARM_JOINTS)])
         if direction is None:
             self.stopped = self.last_fallback = (
-                f"M~wmD sigma_min {sigma_min:.3g} < {INERTIA_GUARD.threshold:g} {INERTIA_GUARD.unit}: stop")
+                f"M~wmD sigma_min {sigma_min:.3g} < {INERTIA_GUARD.threshold:g} {INERTIA_GUARD.unit}: stop"
+            )
             return None
         reference = self._direction_prev
         if reference is None:  # first step: the sign that takes the tool away from the base

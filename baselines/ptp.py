@@ -82,8 +82,13 @@ class ThreePhasePTP(PathTracker):
     task = "ptp"
     expert = True
 
-    def __init__(self, model: SpaceRobotModel, duration: float = 30.0, q4_fold: float = 0.0,
-                 phase_durations: tuple[float, float, float] | None = None) -> None:
+    def __init__(
+        self,
+        model: SpaceRobotModel,
+        duration: float = 30.0,
+        q4_fold: float = 0.0,
+        phase_durations: tuple[float, float, float] | None = None,
+    ) -> None:
         super().__init__(model, duration)
         if not np.isfinite(q4_fold):
             raise ValueError(f"q4_fold must be finite, got {q4_fold}")
@@ -91,8 +96,9 @@ class ThreePhasePTP(PathTracker):
         durations = (duration / 3,) * 3 if phase_durations is None else tuple(phase_durations)
         if len(durations) != len(PHASES):
             raise ValueError(f"phase_durations needs the {', '.join(PHASES)} durations, got {durations}")
-        self.phase_durations = tuple(check_positive(d, f"{phase} duration")
-                                     for phase, d in zip(PHASES, durations, strict=True))
+        self.phase_durations = tuple(
+            check_positive(d, f"{phase} duration") for phase, d in zip(PHASES, durations, strict=True)
+        )
         if not np.isclose(sum(self.phase_durations), duration):
             raise ValueError(f"phase durations {self.phase_durations} do not add up to {duration} s")
 

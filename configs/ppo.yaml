@@ -1,7 +1,9 @@
 # PPO hyperparameters per env id (rl-baselines3-zoo style). `default` applies to every env;
 # an env's own entries override it; `rn-gym train -params key:value` overrides both.
 # Keys other than n_envs, n_timesteps, eval_freq, n_eval_episodes, checkpoint_freq, env_kwargs
-# and torch_threads go to stable_baselines3.PPO(...).
+# and torch_threads go to stable_baselines3.PPO(...); a key that is no argument of it is refused
+# before the run starts, with the closest names suggested. env_kwargs go to gym.make and are
+# recorded in the run's config.yaml: rn-gym evaluate scores the run on that same env.
 default:
   n_timesteps: 300000
   n_envs: 4
@@ -19,7 +21,7 @@ default:
   n_eval_episodes: 5
   checkpoint_freq: 50000
   torch_threads: 1
-rn_gym/Inspect-v0: {}
-rn_gym/Deploy-v0: {}
-rn_gym/PTP-v0:
+rn_gym/Inspect-v1: {}
+rn_gym/Deploy-v1: {}
+rn_gym/PTP-v1:
   gamma: 0.995

@@ -1,4 +1,6 @@
 # SAC hyperparameters per env id (see ppo.yaml for the layout).
+# n_timesteps must exceed learning_starts (the random-action warm-up); checkpoints, final and
+# interrupted models are saved with their replay buffer, so a run resumes where it stopped.
 default:
   n_timesteps: 50000
   n_envs: 1
@@ -16,7 +18,7 @@ default:
   n_eval_episodes: 5
   checkpoint_freq: 25000
   torch_threads: 1
-rn_gym/Inspect-v0: {}
-rn_gym/Deploy-v0: {}
-rn_gym/PTP-v0:
+rn_gym/Inspect-v1: {}
+rn_gym/Deploy-v1: {}
+rn_gym/PTP-v1:
   gamma: 0.995

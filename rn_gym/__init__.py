@@ -15,18 +15,25 @@ from rn_gym.physics.simulator import FreeFloatingSimulator
 __version__ = "0.1.0"
 
 ENV_ENTRY_POINTS: dict[str, str] = {
-    "rn_gym/Inspect-v0": "rn_gym.envs.inspect:InspectEnv",
-    "rn_gym/Deploy-v0": "rn_gym.envs.deploy:DeployEnv",
-    "rn_gym/PTP-v0": "rn_gym.envs.ptp:PTPEnv",
+    "rn_gym/Inspect-v1": "rn_gym.envs.inspect:InspectEnv",
+    "rn_gym/Deploy-v1": "rn_gym.envs.deploy:DeployEnv",
+    "rn_gym/PTP-v1": "rn_gym.envs.ptp:PTPEnv",
 }
 """Each registered env id and its class. No ``max_episode_steps``: each env ends its episodes
 at its task's duration, at any control rate."""
 
 ENV_IDS: list[str] = list(ENV_ENTRY_POINTS)
-"""The registered env ids, ``rn_gym/<task>-v0``."""
+"""The registered env ids, ``rn_gym/<task>-v1``."""
 
 for _env_id, _entry_point in ENV_ENTRY_POINTS.items():
     register(id=_env_id, entry_point=_entry_point)
 
-__all__ = ["DEFAULT_ROBOT", "ENV_ENTRY_POINTS", "ENV_IDS", "FreeFloatingSimulator", "RobotParams", "SpaceRobotModel",
-           "__version__"]
+__all__ = [
+    "DEFAULT_ROBOT",
+    "ENV_ENTRY_POINTS",
+    "ENV_IDS",
+    "FreeFloatingSimulator",
+    "RobotParams",
+    "SpaceRobotModel",
+    "__version__",
+]

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import argparse
-import contextlib
+import importlib.util
 import time
 from collections.abc import Callable
 from typing import TYPE_CHECKING
@@ -36,20 +36,25 @@ def bench_model(args: argparse.Namespace) -> None:
     model = SpaceRobotModel.default()
     q = paper_scenarios().inspect.q_start
     qdot = np.full(model.dof, 0.1)
-    rows = [("SpaceRobotModel.interference_inertia", lambda: model.interference_inertia(q)),
-            ("SpaceRobotModel.base_angular_velocity", lambda: model.base_angular_velocity(q, qdot)),
-            ("SpaceRobotModel.interference_split (eq. 6)", lambda: model.interference_split(q))]
+    rows = [
+        ("SpaceRobotModel.interference_inertia", lambda: model.interference_inertia(q)),
+        ("SpaceRobotModel.base_angular_velocity", lambda: model.base_angular_velocity(q, qdot)),
+        ("SpaceRobotModel.interference_split (eq. 6)", lambda: model.interference_split(q)),
+    ]
     with FreeFloatingSimulator(physics_hz=240.0) as sim:
-        rows += [("simulator: one physics step (stepSimulation), arm moving", _moving(sim, q, qdot, 0)),
-                 ("simulator: one servoed physics step", _moving(sim, q, qdot, 1)),
-                 ("simulator: one 20 Hz control step (12 servoed steps at 240 Hz)", _moving(sim, q, qdot, 12))]
+        rows += [
+            ("simulator: one physics step (stepSimulation), arm moving", _moving(sim, q, qdot, 0)),
+            ("simulator: one servoed physics step", _moving(sim, q, qdot, 1)),
+            ("simulator: one 20 Hz control step (12 servoed steps at 240 Hz)", _moving(sim, q, qdot, 12)),
+        ]
         print(f"{'call':66s} {'us/call':>10s}")
         for name, fn in rows:
             print(f"{name:66s} {time_per_call(fn, args.seconds):10.1f}")
 
 
-def _moving(sim: FreeFloatingSimulator, q: np.ndarray, qdot: np.ndarray, substeps: int,
-            reset_every_s: float = 10.0) -> Callable[[], None]:
+def _moving(
+    sim: FreeFloatingSimulator, q: np.ndarray, qdot: np.ndarray, substeps: int, reset_every_s: float = 10.0
+) -> Callable[[], None]:
     """One call of ``sim.step(qdot, substeps)`` (``substeps=0``: a bare ``stepSimulation``) with
     the arm moving at ``qdot`` from ``q``, back to ``q`` every ``reset_every_s`` of simulated time
     so the timing stays that of the scenario's neighbourhood, not of an arm wound into itself."""
@@ -66,6 +71,7 @@ def _moving(sim: FreeFloatingSimulator, q: np.ndarray, qdot: np.ndarray, substep
             sim.client.stepSimulation()
 
     return step
+
 
 PANDA_REACH = "PandaReach-v3"
 
@@ -94,15 +100,13 @@ def _vec_stepper(env: VecEnv) -> Callable[[], object]:
 
 def _peer_ids() -> list[str]:
     """The peers of the ``bench`` extra that are installed: panda-gym's PandaReach, MuJoCo's Pusher
-    (as ``module:id``, so that the workers of a SubprocVecEnv register them too)."""
+    (as ``module:id``, so that the workers of a SubprocVecEnv register them too). Found by
+    ``find_spec`` before any import: Gymnasium's MuJoCo envs import without ``mujoco`` and fail
+    only when made, with an exception too broad to catch."""
     peers = []
-    with contextlib.suppress(ImportError):
-        import panda_gym  # noqa: F401 - only checks that it is installed
-
+    if importlib.util.find_spec("panda_gym") is not None:
         peers.append(f"panda_gym:{PANDA_REACH}")
-    with contextlib.suppress(ImportError):
-        import gymnasium.envs.mujoco  # noqa: F401 - only checks that mujoco and imageio are installed
-
+    if importlib.util.find_spec("mujoco") is not None:
         peers.append("Pusher-v5")
     return peers
 
@@ -123,11 +127,11 @@ def _steps_per_second(env_id: str, seconds: float, n_workers: int) -> tuple[floa
 
 
 def _inspection_peak_deg() -> float:
-    """Peak base deviation of ``rns_inspection`` on the paper's case through Inspect-v0 at its defaults."""
+    """Peak base deviation of ``rns_inspection`` on the paper's case through Inspect-v1 at its defaults."""
     from rn_gym.evaluation.episodes import run_policy_episode
     from rn_gym.policies import ControllerPolicy
 
-    with gym.make("rn_gym/Inspect-v0") as env:
+    with gym.make("rn_gym/Inspect-v1") as env:
         episode = run_policy_episode(ControllerPolicy.for_env("rns_inspection", env), env, 0, {"scenario": "paper"})
     return episode.peak_base_deviation_deg
 
@@ -147,5 +151,7 @@ def bench_env(args: argparse.Namespace) -> None:
         print(f"{env_id:22s} {single:9.0f} {ratios[0]:>8s} {parallel:9.0f} {ratios[1]:>8s}")
     if reference is None:
         print("(pip install rn-gym[bench] for the PandaReach-v3 and Pusher-v5 peers)")
-    print(f"rns_inspection on the paper's case through Inspect-v0 at these settings: peak base deviation "
-          f"{_inspection_peak_deg():.4f} deg (bound {REACTIONLESS_PEAK_DEG})")
+    print(
+        f"rns_inspection on the paper's case through Inspect-v1 at these settings: peak base deviation "
+        f"{_inspection_peak_deg():.4f} deg (bound {REACTIONLESS_PEAK_DEG})"
+    )

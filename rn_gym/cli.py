@@ -1,10 +1,22 @@
-"""The `rn-gym` command: analyze, reproduce, model-error, train, evaluate, render, bench."""
+"""The `rn-gym` command: analyze, reproduce, model-error, train, evaluate, render, bench.
+
+A user's mistake (a bad value, a misspelt hyperparameter, a missing run folder, a model or a
+controller of another env) ends the command with one line ``rn-gym <command>: error: <message>``
+on stderr and exit status 2, before anything is written: the library raises it as a
+``ValueError`` naming the problem. An interrupted command exits with 130.
+"""
 
 from __future__ import annotations
 
 import argparse
+import shlex
 import sys
+from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
+from typing import Any
+
+from rn_gym import ENV_IDS, __version__
+from rn_gym.evaluation.episodes import EVALUATION_SEED
 
 
 def _analyze(args: argparse.Namespace) -> None:
@@ -34,28 +46,58 @@ def _model_error(args: argparse.Namespace) -> None:
 
 
 def _train(args: argparse.Namespace) -> None:
+    """A new run from ``configs/<algo>.yaml`` and the flags, or ``--resume`` of a run with its own
+    configuration: the flags that would set another are refused, not silently ignored."""
     from rn_gym.agents.config import load_config, parse_overrides
-    from rn_gym.agents.train import train
+    from rn_gym.agents.train import resume, train
 
-    overrides = parse_overrides(args.params)
-    if args.timesteps is not None:
-        overrides["n_timesteps"] = args.timesteps
-    config = load_config(args.algo, args.env, overrides)
-    run_dir = train(config, args.seed, args.runs, verbose=args.verbose)
+    if args.resume is not None:
+        if args.config_flags:
+            raise ValueError(
+                f"--resume goes on with the configuration in {args.resume}: drop "
+                f"{' '.join(args.config_flags)} (only --timesteps may go with it, to raise the total)"
+            )
+        run_dir = resume(args.resume, args.timesteps, args.verbose, args.command_line)
+    else:
+        overrides = parse_overrides(args.params)
+        if args.timesteps is not None:
+            overrides["n_timesteps"] = args.timesteps
+        config = load_config(args.algo, args.env, overrides)
+        run_dir = train(config, args.seed, args.runs, args.verbose, args.command_line)
     print(f"run saved in {run_dir}")
 
 
+def _policy_and_env(args: argparse.Namespace, env_kwargs: dict[str, Any]) -> tuple[Any, str, str, dict[str, Any]]:
+    """The policy, its name in the summary, the env id and the env arguments: a run's model is
+    scored on the env of its run, ``--env`` and ``--env-kwargs`` replacing what they name."""
+    if args.controller is not None:
+        if args.env is None:
+            raise ValueError("--controller needs --env, an env of the controller's task")
+        return args.controller, args.controller, args.env, env_kwargs
+    from rn_gym.agents.evaluate import load_agent
+
+    agent = load_agent(args.model)
+    return agent.model, str(agent.path), args.env or agent.env_id, {**agent.env_kwargs, **env_kwargs}
+
+
 def _evaluate(args: argparse.Namespace) -> None:
+    """Score the policy with the one evaluator; the summary names the env and arguments it ran on."""
     import json
 
-    from rn_gym.agents.evaluate import evaluate_policy_on, load_agent
+    from rn_gym.agents.config import parse_env_kwargs
+    from rn_gym.agents.evaluate import evaluate_policy_on
 
-    if (args.model is None) == (args.controller is None):
-        raise SystemExit("rn-gym evaluate: give exactly one of --model and --controller")
-    policy = args.controller if args.model is None else load_agent(args.model)
-    result = evaluate_policy_on(policy, args.env, args.episodes, args.seed, args.scenario)
-    summary = {"env_id": args.env, "policy": args.controller or str(args.model), "episodes": args.episodes,
-               "first_seed": args.seed, "scenario": args.scenario, **result.summary()}
+    policy, name, env_id, env_kwargs = _policy_and_env(args, parse_env_kwargs(args.env_kwargs))
+    result = evaluate_policy_on(policy, env_id, args.episodes, args.seed, args.scenario, env_kwargs, progress=True)
+    summary = {
+        "env_id": env_id,
+        "env_kwargs": env_kwargs,
+        "policy": name,
+        "episodes": args.episodes,
+        "first_seed": args.seed,
+        "scenario": args.scenario,
+        **result.summary(),
+    }
     print(json.dumps(summary, indent=2))
     if args.out is not None:
         args.out.parent.mkdir(parents=True, exist_ok=True)
@@ -85,65 +127,184 @@ def _bench(args: argparse.Namespace) -> None:
     {"model": bench.bench_model, "env": bench.bench_env}[args.what](args)
 
 
-def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="rn-gym", description=__doc__)
-    sub = parser.add_subparsers(dest="command", required=True)
-    analyze = sub.add_parser("analyze", help="reaction analysis of the paper's Figs. 3 and 4")
+class _AlgoNames:
+    """The names of :data:`rn_gym.agents.algos.ALGOS` as ``--algo`` choices, imported only when
+    argparse checks or lists them: importing SB3 and torch takes seconds, which every other
+    command (and an install without the ``train`` extra) should not pay."""
+
+    def __contains__(self, name: object) -> bool:
+        return name in self._names()
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._names())
+
+    @staticmethod
+    def _names() -> list[str]:
+        try:
+            from rn_gym.agents.algos import ALGOS
+        except ImportError as exc:
+            raise argparse.ArgumentError(
+                None, f"training needs the train extra (pip install 'rn-gym[train]'): {exc}"
+            ) from exc
+        return list(ALGOS)
+
+
+class _ConfigFlag(argparse.Action):
+    """Stores a value like argparse's ``store`` and notes the flag in ``config_flags``: these
+    flags set a run's configuration, which ``train --resume`` takes from the run instead."""
+
+    def __call__(
+        self,
+        parser: argparse.ArgumentParser,
+        namespace: argparse.Namespace,
+        values: str | Sequence[Any] | None,
+        option_string: str | None = None,
+    ) -> None:
+        setattr(namespace, self.dest, values)
+        namespace.config_flags = [*namespace.config_flags, option_string]
+
+
+_Subparsers = Any  # argparse's _SubParsersAction, private in the standard library
+
+
+def _command(
+    sub: _Subparsers, name: str, summary: str, func: Callable[[argparse.Namespace], None]
+) -> argparse.ArgumentParser:
+    """A subcommand whose ``--help`` shows every flag's default."""
+    parser: argparse.ArgumentParser = sub.add_parser(
+        name, help=summary, description=summary, formatter_class=argparse.ArgumentDefaultsHelpFormatter
+    )
+    parser.set_defaults(func=func)
+    return parser
+
+
+def _add_studies(sub: _Subparsers) -> None:
+    analyze = _command(sub, "analyze", "reaction analysis of the paper's Figs. 3 and 4", _analyze)
     analyze.add_argument("--out", type=Path, default=Path("out/analysis"), help="output folder")
-    analyze.set_defaults(func=_analyze)
-    reproduce = sub.add_parser("reproduce", help="run the paper's three scenarios and redraw its figures")
+    reproduce = _command(sub, "reproduce", "run the paper's three scenarios and redraw its figures", _reproduce)
     reproduce.add_argument("--out", type=Path, default=Path("out/reproduce"), help="output folder")
-    reproduce.set_defaults(func=_reproduce)
-    error = sub.add_parser("model-error", help="analytic controllers on a perturbed robot (envs' model_error)")
+    error = _command(sub, "model-error", "analytic controllers on a perturbed robot (envs' model_error)", _model_error)
     error.add_argument("--model-error", type=float, default=0.2, help="relative size of the perturbation")
     error.add_argument("--episodes", type=int, default=20, help="perturbed robots per controller")
     error.add_argument("--seed", type=int, default=0, help="seed of the first perturbed robot")
     error.add_argument("--out", type=Path, default=Path("out/model_error"), help="output folder")
-    error.set_defaults(func=_model_error)
-    from rn_gym import ENV_IDS
-    from rn_gym.evaluation.episodes import EVALUATION_SEED
 
-    train = sub.add_parser("train", help="train a Stable-Baselines3 agent (needs the train extra)")
-    train.add_argument("--algo", choices=["ppo", "sac", "td3"], default="ppo")
-    train.add_argument("--env", choices=ENV_IDS, default="rn_gym/Deploy-v0")
-    train.add_argument("--seed", type=int, default=0)
-    train.add_argument("--timesteps", type=int, default=None, help="overrides n_timesteps of configs/<algo>.yaml")
-    train.add_argument("-params", "--params", nargs="*", default=[], metavar="KEY:VALUE",
-                       help="hyperparameter overrides, values in YAML (n_steps:256)")
-    train.add_argument("--runs", type=Path, default=Path("runs"), help="folder that receives the run folder")
-    train.add_argument("--verbose", type=int, default=0)
-    train.set_defaults(func=_train)
-    evaluate = sub.add_parser("evaluate", help="score a trained agent or an analytic controller on an env")
-    evaluate.add_argument("--env", choices=ENV_IDS, required=True)
-    evaluate.add_argument("--model", type=Path, help="a run folder or a model .zip from rn-gym train")
-    evaluate.add_argument("--controller", help="an analytic controller of rn_gym.baselines.CONTROLLERS")
-    evaluate.add_argument("--episodes", type=int, default=20)
+
+def _add_train(sub: _Subparsers) -> None:
+    train = _command(
+        sub, "train", "train a Stable-Baselines3 agent, or go on with a run (needs the train extra)", _train
+    )
+    train.set_defaults(config_flags=[])
+    train.add_argument(
+        "--algo",
+        choices=_AlgoNames(),
+        metavar="ALGO",
+        default="ppo",
+        action=_ConfigFlag,
+        help="the algorithm: %(choices)s",
+    )
+    train.add_argument(
+        "--env", choices=ENV_IDS, default="rn_gym/Deploy-v1", action=_ConfigFlag, help="the env to train on"
+    )
+    train.add_argument("--seed", type=int, default=0, action=_ConfigFlag, help="seed of the run")
+    train.add_argument(
+        "--timesteps",
+        type=int,
+        default=None,
+        help="total timesteps, overriding n_timesteps of configs/<algo>.yaml; with --resume, "
+        "a raise of the run's total",
+    )
+    train.add_argument(
+        "-params",
+        "--params",
+        nargs="*",
+        default=[],
+        metavar="KEY:VALUE",
+        action=_ConfigFlag,
+        help="hyperparameter overrides, values in YAML (n_steps:256 'env_kwargs:{model_error: 0.1}')",
+    )
+    train.add_argument(
+        "--resume",
+        type=Path,
+        default=None,
+        metavar="RUN",
+        help="go on with this run folder from its latest model, with its own configuration",
+    )
+    train.add_argument("--runs", type=Path, default=Path("runs"), help="folder that receives new run folders")
+    train.add_argument("--verbose", type=int, default=0, help="Stable-Baselines3 verbosity: 0, 1 or 2")
+
+
+def _add_evaluate(sub: _Subparsers) -> None:
+    evaluate = _command(sub, "evaluate", "score a trained agent or an analytic controller on an env", _evaluate)
+    policy = evaluate.add_mutually_exclusive_group(required=True)
+    policy.add_argument(
+        "--model", type=Path, help="a run folder (its best model, else its latest) or a model .zip in one"
+    )
+    policy.add_argument("--controller", help="an analytic controller of rn_gym.baselines.CONTROLLERS")
+    evaluate.add_argument(
+        "--env",
+        choices=ENV_IDS,
+        default=None,
+        help="the env (needed with --controller; with --model the run's env by default)",
+    )
+    evaluate.add_argument(
+        "--env-kwargs",
+        default=None,
+        metavar="YAML",
+        help="env arguments as a YAML mapping ('{model_error: 0.1}'), replacing a run's own of the same name",
+    )
+    evaluate.add_argument("--episodes", type=int, default=20, help="number of episodes")
     evaluate.add_argument("--seed", type=int, default=EVALUATION_SEED, help="seed of the first episode")
-    evaluate.add_argument("--scenario", choices=["random", "paper"], default="random")
+    evaluate.add_argument(
+        "--scenario", choices=["random", "paper"], default="random", help="random start states, or the paper's case"
+    )
     evaluate.add_argument("--out", type=Path, default=None, help="also write the summary to this JSON file")
-    evaluate.set_defaults(func=_evaluate)
-    render = sub.add_parser("render", help="picture of the robot at a configuration (offscreen)")
-    render.add_argument("--q-deg", type=float, nargs=7, default=[90, -20, 180, 110, 0, 20, 0],
-                        help="joint angles in degrees (default: the paper's inspection start)")
-    render.add_argument("--camera", choices=["external", "hand"], default="external")
-    render.add_argument("--width", type=int, default=640)
-    render.add_argument("--height", type=int, default=480)
-    render.add_argument("--out", type=Path, default=Path("out/robot.png"))
-    render.set_defaults(func=_render)
-    bench = sub.add_parser("bench", help="micro-benchmarks (figures printed, nothing asserted)")
+
+
+def _add_tools(sub: _Subparsers) -> None:
+    render = _command(sub, "render", "picture of the robot at a configuration (offscreen)", _render)
+    render.add_argument(
+        "--q-deg",
+        type=float,
+        nargs=7,
+        default=[90, -20, 180, 110, 0, 20, 0],
+        help="joint angles in degrees (the default: the paper's inspection start)",
+    )
+    render.add_argument("--camera", choices=["external", "hand"], default="external", help="the camera")
+    render.add_argument("--width", type=int, default=640, help="image width (pixels)")
+    render.add_argument("--height", type=int, default=480, help="image height (pixels)")
+    render.add_argument("--out", type=Path, default=Path("out/robot.png"), help="output image")
+    bench = _command(sub, "bench", "micro-benchmarks (figures printed, nothing asserted)", _bench)
     bench.add_argument("what", choices=["model", "env"], help="model: per-call costs; env: env steps/s")
     bench.add_argument("--seconds", type=float, default=3.0, help="time spent on each measurement")
-    bench.set_defaults(func=_bench)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The parser of every subcommand."""
+    parser = argparse.ArgumentParser(
+        prog="rn-gym", description=__doc__, formatter_class=argparse.ArgumentDefaultsHelpFormatter
+    )
+    parser.add_argument("--version", action="version", version=f"rn-gym {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True)
+    _add_studies(sub)
+    _add_train(sub)
+    _add_evaluate(sub)
+    _add_tools(sub)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run the command of ``argv`` (default: ``sys.argv[1:]``); returns the exit status."""
     args = build_parser().parse_args(argv)
+    args.command_line = shlex.join(sys.argv if argv is None else ["rn-gym", *argv])
     try:
         args.func(args)
     except KeyboardInterrupt:
-        print("interrupted", file=sys.stderr)
+        print(f"rn-gym {args.command}: interrupted", file=sys.stderr)
         return 130
+    except ValueError as exc:
+        print(f"rn-gym {args.command}: error: {' '.join(str(exc).split())}", file=sys.stderr)
+        return 2
     return 0
 
 

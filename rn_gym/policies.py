@@ -62,10 +62,13 @@ class _Decoder:
         self.q = q_wrapped if start or self.q is None else self.q + _wrap(q_wrapped - self.q)
         goal_error = self.field(obs, "joint_goal_error")
         return ControlInput(
-            t=max(t, 0.0), q=self.q.copy(), qdot=self.common(obs, "joint_velocity") * layout.velocity_limit,
+            t=max(t, 0.0),
+            q=self.q.copy(),
+            qdot=self.common(obs, "joint_velocity") * layout.velocity_limit,
             orientation_error_base=self.field(obs, "orientation_error_base"),
             angular_velocity_ref_base=self.field(obs, "angular_velocity_ref_base"),
-            q_goal=None if goal_error is None else self.q + goal_error), start
+            q_goal=None if goal_error is None else self.q + goal_error,
+        ), start
 
 
 class ControllerPolicy:
@@ -83,8 +86,9 @@ class ControllerPolicy:
         self._workers: list[tuple[Controller, _Decoder]] = []
 
     @classmethod
-    def for_layout(cls, name: str, layout: ObservationLayout, robot: RobotParams = DEFAULT_ROBOT,
-                   **options: Any) -> ControllerPolicy:
+    def for_layout(
+        cls, name: str, layout: ObservationLayout, robot: RobotParams = DEFAULT_ROBOT, **options: Any
+    ) -> ControllerPolicy:
         """The registered controller ``name`` (``rn_gym.baselines.CONTROLLERS``) on the analytic
         model of ``robot``, built with ``options``; path trackers plan over the episode.
         ``ValueError`` unless the controller serves the layout's task."""
@@ -102,14 +106,20 @@ class ControllerPolicy:
             layout, robot = env.unwrapped.layout, env.unwrapped.robot_params
         return cls.for_layout(name, layout, robot, **options)
 
-    def predict(self, observation: np.ndarray, state: Any = None, episode_start: np.ndarray | None = None,
-                deterministic: bool = True) -> tuple[np.ndarray, Any]:
+    def predict(
+        self,
+        observation: np.ndarray,
+        state: Any = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = True,
+    ) -> tuple[np.ndarray, Any]:
         """Actions for one observation (shape ``(n,)``) or a batch (``(n_envs, n)``); ``state``
         is passed through."""
         obs = np.asarray(observation)
         if obs.shape[-1] != self.layout.size or obs.ndim not in (1, 2):
-            raise ValueError(f"observation must have shape ({self.layout.size},) or (n_envs, {self.layout.size}), "
-                             f"got {obs.shape}")
+            raise ValueError(
+                f"observation must have shape ({self.layout.size},) or (n_envs, {self.layout.size}), got {obs.shape}"
+            )
         batch = obs.reshape(-1, self.layout.size)
         while len(self._workers) < len(batch):
             self._workers.append((self.make_controller(), _Decoder(self.layout)))
@@ -124,4 +134,3 @@ class ControllerPolicy:
         qdot = controller.command(inp.at_midpoint(self.layout.control_dt))
         action = qdot[list(self.layout.actuated_joints)] / self._velocity_limit_actuated
         return np.clip(action, -1.0, 1.0).astype(np.float32)
-

@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
+from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
 from rn_gym.agents import train as train_module
 from rn_gym.agents.config import load_config, parse_overrides
@@ -15,12 +16,20 @@ from rn_gym.agents.evaluate import evaluate_policy_on, load_agent
 from rn_gym.agents.train import train
 from rn_gym.cli import main
 
-TINY = {"n_timesteps": 256, "n_envs": 2, "n_steps": 64, "batch_size": 32, "n_epochs": 1,
-        "eval_freq": 128, "n_eval_episodes": 1, "checkpoint_freq": 128}
+TINY = {
+    "n_timesteps": 256,
+    "n_envs": 2,
+    "n_steps": 64,
+    "batch_size": 32,
+    "n_epochs": 1,
+    "eval_freq": 128,
+    "n_eval_episodes": 1,
+    "checkpoint_freq": 128,
+}
 
 
 def test_config_layers_default_env_and_overrides() -> None:
-    config = load_config("ppo", "rn_gym/PTP-v0", parse_overrides(["n_steps:64", "policy_kwargs:{net_arch: [8]}"]))
+    config = load_config("ppo", "rn_gym/PTP-v1", parse_overrides(["n_steps:64", "policy_kwargs:{net_arch: [8]}"]))
     assert config.algo_kwargs["gamma"] == 0.995  # the env's own entry
     assert config.algo_kwargs["n_steps"] == 64  # the override
     assert config.algo_kwargs["policy_kwargs"] == {"net_arch": [8]}
@@ -28,12 +37,17 @@ def test_config_layers_default_env_and_overrides() -> None:
     assert "n_timesteps" not in config.algo_kwargs and config.n_timesteps == 300000
 
 
-@pytest.mark.parametrize("call, match", [
-    (lambda: load_config("a2c", "rn_gym/PTP-v0"), "unknown algorithm"),
-    (lambda: load_config("ppo", "CartPole-v1"), "no entry"),
-    (lambda: load_config("ppo", "rn_gym/PTP-v0", {"n_timesteps": 0}), "n_timesteps"),
-    (lambda: parse_overrides(["n_steps=64"]), "key:value"),
-])
+@pytest.mark.parametrize(
+    "call, match",
+    [
+        (lambda: load_config("a2c", "rn_gym/PTP-v1"), "unknown algorithm"),
+        (lambda: load_config("ppo", "CartPole-v1"), "no entry"),
+        (lambda: load_config("ppo", "rn_gym/PTP-v1", {"n_timesteps": 0}), "n_timesteps"),
+        (lambda: parse_overrides(["n_steps=64"]), "key:value"),
+        (lambda: load_config("ppo", "rn_gym/PTP-v1", {"learning_rat": 1e-3}), "did you mean learning_rate"),
+        (lambda: load_config("sac", "rn_gym/PTP-v1", {"n_timesteps": 100}), "learning_starts"),
+    ],
+)
 def test_bad_configuration_is_refused(call, match: str) -> None:
     with pytest.raises(ValueError, match=match):
         call()
@@ -41,14 +55,19 @@ def test_bad_configuration_is_refused(call, match: str) -> None:
 
 @pytest.fixture(scope="module")
 def tiny_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    config = load_config("ppo", "rn_gym/Deploy-v0", TINY)
+    config = load_config("ppo", "rn_gym/Deploy-v1", TINY)
     return train(config, seed=3, root=tmp_path_factory.mktemp("runs"))
 
 
-def test_a_run_folder_holds_config_monitors_evaluations_and_models(tiny_run: Path) -> None:
+def test_a_run_folder_holds_config_monitors_evaluations_models_and_tensorboard_logs(tiny_run: Path) -> None:
     record = yaml.safe_load((tiny_run / "config.yaml").read_text())
     assert record["seed"] == 3 and record["algo"] == "ppo" and record["algo_kwargs"]["n_steps"] == 64
     assert len(list((tiny_run / "monitor").glob("*.monitor.csv"))) == 2
+    assert len((tiny_run / "command.txt").read_text().splitlines()) == 1
+    (events,) = (tiny_run / "tb").rglob("events.out.tfevents.*")
+    accumulator = EventAccumulator(str(events))
+    accumulator.Reload()
+    assert {"rollout/peak_base_deviation_deg", "rollout/success_rate"} <= set(accumulator.Tags()["scalars"])
     evaluations = np.load(tiny_run / "evaluations.npz")
     assert list(evaluations["timesteps"]) == [128, 256]
     assert evaluations["successes"].shape == (2, 1)
@@ -57,7 +76,9 @@ def test_a_run_folder_holds_config_monitors_evaluations_and_models(tiny_run: Pat
 
 
 def test_a_trained_agent_is_scored_by_the_common_evaluator(tiny_run: Path) -> None:
-    result = evaluate_policy_on(load_agent(tiny_run), "rn_gym/Deploy-v0", n_episodes=2, seed=11)
+    agent = load_agent(tiny_run)
+    assert agent.path == tiny_run / "best_model.zip" and agent.env_id == "rn_gym/Deploy-v1"
+    result = evaluate_policy_on(agent.model, agent.env_id, n_episodes=2, seed=11, env_kwargs=agent.env_kwargs)
     assert [e.seed for e in result.episodes] == [11, 12]
     assert all(e.length >= 1 for e in result.episodes)
 
@@ -70,7 +91,7 @@ def test_an_interrupted_run_keeps_its_model(tmp_path: Path, monkeypatch: pytest.
 
     monkeypatch.setattr(train_module.ProgressBar, "_on_step", interrupt)
     with pytest.raises(KeyboardInterrupt):
-        train(load_config("ppo", "rn_gym/Deploy-v0", TINY), seed=0, root=tmp_path)
+        train(load_config("ppo", "rn_gym/Deploy-v1", TINY), seed=0, root=tmp_path)
     (run_dir,) = tmp_path.iterdir()
     assert (run_dir / "interrupted_model.zip").is_file()
     assert not (run_dir / "final_model.zip").exists()
@@ -78,8 +99,24 @@ def test_an_interrupted_run_keeps_its_model(tmp_path: Path, monkeypatch: pytest.
 
 def test_evaluate_command_scores_an_analytic_controller(tmp_path: Path) -> None:
     out = tmp_path / "deploy.json"
-    assert main(["evaluate", "--env", "rn_gym/Deploy-v0", "--controller", "rns_deploy", "--episodes", "1",
-                 "--scenario", "paper", "--out", str(out)]) == 0
+    assert (
+        main(
+            [
+                "evaluate",
+                "--env",
+                "rn_gym/Deploy-v1",
+                "--controller",
+                "rns_deploy",
+                "--episodes",
+                "1",
+                "--scenario",
+                "paper",
+                "--out",
+                str(out),
+            ]
+        )
+        == 0
+    )
     summary = json.loads(out.read_text())
     assert summary["success_rate"] == 1.0
     assert summary["max_peak_base_deviation_deg"] <= 0.005
@@ -87,4 +124,4 @@ def test_evaluate_command_scores_an_analytic_controller(tmp_path: Path) -> None:
 
 def test_evaluate_command_needs_exactly_one_policy() -> None:
     with pytest.raises(SystemExit):
-        main(["evaluate", "--env", "rn_gym/Deploy-v0"])
+        main(["evaluate", "--env", "rn_gym/Deploy-v1"])

@@ -14,10 +14,11 @@ from rn_gym.baselines import CONTROLLERS, ControlInput, ThreePhasePTP
 from rn_gym.control.reaction_null_space import JointSplit
 from rn_gym.control.scenarios import paper_scenarios
 from rn_gym.evaluation.paper_bounds import BOUNDS, Bound, Metrics
-from rn_gym.evaluation.reproduce import PHYSICS_HZ, run_all
+from rn_gym.evaluation.reproduce import PHYSICS_HZ, metrics_table, ratio_lines, run_all
 from rn_gym.evaluation.scenario_runner import Recording
 from rn_gym.physics.model import SpaceRobotModel
 from rn_gym.physics.simulator import FreeFloatingSimulator
+from tests.readme_blocks import check_block
 
 
 @pytest.fixture(scope="module")
@@ -32,29 +33,38 @@ def metrics(results: tuple[Metrics, dict]) -> Metrics:
 
 
 def test_registry_names() -> None:
-    assert set(CONTROLLERS) == {"conventional", "extended_jacobian", "rns_inspection", "rns_deploy",
-                                "joint_interpolation", "three_phase"}
+    assert set(CONTROLLERS) == {
+        "conventional",
+        "extended_jacobian",
+        "rns_inspection",
+        "rns_deploy",
+        "joint_interpolation",
+        "three_phase",
+    }
     assert all(cls.name == name for name, cls in CONTROLLERS.items())
 
 
-@pytest.mark.parametrize(("name", "options", "match"), [
-    ("rns_deploy", {"joint_speed": 0.0}, "joint_speed"),
-    ("rns_deploy", {"joint_speed": np.nan}, "joint_speed"),
-    ("rns_deploy", {"joint_speed": 2.0}, "joint_speed"),  # above the joints' 1 rad/s limit
-    ("rns_deploy", {"ramp_s": 0.0}, "ramp_s"),
-    ("rns_deploy", {"ramp_s": np.inf}, "ramp_s"),
-    ("rns_deploy", {"r_slow": -0.3}, "r_slow"),
-    ("rns_deploy", {"r_slow": np.nan}, "r_slow"),
-    ("joint_interpolation", {"duration": 0.0}, "duration"),
-    ("joint_interpolation", {"duration": np.nan}, "duration"),
-    ("three_phase", {"duration": -30.0}, "duration"),
-    ("three_phase", {"q4_fold": np.inf}, "q4_fold"),
-    ("three_phase", {"phase_durations": (10.0, 0.0, 20.0)}, "transfer duration"),
-    ("three_phase", {"phase_durations": (np.inf, 10.0, 10.0)}, "fold duration"),
-    ("three_phase", {"phase_durations": (15.0, 15.0)}, "fold, transfer, unfold"),
-    ("three_phase", {"phase_durations": (10.0, 10.0, 5.0)}, "add up"),
-    ("rns_inspection", {"split": JointSplit((3,), (0, 1, 2))}, "3 independent"),
-])
+@pytest.mark.parametrize(
+    ("name", "options", "match"),
+    [
+        ("rns_deploy", {"joint_speed": 0.0}, "joint_speed"),
+        ("rns_deploy", {"joint_speed": np.nan}, "joint_speed"),
+        ("rns_deploy", {"joint_speed": 2.0}, "joint_speed"),  # above the joints' 1 rad/s limit
+        ("rns_deploy", {"ramp_s": 0.0}, "ramp_s"),
+        ("rns_deploy", {"ramp_s": np.inf}, "ramp_s"),
+        ("rns_deploy", {"r_slow": -0.3}, "r_slow"),
+        ("rns_deploy", {"r_slow": np.nan}, "r_slow"),
+        ("joint_interpolation", {"duration": 0.0}, "duration"),
+        ("joint_interpolation", {"duration": np.nan}, "duration"),
+        ("three_phase", {"duration": -30.0}, "duration"),
+        ("three_phase", {"q4_fold": np.inf}, "q4_fold"),
+        ("three_phase", {"phase_durations": (10.0, 0.0, 20.0)}, "transfer duration"),
+        ("three_phase", {"phase_durations": (np.inf, 10.0, 10.0)}, "fold duration"),
+        ("three_phase", {"phase_durations": (15.0, 15.0)}, "fold, transfer, unfold"),
+        ("three_phase", {"phase_durations": (10.0, 10.0, 5.0)}, "add up"),
+        ("rns_inspection", {"split": JointSplit((3,), (0, 1, 2))}, "3 independent"),
+    ],
+)
 def test_constructor_arguments_validated(model: SpaceRobotModel, name: str, options: dict, match: str) -> None:
     with pytest.raises(ValueError, match=match):
         CONTROLLERS[name](model, **options)
@@ -73,6 +83,10 @@ def test_paper_bound_holds(metrics: Metrics, bound: Bound) -> None:
     assert bound.holds(metrics), f"{bound.metric} = {metrics[bound.scenario][bound.controller][bound.metric]}"
 
 
+def test_readme_shows_the_reproduced_table(metrics: Metrics) -> None:
+    check_block("reproduce", metrics_table(metrics) + "\n\n" + ratio_lines(metrics))
+
+
 def test_every_bound_can_fail(metrics: Metrics) -> None:
     """A bound's check reads its metric: scaling that metric far off breaks it."""
     import copy
@@ -82,7 +96,8 @@ def test_every_bound_can_fail(metrics: Metrics) -> None:
         value = broken[bound.scenario][bound.controller][bound.metric]
         for factor in (1e3, 1e-3):
             broken[bound.scenario][bound.controller][bound.metric] = (
-                [v * factor for v in value] if isinstance(value, list) else value * factor)
+                [v * factor for v in value] if isinstance(value, list) else value * factor
+            )
             if not bound.holds(broken):
                 break
         else:

@@ -29,6 +29,7 @@ from rn_gym.evaluation.scenario_runner import common_metrics, run_scenario
 from rn_gym.physics.model import SpaceRobotModel
 from rn_gym.physics.simulator import FreeFloatingSimulator
 from rn_gym.policies import ControllerPolicy
+from tests.readme_blocks import check_block
 
 PAPER = {"scenario": "paper"}
 ENV_OF_CONTROLLER = {name: env_id for env_id in rn_gym.ENV_IDS for name in controllers_for(task_of(env_id))}
@@ -54,12 +55,16 @@ def scenario_runner_figures() -> dict[str, float]:
     with FreeFloatingSimulator(physics_hz=1000.0) as sim:
         sim.reset(inspect.q_start)
         reference = AttitudeReference(sim.tool_pose()[1], inspect.axis_base, inspect.angle, inspect.duration)
-        conventional = run_scenario(sim, CONTROLLERS["conventional"](model), reference, inspect.q_start,
-                                    inspect.duration)
-        interpolation = run_scenario(sim, CONTROLLERS["joint_interpolation"](model), GoalReference(ptp.q_goal),
-                                     ptp.q_start, ptp.duration)
-    return {"conventional": common_metrics(conventional)["peak_base_deviation_deg"],
-            "joint_interpolation": common_metrics(interpolation)["peak_base_deviation_deg"]}
+        conventional = run_scenario(
+            sim, CONTROLLERS["conventional"](model), reference, inspect.q_start, inspect.duration
+        )
+        interpolation = run_scenario(
+            sim, CONTROLLERS["joint_interpolation"](model), GoalReference(ptp.q_goal), ptp.q_start, ptp.duration
+        )
+    return {
+        "conventional": common_metrics(conventional)["peak_base_deviation_deg"],
+        "joint_interpolation": common_metrics(interpolation)["peak_base_deviation_deg"],
+    }
 
 
 @pytest.mark.parametrize("name", ["rns_inspection", "rns_deploy"])
@@ -81,8 +86,9 @@ def test_three_phase_ptp_meets_the_ratios(paper_runs: dict) -> None:
     ratio = three_phase.peak_base_deviation_deg / interpolation.peak_base_deviation_deg
     assert ratio <= THREE_PHASE_TO_INTERPOLATION_MAX
     compared = 0
-    for ours, theirs in zip(three_phase.peak_base_deviation_deg_xyz, interpolation.peak_base_deviation_deg_xyz,
-                            strict=True):
+    for ours, theirs in zip(
+        three_phase.peak_base_deviation_deg_xyz, interpolation.peak_base_deviation_deg_xyz, strict=True
+    ):
         if theirs > PER_AXIS_MIN_DEG:
             assert ours <= THREE_PHASE_PER_AXIS_MAX * theirs
             compared += 1
@@ -90,8 +96,9 @@ def test_three_phase_ptp_meets_the_ratios(paper_runs: dict) -> None:
 
 
 @pytest.mark.parametrize("name", ["conventional", "joint_interpolation"])
-def test_conventional_controllers_match_the_scenario_runner(paper_runs: dict, scenario_runner_figures: dict,
-                                                            name: str) -> None:
+def test_conventional_controllers_match_the_scenario_runner(
+    paper_runs: dict, scenario_runner_figures: dict, name: str
+) -> None:
     assert paper_runs[name].peak_base_deviation_deg == pytest.approx(scenario_runner_figures[name], rel=0.10)
 
 
@@ -108,22 +115,25 @@ def test_reactionless_controllers_succeed_on_random_episodes(env_id: str, name: 
     assert result.success_rate == 1.0
 
 
-def test_sb3_evaluate_policy_accepts_a_controller_on_one_and_on_two_envs() -> None:
-    with Monitor(gym.make("rn_gym/Inspect-v0")) as env:
-        policy = ControllerPolicy.for_env("rns_inspection", env)
-        mean_reward, _ = evaluate_policy(policy, env, n_eval_episodes=2)
-    vec = DummyVecEnv([lambda: Monitor(gym.make("rn_gym/Inspect-v0"))] * 2)
+def test_sb3_evaluate_policy_scores_a_controller_as_our_evaluator_does() -> None:
+    """SB3's evaluate_policy on two envs seeded 7 and 8 (one episode each) gives the returns and
+    lengths of our evaluator's episodes seeded 7 and 8."""
+    vec = DummyVecEnv([lambda: Monitor(gym.make("rn_gym/Inspect-v1"))] * 2)
     try:
-        vec.seed(1)
-        vec_policy = ControllerPolicy.for_env("rns_inspection", vec)
-        vec_rewards, _ = evaluate_policy(vec_policy, vec, n_eval_episodes=2, return_episode_rewards=True)
+        vec.seed(7)
+        rewards, lengths = evaluate_policy(
+            ControllerPolicy.for_env("rns_inspection", vec), vec, n_eval_episodes=2, return_episode_rewards=True
+        )
     finally:
         vec.close()
-    assert -5.0 < mean_reward < 0.0 and all(-5.0 < r < 0.0 for r in vec_rewards)
+    with gym.make("rn_gym/Inspect-v1") as env:
+        ours = evaluate(ControllerPolicy.for_env("rns_inspection", env), env, 2, seed=7)
+    assert rewards == pytest.approx([e.episode_return for e in ours.episodes], abs=5e-7)  # Monitor rounds to 1e-6
+    assert lengths == [e.length for e in ours.episodes]
 
 
 def test_policy_refuses_bad_observations_and_unknown_controllers() -> None:
-    with gym.make("rn_gym/Deploy-v0") as env:
+    with gym.make("rn_gym/Deploy-v1") as env:
         policy = ControllerPolicy.for_env("rns_deploy", env)
         with pytest.raises(ValueError, match="observation"):
             policy.predict(np.zeros(34, np.float32))
@@ -134,11 +144,10 @@ def test_policy_refuses_bad_observations_and_unknown_controllers() -> None:
 
 
 def test_evaluate_refuses_zero_episodes() -> None:
-    with gym.make("rn_gym/Deploy-v0") as env, pytest.raises(ValueError, match="n_episodes"):
+    with gym.make("rn_gym/Deploy-v1") as env, pytest.raises(ValueError, match="n_episodes"):
         evaluate(ControllerPolicy.for_env("rns_deploy", env), env, 0)
 
 
-@pytest.mark.slow
 @pytest.mark.parametrize(("env_id", "name"), EXPERTS)
 def test_reactionless_controllers_succeed_on_20_random_episodes(env_id: str, name: str) -> None:
     with gym.make(env_id) as env:
@@ -146,10 +155,24 @@ def test_reactionless_controllers_succeed_on_20_random_episodes(env_id: str, nam
     assert result.success_rate == 1.0
 
 
-@pytest.mark.slow
-def test_model_error_makes_the_reactionless_base_deviation_grow() -> None:
-    rows = model_error_study(model_error=0.2, n_episodes=20)
-    print(markdown_table(rows))
-    for row in rows:
-        if row["controller"] in ("rns_inspection", "extended_jacobian", "rns_deploy"):
-            assert row["mean_peak_base_deviation_deg"] > 3 * row["nominal_peak_base_deviation_deg"]
+@pytest.fixture(scope="module")
+def model_error_rows() -> list[dict]:
+    """`rn-gym model-error` at its defaults (model_error 0.2, 20 perturbed robots)."""
+    return model_error_study(model_error=0.2, n_episodes=20)
+
+
+def test_readme_shows_the_model_error_study(model_error_rows: list[dict]) -> None:
+    """To 1%: a perturbed episode or two can end differently in its fourth digit after other work
+    in the same process (rounding that follows memory layout, amplified near a guard's switch)."""
+    check_block("model-error", markdown_table(model_error_rows), rel=0.01)
+
+
+def test_model_error_multiplies_the_reactionless_base_deviation(model_error_rows: list[dict]) -> None:
+    """The nominal reactionless controllers leave a reaction at the integrator's level; the
+    model's errors leave one at the level of the mismatch, 20x and more (the README's column)."""
+    growth = {
+        row["controller"]: row["mean_peak_base_deviation_deg"] / row["nominal_peak_base_deviation_deg"]
+        for row in model_error_rows
+    }
+    assert all(growth[name] >= 20.0 for name in ("rns_inspection", "extended_jacobian", "rns_deploy"))
+    assert all(growth[name] <= 1.1 for name in ("conventional", "three_phase", "joint_interpolation"))

@@ -26,9 +26,17 @@ from rn_gym.envs.model_error import perturbed_robot
 from rn_gym.physics.params import DEFAULT_ROBOT, satisfies_triangle_inequality
 
 ENV_CLASSES = {"Inspect": InspectEnv, "Deploy": DeployEnv, "PTP": PTPEnv}
-SIZES = {"rn_gym/Inspect-v0": (34, 7, 200), "rn_gym/Deploy-v0": (29, 4, 600), "rn_gym/PTP-v0": (35, 7, 600)}
-INFO_KEYS = {"is_success", "base_deviation_deg", "base_deviation_deg_xyz", "peak_base_deviation_deg", "collision",
-             "reward_task", "reward_attitude", "reward_action"}
+SIZES = {"rn_gym/Inspect-v1": (34, 7, 200), "rn_gym/Deploy-v1": (29, 4, 600), "rn_gym/PTP-v1": (35, 7, 600)}
+INFO_KEYS = {
+    "is_success",
+    "base_deviation_deg",
+    "base_deviation_deg_xyz",
+    "peak_base_deviation_deg",
+    "collision",
+    "reward_task",
+    "reward_attitude",
+    "reward_action",
+}
 PAPER = {"scenario": "paper"}
 
 
@@ -51,11 +59,11 @@ def rollout(env: gym.Env, seed: int, n_steps: int, action_seed: int = 0) -> list
 
 
 def test_registration_lists_the_three_envs() -> None:
-    assert rn_gym.ENV_IDS == ["rn_gym/Inspect-v0", "rn_gym/Deploy-v0", "rn_gym/PTP-v0"]
+    assert rn_gym.ENV_IDS == ["rn_gym/Inspect-v1", "rn_gym/Deploy-v1", "rn_gym/PTP-v1"]
     assert all(gym.spec(env_id).max_episode_steps is None for env_id in rn_gym.ENV_IDS)
 
 
-TASK_SECONDS = {"rn_gym/Inspect-v0": 10.0, "rn_gym/Deploy-v0": 30.0, "rn_gym/PTP-v0": 30.0}  # the paper's durations
+TASK_SECONDS = {"rn_gym/Inspect-v1": 10.0, "rn_gym/Deploy-v1": 30.0, "rn_gym/PTP-v1": 30.0}  # the paper's durations
 
 
 @pytest.mark.parametrize("control_hz", [10, 20, 40, 60])
@@ -80,7 +88,7 @@ def test_max_episode_steps_passed_to_make_is_honoured(env_id: str) -> None:
 
 
 def test_make_with_module_prefix_needs_no_import() -> None:
-    code = "import gymnasium as gym; env = gym.make('rn_gym:rn_gym/Inspect-v0'); env.reset(seed=0); env.close()"
+    code = "import gymnasium as gym; env = gym.make('rn_gym:rn_gym/Inspect-v1'); env.reset(seed=0); env.close()"
     subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, timeout=120)
 
 
@@ -128,7 +136,7 @@ def test_same_seed_same_trajectory(env_id: str, model_error: float) -> None:
 
 
 def test_reset_without_seed_does_not_reseed() -> None:
-    with gym.make("rn_gym/PTP-v0", model_error=0.2) as env:
+    with gym.make("rn_gym/PTP-v1", model_error=0.2) as env:
         starts = [env.reset(seed=5)[0], env.reset()[0], env.reset()[0]]
         robots = env.unwrapped.sim.params
         again = [env.reset(seed=5)[0], env.reset()[0], env.reset()[0]]
@@ -139,7 +147,7 @@ def test_reset_without_seed_does_not_reseed() -> None:
 
 
 def test_model_error_perturbs_the_simulated_robot_only() -> None:
-    with gym.make("rn_gym/Inspect-v0", model_error=0.2) as env:
+    with gym.make("rn_gym/Inspect-v1", model_error=0.2) as env:
         robots = []
         for seed in range(3):
             env.reset(seed=seed, options=PAPER)
@@ -163,7 +171,7 @@ def test_perturbed_inertias_satisfy_the_triangle_inequality(model_error: float) 
 
 def test_model_error_leaves_no_temporary_urdf() -> None:
     before = set(Path(tempfile.gettempdir()).glob("rn_gym*"))
-    with gym.make("rn_gym/Deploy-v0", model_error=0.3) as env:
+    with gym.make("rn_gym/Deploy-v1", model_error=0.3) as env:
         for seed in range(5):
             env.reset(seed=seed)
     assert set(Path(tempfile.gettempdir()).glob("rn_gym*")) == before
@@ -182,7 +190,7 @@ def test_subproc_vec_env_with_two_workers(env_id: str) -> None:
 
 
 def test_close_twice_is_harmless() -> None:
-    env = gym.make("rn_gym/Inspect-v0")
+    env = gym.make("rn_gym/Inspect-v1")
     env.reset(seed=0)
     env.close()
     env.close()
@@ -212,7 +220,7 @@ def test_create_step_close_cycles_leak_no_connection_and_no_memory() -> None:
 
 
 def test_driving_into_the_base_is_detected_and_terminates() -> None:
-    with gym.make("rn_gym/Deploy-v0") as env:
+    with gym.make("rn_gym/Deploy-v1") as env:
         env.reset(seed=0, options=PAPER)
         action = np.array([0.0, -0.5, 0.0, 0.0], np.float32)  # joint 2 folds the arm further onto the base
         for _ in range(40):
@@ -223,7 +231,7 @@ def test_driving_into_the_base_is_detected_and_terminates() -> None:
 
 
 def test_contact_of_a_pose_is_detected_without_stepping() -> None:
-    with gym.make("rn_gym/Deploy-v0") as env:
+    with gym.make("rn_gym/Deploy-v1") as env:
         env.reset(seed=0, options=PAPER)
         sim = env.unwrapped.sim
         q, _ = sim.joint_states()
@@ -233,7 +241,7 @@ def test_contact_of_a_pose_is_detected_without_stepping() -> None:
 
 
 def test_base_deviation_above_the_limit_terminates() -> None:
-    with gym.make("rn_gym/PTP-v0", max_base_deviation_deg=0.5) as env:
+    with gym.make("rn_gym/PTP-v1", max_base_deviation_deg=0.5) as env:
         env.reset(seed=0, options=PAPER)
         for _ in range(100):
             _, _, terminated, _, info = env.step(np.array([1, 0, 0, 0, 0, 0, 0], np.float32))
@@ -243,7 +251,7 @@ def test_base_deviation_above_the_limit_terminates() -> None:
 
 
 def test_inspect_truncates_at_its_duration() -> None:
-    with gym.make("rn_gym/Inspect-v0") as env:
+    with gym.make("rn_gym/Inspect-v1") as env:
         env.reset(seed=0, options=PAPER)
         zero = np.zeros(7, np.float32)
         ends = [env.step(zero)[2:4] for _ in range(200)]
@@ -251,7 +259,7 @@ def test_inspect_truncates_at_its_duration() -> None:
 
 
 def test_out_of_range_actions_are_clipped() -> None:
-    with gym.make("rn_gym/PTP-v0") as env_a, gym.make("rn_gym/PTP-v0") as env_b:
+    with gym.make("rn_gym/PTP-v1") as env_a, gym.make("rn_gym/PTP-v1") as env_b:
         env_a.reset(seed=0)
         env_b.reset(seed=0)
         big = np.array([5, -5, 0.5, 3, -1, 0, 2], np.float32)
@@ -262,7 +270,7 @@ def test_out_of_range_actions_are_clipped() -> None:
 
 @pytest.mark.parametrize("action", [np.full(7, np.nan), np.full(7, np.inf), np.zeros(6), np.zeros((7, 1)), "fast"])
 def test_bad_actions_raise_before_reaching_the_simulator(action: object) -> None:
-    with gym.make("rn_gym/Inspect-v0") as env:
+    with gym.make("rn_gym/Inspect-v1") as env:
         env.reset(seed=0)
         q_before, _ = env.unwrapped.sim.joint_states()
         with pytest.raises(ValueError, match="action"):
@@ -270,21 +278,41 @@ def test_bad_actions_raise_before_reaching_the_simulator(action: object) -> None
         np.testing.assert_array_equal(env.unwrapped.sim.joint_states()[0], q_before)
 
 
-@pytest.mark.parametrize("options", [{"start": "paper"}, {"scenario": "papr"}, {"scenario": "paper", "seed": 1},
-                                     "paper"])
+@pytest.mark.parametrize(
+    "options", [{"start": "paper"}, {"scenario": "papr"}, {"scenario": "paper", "seed": 1}, "paper"]
+)
 def test_bad_reset_options_raise(options: dict) -> None:
-    with gym.make("rn_gym/Inspect-v0") as env, pytest.raises(ValueError, match="option"):
+    with gym.make("rn_gym/Inspect-v1") as env, pytest.raises(ValueError, match="option"):
         env.reset(seed=0, options=options)
 
 
-@pytest.mark.parametrize("kwargs", [
-    {"physics_hz": 0.0}, {"physics_hz": -240.0}, {"control_hz": 0.0}, {"control_hz": -20.0},
-    {"control_hz": 7.0}, {"physics_hz": 240.0, "control_hz": 480.0}, {"physics_hz": float("nan")},
-    {"task_weight": -1.0}, {"attitude_weight": -0.1}, {"action_weight": -0.01}, {"residual_scale": -0.2},
-    {"max_base_deviation_deg": 0.0}, {"max_base_deviation_deg": -1.0}, {"model_error": -0.1}, {"model_error": 1.0},
-    {"action_mode": "torque"}, {"render_mode": "human"}, {"camera": "wrist"}, {"width": 0},
-    {"physics_hz": "240"}, {"task_weight": None}, {"model_error": True},
-])
+@pytest.mark.parametrize(
+    "kwargs",
+    [
+        {"physics_hz": 0.0},
+        {"physics_hz": -240.0},
+        {"control_hz": 0.0},
+        {"control_hz": -20.0},
+        {"control_hz": 7.0},
+        {"physics_hz": 240.0, "control_hz": 480.0},
+        {"physics_hz": float("nan")},
+        {"task_weight": -1.0},
+        {"attitude_weight": -0.1},
+        {"action_weight": -0.01},
+        {"residual_scale": -0.2},
+        {"max_base_deviation_deg": 0.0},
+        {"max_base_deviation_deg": -1.0},
+        {"model_error": -0.1},
+        {"model_error": 1.0},
+        {"action_mode": "torque"},
+        {"render_mode": "human"},
+        {"camera": "wrist"},
+        {"width": 0},
+        {"physics_hz": "240"},
+        {"task_weight": None},
+        {"model_error": True},
+    ],
+)
 def test_bad_constructor_arguments_raise(kwargs: dict) -> None:
     with pytest.raises(ValueError):
         ENV_CLASSES["Inspect"](**kwargs)  # not gym.make: it wraps render_mode="human" itself
@@ -293,13 +321,13 @@ def test_bad_constructor_arguments_raise(kwargs: dict) -> None:
 def test_null_space_actions_hardly_move_the_base() -> None:
     peaks = {}
     for mode in ("joint_velocity", "null_space"):
-        with gym.make("rn_gym/Inspect-v0", action_mode=mode) as env:
+        with gym.make("rn_gym/Inspect-v1", action_mode=mode) as env:
             peaks[mode] = rollout(env, seed=0, n_steps=40)[-1][2]["peak_base_deviation_deg"]
-    assert peaks["joint_velocity"] > 0.05 and peaks["null_space"] < 0.02 * peaks["joint_velocity"]
+    assert peaks["joint_velocity"] > 0.05 and peaks["null_space"] < 0.001 * peaks["joint_velocity"]
 
 
 def test_residual_mode_with_zero_action_is_the_analytic_controller() -> None:
-    with gym.make("rn_gym/Inspect-v0", action_mode="residual") as env:
+    with gym.make("rn_gym/Inspect-v1", action_mode="residual") as env:
         env.reset(seed=0, options=PAPER)
         for _ in range(200):
             _, _, _, truncated, info = env.step(np.zeros(7, np.float32))
@@ -308,22 +336,30 @@ def test_residual_mode_with_zero_action_is_the_analytic_controller() -> None:
 
 @pytest.mark.parametrize("camera", ["external", "hand"])
 def test_rgb_array_rendering_headless(camera: str) -> None:
-    with gym.make("rn_gym/Inspect-v0", render_mode="rgb_array", camera=camera, width=64, height=48) as env:
+    with gym.make("rn_gym/Inspect-v1", render_mode="rgb_array", camera=camera, width=64, height=48) as env:
         env.reset(seed=0, options=PAPER)
         image = env.render()
     assert image.shape == (48, 64, 3) and image.dtype == np.uint8 and image.std() > 1.0
 
 
 def test_no_render_mode_renders_nothing() -> None:
-    with gym.make("rn_gym/Inspect-v0") as env:
+    with gym.make("rn_gym/Inspect-v1") as env:
         env.reset(seed=0)
         assert env.unwrapped.render() is None
 
 
 @pytest.mark.parametrize("env_class", ENV_CLASSES.values())
 def test_docstrings_follow_the_mujoco_v5_layout(env_class: type) -> None:
-    sections = ["Description", "Action Space", "Observation Space", "Rewards", "Starting State", "Episode End",
-                "Arguments", "Version History"]
+    sections = [
+        "Description",
+        "Action Space",
+        "Observation Space",
+        "Rewards",
+        "Starting State",
+        "Episode End",
+        "Arguments",
+        "Version History",
+    ]
     positions = [env_class.__doc__.index(f"## {section}") for section in sections]
     assert positions == sorted(positions)
 
@@ -332,7 +368,7 @@ def test_crashing_never_pays_more_than_holding_still() -> None:
     """All reward terms are costs: a failure ending must not end them early, or agents learn to
     crash. It is charged as the task failed (full cost 1) for every remaining step."""
     runs = {}
-    with gym.make("rn_gym/Deploy-v0") as env:
+    with gym.make("rn_gym/Deploy-v1") as env:
         for name, action in (("crash", [0.0, -0.5, 0.0, 0.0]), ("hold", [0.0, 0.0, 0.0, 0.0])):
             env.reset(seed=0, options=PAPER)
             episode_return, done, steps = 0.0, False, 0

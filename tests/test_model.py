@@ -22,8 +22,9 @@ def pybullet_reduced_inertia(sim: FreeFloatingSimulator, q: np.ndarray) -> tuple
     return mass[w, w] - m_wv_over_vv @ mass[v, w], mass[w, m] - m_wv_over_vv @ mass[v, m]
 
 
-def test_interference_inertia_matches_pybullet(model: SpaceRobotModel, sim_240: FreeFloatingSimulator,
-                                               rng: np.random.Generator) -> None:
+def test_interference_inertia_matches_pybullet(
+    model: SpaceRobotModel, sim_240: FreeFloatingSimulator, rng: np.random.Generator
+) -> None:
     worst = 0.0
     for _ in range(120):
         q = random_q(rng)
@@ -33,8 +34,11 @@ def test_interference_inertia_matches_pybullet(model: SpaceRobotModel, sim_240: 
         sim_240.client.resetBasePositionAndOrientation(sim_240.body, rng.normal(size=3), matrix_to_quaternion(attitude))
         m_w_pb, m_wm_pb = pybullet_reduced_inertia(sim_240, q)
         m_w, m_wm = model.interference_inertia(q)
-        worst = max(worst, np.abs(m_w - m_w_pb).max() / np.abs(m_w_pb).max(),
-                    np.abs(m_wm - m_wm_pb).max() / np.abs(m_wm_pb).max())
+        worst = max(
+            worst,
+            np.abs(m_w - m_w_pb).max() / np.abs(m_w_pb).max(),
+            np.abs(m_wm - m_wm_pb).max() / np.abs(m_wm_pb).max(),
+        )
     assert worst < 1e-8
 
 
@@ -44,6 +48,51 @@ def test_eq6_split_adds_up_to_the_interference_inertia(model: SpaceRobotModel, r
         rotational, translational = model.interference_split(q)
         _, m_wm = model.interference_inertia(q)
         np.testing.assert_allclose(rotational + translational, m_wm, atol=1e-9 * np.abs(m_wm).max())
+
+
+def test_eq6_parts_match_the_links_momenta_in_pybullet(
+    model: SpaceRobotModel, sim_240: FreeFloatingSimulator, rng: np.random.Generator
+) -> None:
+    """Each part of eq. (6) against pybullet's link states, base held still (its reaction
+    translation is the docstring's correction term): rotational = sum of the links' own angular
+    momenta R I R^T w; translational = sum m r x v - (m_Cm^2 / m_Cs) r_Cm x v_Cm, from the base CoM."""
+    params = model.params
+    for _ in range(5):
+        q = random_q(rng)
+        rotational, translational = model.interference_split(q)
+        for joint in range(7):
+            qdot = np.zeros(7)
+            qdot[joint] = 1.0
+            sim_240.reset(q, qdot)
+            states = sim_240.client.getLinkStates(
+                sim_240.body, list(range(7)), computeLinkVelocity=True, computeForwardKinematics=True
+            )
+            own, moment, m_r, m_v = np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3)
+            for link, state in zip(params.links, states, strict=True):
+                rotation = np.array(sim_240.client.getMatrixFromQuaternion(state[1])).reshape(3, 3)
+                r, v, w = np.array(state[0]), np.array(state[6]), np.array(state[7])
+                own += rotation @ np.diag(link.inertia_diag) @ rotation.T @ w
+                moment += link.mass * np.cross(r, v)
+                m_r, m_v = m_r + link.mass * r, m_v + link.mass * v
+            m_cm = params.manipulator_mass
+            correction = m_cm**2 / params.system_mass * np.cross(m_r / m_cm, m_v / m_cm)
+            scale = np.abs(translational).max()
+            np.testing.assert_allclose(own, rotational[:, joint], atol=1e-9 * scale)
+            np.testing.assert_allclose(moment - correction, translational[:, joint], atol=1e-9 * scale)
+
+
+def test_tool_pose_matches_the_simulator(
+    model: SpaceRobotModel, sim_240: FreeFloatingSimulator, rng: np.random.Generator
+) -> None:
+    """With the base at the origin, unrotated, the model's base-frame tool pose is the
+    simulator's world-frame one."""
+    for _ in range(20):
+        q = random_q(rng)
+        sim_240.reset(q)
+        position_world, rotation_world = sim_240.tool_pose()
+        position_base, rotation_base = model.tool_pose(q)
+        np.testing.assert_allclose(position_base, position_world, atol=1e-6)  # pybullet keeps link frames to about 1e-7
+        np.testing.assert_allclose(rotation_base, rotation_world, atol=1e-6)
 
 
 def test_tool_jacobian_matches_finite_differences(model: SpaceRobotModel, rng: np.random.Generator) -> None:
@@ -59,8 +108,9 @@ def test_tool_jacobian_matches_finite_differences(model: SpaceRobotModel, rng: n
         np.testing.assert_allclose([skew_w[2, 1], skew_w[0, 2], skew_w[1, 0]], jw[:, i], atol=1e-5)
 
 
-def test_generalized_jacobian_folds_in_the_base_reaction_of_eq3(model: SpaceRobotModel,
-                                                                 rng: np.random.Generator) -> None:
+def test_generalized_jacobian_folds_in_the_base_reaction_of_eq3(
+    model: SpaceRobotModel, rng: np.random.Generator
+) -> None:
     q = random_q(rng)
     _, jw = model.tool_jacobian(q)
     _, jw_star = model.generalized_jacobian(q)
@@ -68,20 +118,28 @@ def test_generalized_jacobian_folds_in_the_base_reaction_of_eq3(model: SpaceRobo
     np.testing.assert_allclose(jw_star, jw - np.linalg.solve(m_w, m_wm), atol=1e-12)
 
 
-def test_free_floating_joint_inertia_matches_pybullet(model: SpaceRobotModel, sim_240: FreeFloatingSimulator,
-                                                      rng: np.random.Generator) -> None:
+def test_free_floating_joint_inertia_matches_pybullet(
+    model: SpaceRobotModel, sim_240: FreeFloatingSimulator, rng: np.random.Generator
+) -> None:
     q = random_q(rng)
     sim_240.reset(q)
     np.testing.assert_allclose(model.free_floating_joint_inertia(q), sim_240.joint_space_inertia(), rtol=1e-9)
 
 
-@pytest.mark.parametrize("bad, match", [
-    (np.zeros(6), "shape"), ([0.0] * 8, "shape"), (np.full(7, np.nan), "finite"), ("abcdefg", "7 numbers"),
-    (None, "finite|shape"), ([[0.0] * 7], "shape"), ([np.inf] + [0.0] * 6, "finite"),
-])
+@pytest.mark.parametrize(
+    "bad, match",
+    [
+        (np.zeros(6), "shape"),
+        ([0.0] * 8, "shape"),
+        (np.full(7, np.nan), "finite"),
+        ("abcdefg", "7 numbers"),
+        (None, "finite|shape"),
+        ([[0.0] * 7], "shape"),
+        ([np.inf] + [0.0] * 6, "finite"),
+    ],
+)
 def test_invalid_joint_angles_are_refused(model: SpaceRobotModel, bad: object, match: str) -> None:
     with pytest.raises(ValueError, match=match):
         model.interference_inertia(bad)  # type: ignore[arg-type]
     with pytest.raises(ValueError, match=match):
         model.interference_split(bad)  # type: ignore[arg-type]
-

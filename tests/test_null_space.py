@@ -1,4 +1,4 @@
-"""Reaction null-space tools (eqs. 4, 5, 7, 8), their guarded inverses (issue 3), and the
+"""Reaction null-space tools (eqs. 4, 5, 7, 8), their guarded inverses, and the
 reactionless controllers' commands at random and at near-singular configurations."""
 
 from __future__ import annotations
@@ -27,8 +27,9 @@ from rn_gym.control.reaction_null_space import (
 from rn_gym.control.scenarios import paper_scenarios
 from rn_gym.physics.model import SpaceRobotModel
 from rn_gym.physics.params import ARM_JOINTS as DEPLOY_JOINTS
+from tests.readme_blocks import check_block
 
-REACTION_RATIO_MAX = 1e-9  # issue 3: ||M~wm qdot|| / ||qdot|| (N m s) away from singularities
+REACTION_RATIO_MAX = 1e-9  # the project's bound: ||M~wm qdot|| / ||qdot|| (N m s) away from singularities
 REGULAR_MARGIN = 2.0  # "away from singularities": every inverted matrix has sigma_min >= this x its guard
 N_SAMPLES = 60
 
@@ -200,9 +201,11 @@ def block_sigma(joints: tuple[int, ...]) -> Callable[[SpaceRobotModel, np.ndarra
 
 
 # name -> (build the controller for one configuration, its guard margin at q, its ControlInput)
-RandomCase = tuple[Callable[[SpaceRobotModel, np.random.Generator], Controller],
-                   Callable[[SpaceRobotModel, np.ndarray, Controller], float],
-                   Callable[[np.ndarray, np.random.Generator], ControlInput]]
+RandomCase = tuple[
+    Callable[[SpaceRobotModel, np.random.Generator], Controller],
+    Callable[[SpaceRobotModel, np.ndarray, Controller], float],
+    Callable[[np.ndarray, np.random.Generator], ControlInput],
+]
 
 
 def random_inspection_input(q: np.ndarray, rng: np.random.Generator) -> ControlInput:
@@ -211,22 +214,29 @@ def random_inspection_input(q: np.ndarray, rng: np.random.Generator) -> ControlI
 
 
 RANDOM_CASES: dict[str, RandomCase] = {
-    "rns_inspection": (lambda model, rng: RNSInspection(model, split=random_split(rng, model.dof, n_independent=3)),
-                       lambda model, q, c: inspection_margin(model, q, c.split),
-                       random_inspection_input),
-    "extended_jacobian": (lambda model, rng: CONTROLLERS["extended_jacobian"](model),
-                          lambda model, q, c: eq7_sigma(model, q) / JACOBIAN_GUARD.threshold,
-                          random_inspection_input),
-    "rns_deploy": (lambda model, rng: deploy_at_speed_limit(model),
-                   lambda model, q, c: block_sigma(DEPLOY_JOINTS)(model, q) / INERTIA_GUARD.threshold,
-                   lambda q, rng: ControlInput(0.0, q, np.zeros(7))),
+    "rns_inspection": (
+        lambda model, rng: RNSInspection(model, split=random_split(rng, model.dof, n_independent=3)),
+        lambda model, q, c: inspection_margin(model, q, c.split),
+        random_inspection_input,
+    ),
+    "extended_jacobian": (
+        lambda model, rng: CONTROLLERS["extended_jacobian"](model),
+        lambda model, q, c: eq7_sigma(model, q) / JACOBIAN_GUARD.threshold,
+        random_inspection_input,
+    ),
+    "rns_deploy": (
+        lambda model, rng: deploy_at_speed_limit(model),
+        lambda model, q, c: block_sigma(DEPLOY_JOINTS)(model, q) / INERTIA_GUARD.threshold,
+        lambda q, rng: ControlInput(0.0, q, np.zeros(7)),
+    ),
 }
 
 
 @pytest.mark.parametrize("name", list(RANDOM_CASES))
 def test_commands_reactionless_within_limits_at_random_configurations(
-        model: SpaceRobotModel, rng: np.random.Generator, name: str) -> None:
-    """Issue 3: ||M~wm qdot|| / ||qdot|| < 1e-9 on the controllers' commands, speed limits kept,
+    model: SpaceRobotModel, rng: np.random.Generator, name: str
+) -> None:
+    """||M~wm qdot|| / ||qdot|| < 1e-9 on the controllers' commands, speed limits kept,
     at random configurations (and, for rns_inspection, random 3-independent splits; about 60% of
     those leave wrist joints among the compensating ones, which are near-singular and skipped)."""
     make, margin, make_input = RANDOM_CASES[name]
@@ -249,8 +259,9 @@ def test_commands_reactionless_within_limits_at_random_configurations(
     assert max(ratios) < REACTION_RATIO_MAX
 
 
-def compass_search(f: Callable[[np.ndarray], float], q0: np.ndarray, target: float,
-                   step: float = 0.2, min_step: float = 1e-4) -> tuple[np.ndarray, float]:
+def compass_search(
+    f: Callable[[np.ndarray], float], q0: np.ndarray, target: float, step: float = 0.2, min_step: float = 1e-4
+) -> tuple[np.ndarray, float]:
     """Gradient-free (compass) search from ``q0`` lowering ``f`` below ``target``: take the first
     joint step of +-``step`` that lowers it, halve the step when none does."""
     q, fq = np.array(q0, dtype=float), f(q0)
@@ -284,19 +295,48 @@ link 7's Iz, 0.03 N m s) by construction."""
 _PAPER = paper_scenarios()
 # (controller, options, matrix it inverts as sigma_min(model, q), its guard, search start)
 NEAR_SINGULAR = {
-    "conventional at q6 = 90 deg": ("conventional", {}, wrist_jacobian_sigma, JACOBIAN_GUARD,
-                                    wrist_at_90(_PAPER.inspect.q_start)),
-    "extended_jacobian, [Jw; M~wm] rank drop": ("extended_jacobian", {}, eq7_sigma, JACOBIAN_GUARD,
-                                                _PAPER.inspect.q_start),
-    "rns_inspection, eq. (8) Jacobian": ("rns_inspection", {}, eq8_jacobian_sigma, JACOBIAN_GUARD,
-                                         _PAPER.inspect.q_start),
-    "rns_inspection, wrist compensating": ("rns_inspection", {"split": WRIST_COMPENSATES},
-                                           block_sigma(WRIST_COMPENSATES.dependent), INERTIA_GUARD,
-                                           _PAPER.inspect.q_start),
-    "rns_deploy, M~wmD of joints 1-4": ("rns_deploy", {}, block_sigma(DEPLOY_JOINTS), INERTIA_GUARD,
-                                        _PAPER.deploy.q_stowed),
-    "three_phase, fold M~wmD of joints 1-3": ("three_phase", {}, block_sigma(FOLD_SPLIT.dependent), INERTIA_GUARD,
-                                              _PAPER.ptp.q_start),
+    "conventional at q6 = 90 deg": (
+        "conventional",
+        {},
+        wrist_jacobian_sigma,
+        JACOBIAN_GUARD,
+        wrist_at_90(_PAPER.inspect.q_start),
+    ),
+    "extended_jacobian, [Jw; M~wm] rank drop": (
+        "extended_jacobian",
+        {},
+        eq7_sigma,
+        JACOBIAN_GUARD,
+        _PAPER.inspect.q_start,
+    ),
+    "rns_inspection, eq. (8) Jacobian": (
+        "rns_inspection",
+        {},
+        eq8_jacobian_sigma,
+        JACOBIAN_GUARD,
+        _PAPER.inspect.q_start,
+    ),
+    "rns_inspection, wrist compensating": (
+        "rns_inspection",
+        {"split": WRIST_COMPENSATES},
+        block_sigma(WRIST_COMPENSATES.dependent),
+        INERTIA_GUARD,
+        _PAPER.inspect.q_start,
+    ),
+    "rns_deploy, M~wmD of joints 1-4": (
+        "rns_deploy",
+        {},
+        block_sigma(DEPLOY_JOINTS),
+        INERTIA_GUARD,
+        _PAPER.deploy.q_stowed,
+    ),
+    "three_phase, fold M~wmD of joints 1-3": (
+        "three_phase",
+        {},
+        block_sigma(FOLD_SPLIT.dependent),
+        INERTIA_GUARD,
+        _PAPER.ptp.q_start,
+    ),
 }
 
 
@@ -308,7 +348,7 @@ def near_singular_input(name: str, q: np.ndarray) -> ControlInput:
 
 @pytest.mark.parametrize("case", list(NEAR_SINGULAR))
 def test_fallback_reported_and_bounded_near_singularities(model: SpaceRobotModel, case: str) -> None:
-    """Issue 3: near a singularity (found by search, half the guard or closer) every controller
+    """Near a singularity (found by search, half the guard or closer) every controller
     reports its fallback (damped least squares, or rns_deploy's stop) and commands finite rates
     within the speed limits."""
     name, options, sigma, guard, q_start = NEAR_SINGULAR[case]
@@ -320,3 +360,16 @@ def test_fallback_reported_and_bounded_near_singularities(model: SpaceRobotModel
     qdot = controller.command(replace(inp, t=T_COMMAND))
     assert controller.last_fallback, f"{case}: no fallback reported at sigma_min {sigma_found:.3g}"
     assert np.all(np.isfinite(qdot)) and within_limit(model, qdot)
+
+
+def test_readme_states_the_guards() -> None:
+    check_block(
+        "guards",
+        "\n".join(
+            [
+                f"- angular Jacobians, eq. (8)'s effective Jacobian and eq. (7)'s stack: smallest singular value "
+                f"{JACOBIAN_GUARD.threshold:g} {JACOBIAN_GUARD.unit};",
+                f"- `M~wm` and its column blocks `M~wmD`: {INERTIA_GUARD.threshold:g} {INERTIA_GUARD.unit}.",
+            ]
+        ),
+    )

@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import json
 import re
 from pathlib import Path
+
+from tests.readme_blocks import _same, block_names, check_block
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -24,3 +27,56 @@ def test_readme_has_exactly_two_setup_commands() -> None:
 def test_ci_runs_the_readme_test_command() -> None:
     ci = (ROOT / ".ci" / "run").read_text()
     assert readme_commands()[1] in ci.splitlines()
+
+
+def test_every_generated_readme_block_is_checked_by_a_test() -> None:
+    """Each README block is compared with its command's output by some test."""
+    checked = set()
+    for path in (ROOT / "tests").glob("test_*.py"):
+        checked |= set(re.findall(r'check_block\(\s*"([\w-]+)"', path.read_text()))
+    assert block_names() and set(block_names()) <= checked, set(block_names()) - checked
+
+
+def test_block_comparison_catches_a_changed_figure() -> None:
+    assert _same("| a | 0.03014 | 95% |", "| a | 0.03015 | 95% |", rel=0.01)
+    assert not _same("| a | 0.03014 | 95% |", "| a | 0.03015 | 95% |", rel=0.0)
+    assert not _same("| a | 0.03014 | 95% |", "| a | 0.0312 | 95% |", rel=0.01)
+    assert not _same("| a | 0.03014 | 95% |", "| b | 0.03014 | 95% |", rel=0.01)
+
+
+def agents_table(results: dict) -> str:
+    """The learned-agents table of the README, from ``docs/results/agents.json``."""
+
+    def row(env: str, policy: str, mode: str, steps: str, summary: dict) -> str:
+        error_key = next(k for k in summary if k.startswith("mean_final_"))
+        return (
+            f"| {env} | {policy} | {mode} | {steps} | {summary['success_rate']:.0%} | "
+            f"{summary['collision_rate']:.0%} | {summary['mean_peak_base_deviation_deg']:.2g} +- "
+            f"{summary['std_peak_base_deviation_deg']:.1g} | {summary['mean_length']:.4g} | "
+            f"{summary[error_key]:.3g} ({error_key.removeprefix('mean_final_')}) |"
+        )
+
+    lines = [
+        "| env | policy | action mode | training steps | success | collision | peak base deviation (deg, "
+        "mean +- std) | episode length (steps) | final task error |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    lines += [
+        row(
+            key.split(":")[0].removeprefix("rn_gym/"),
+            f"`{key.split(':')[1]}` (analytic)",
+            "joint_velocity",
+            "-",
+            summary,
+        )
+        for key, summary in results["analytic"].items()
+    ]
+    for name, agent in results["agents"].items():
+        mode = name.split("_", 1)[1]
+        env = agent["run"].split("_", 1)[0]
+        lines.append(row(env, "PPO", mode, f"{results['timesteps'][name] // 1000}k", agent["random"]))
+    return "\n".join(lines)
+
+
+def test_readme_shows_the_learned_agents_results() -> None:
+    check_block("agents", agents_table(json.loads((ROOT / "docs/results/agents.json").read_text())))

@@ -1,4 +1,4 @@
-"""`rn-gym reproduce --out DIR`: files and the metrics.json layout of issue 3.
+"""`rn-gym reproduce --out DIR`: files and the metrics.json layout.
 
 Its runtime (under 2 minutes on one core) is printed by the command itself, not asserted here.
 """
@@ -15,14 +15,21 @@ from rn_gym.cli import main
 
 COMMON = {"peak_base_deviation_deg", "peak_base_deviation_deg_xyz", "final_task_error_deg", "min_clearance_m"}
 LAYOUT = {
-    "inspect": {"conventional": COMMON | {"wrist_displacement_m"},
-                "extended_jacobian": COMMON | {"wrist_displacement_m"},
-                "rns_inspection": COMMON | {"wrist_displacement_m"}},
+    "inspect": {
+        "conventional": COMMON | {"wrist_displacement_m"},
+        "extended_jacobian": COMMON | {"wrist_displacement_m"},
+        "rns_inspection": COMMON | {"wrist_displacement_m"},
+    },
     "deploy": {"rns_deploy": COMMON | {"tool_distance_gain_m", "min_singular_value"}},
     "ptp": {"joint_interpolation": COMMON, "three_phase": COMMON | {"phase_base_change_deg"}},
 }
-FIGURES = ("fig6_inspect_reactionless.png", "fig7_inspect_conventional.png", "fig8_deploy_snapshots.png",
-           "fig10_ptp_base_attitude.png", "fig11_ptp_peak_per_axis.png")
+FIGURES = (
+    "fig6_inspect_reactionless.png",
+    "fig7_inspect_conventional.png",
+    "fig8_deploy_snapshots.png",
+    "fig10_ptp_base_attitude.png",
+    "fig11_ptp_peak_per_axis.png",
+)
 
 
 @pytest.fixture(scope="module")

@@ -14,8 +14,12 @@ from rn_gym.physics.urdf import DEFAULT_URDF_PATH, urdf_text
 
 # The paper's Table 1: mass (kg), Ix, Iy, Iz (kg m^2) about each link's CoM.
 TABLE_1 = [
-    (30.0, 0.0671, 0.0671, 0.0851), (30.0, 0.0843, 0.267, 0.267), (45.0, 3.81, 3.81, 0.127),
-    (40.0, 0.113, 2.19, 2.19), (20.0, 0.213, 0.213, 0.0250), (20.0, 0.0250, 0.0292, 0.0292),
+    (30.0, 0.0671, 0.0671, 0.0851),
+    (30.0, 0.0843, 0.267, 0.267),
+    (45.0, 3.81, 3.81, 0.127),
+    (40.0, 0.113, 2.19, 2.19),
+    (20.0, 0.213, 0.213, 0.0250),
+    (20.0, 0.0250, 0.0292, 0.0292),
     (25.0, 0.0990, 0.0990, 0.0313),
 ]
 
@@ -79,8 +83,9 @@ def test_pybullet_loads_the_urdf_inertia_and_revolute_limits(sim_240: FreeFloati
 
 
 @pytest.mark.parametrize("name", list(PAPER_CONFIGURATIONS))
-def test_paper_configurations_are_clear_and_not_singular(name: str, model: SpaceRobotModel,
-                                                         sim_240: FreeFloatingSimulator) -> None:
+def test_paper_configurations_are_clear_and_not_singular(
+    name: str, model: SpaceRobotModel, sim_240: FreeFloatingSimulator
+) -> None:
     q = PAPER_CONFIGURATIONS[name]
     sim_240.reset(q)
     sim_240.client.performCollisionDetection()

@@ -17,11 +17,13 @@ from rn_gym.physics.params import DEFAULT_ROBOT, RobotParams
 from rn_gym.policies import ControllerPolicy
 from tests.test_model import pybullet_reduced_inertia
 
-HEAVY_BASE = {"base": {"mass": 2 * DEFAULT_ROBOT.base.mass,
-                       "inertia_diag": [2 * i for i in DEFAULT_ROBOT.base.inertia_diag]}}
+HEAVY_BASE = {
+    "base": {"mass": 2 * DEFAULT_ROBOT.base.mass, "inertia_diag": [2 * i for i in DEFAULT_ROBOT.base.inertia_diag]}
+}
 """The default robot with its base's mass and inertia doubled."""
-LIGHT_BASE = {"base": {"mass": DEFAULT_ROBOT.base.mass / 2,
-                       "inertia_diag": [i / 2 for i in DEFAULT_ROBOT.base.inertia_diag]}}
+LIGHT_BASE = {
+    "base": {"mass": DEFAULT_ROBOT.base.mass / 2, "inertia_diag": [i / 2 for i in DEFAULT_ROBOT.base.inertia_diag]}
+}
 """... halved: the arm weighs twice as much against the base."""
 PAPER = {"scenario": "paper"}
 
@@ -35,8 +37,11 @@ def relative_model_error(env: gym.Env, rng: np.random.Generator) -> float:
         unwrapped.sim.reset(q)
         m_w_pb, m_wm_pb = pybullet_reduced_inertia(unwrapped.sim, q)
         m_w, m_wm = unwrapped.model.interference_inertia(q)
-        worst = max(worst, np.abs(m_w - m_w_pb).max() / np.abs(m_w_pb).max(),
-                    np.abs(m_wm - m_wm_pb).max() / np.abs(m_wm_pb).max())
+        worst = max(
+            worst,
+            np.abs(m_w - m_w_pb).max() / np.abs(m_w_pb).max(),
+            np.abs(m_wm - m_wm_pb).max() / np.abs(m_wm_pb).max(),
+        )
     return worst
 
 
@@ -48,22 +53,25 @@ def test_robot_parameters_round_trip_as_plain_data() -> None:
     assert heavy.links == DEFAULT_ROBOT.links and heavy.joints == DEFAULT_ROBOT.joints
 
 
-@pytest.mark.parametrize(("robot", "match"), [
-    ({"bse": {}}, "unknown robot parameters"),
-    ({"base": {"mas": 1.0}}, "unknown robot.base parameters"),
-    ({"base": {"mass": "heavy"}}, "robot.base.mass must be a number"),
-    ({"base": {"mass": -1.0}}, "mass and inertias must be positive"),
-    ({"base": {"inertia_diag": [1.0, 1.0, 5.0]}}, "triangle inequality"),
-    ({"links": [{}]}, "list of 7"),
-    ([1, 2], "mapping"),
-])
+@pytest.mark.parametrize(
+    ("robot", "match"),
+    [
+        ({"bse": {}}, "unknown robot parameters"),
+        ({"base": {"mas": 1.0}}, "unknown robot.base parameters"),
+        ({"base": {"mass": "heavy"}}, "robot.base.mass must be a number"),
+        ({"base": {"mass": -1.0}}, "mass and inertias must be positive"),
+        ({"base": {"inertia_diag": [1.0, 1.0, 5.0]}}, "triangle inequality"),
+        ({"links": [{}]}, "list of 7"),
+        ([1, 2], "mapping"),
+    ],
+)
 def test_bad_robot_parameters_are_refused(robot: object, match: str) -> None:
     with pytest.raises(ValueError, match=match):
-        gym.make("rn_gym/Inspect-v0", robot=robot)
+        gym.make("rn_gym/Inspect-v1", robot=robot)
 
 
 def test_the_heavy_base_env_simulates_and_models_its_own_robot(rng: np.random.Generator) -> None:
-    with gym.make("rn_gym/Inspect-v0", robot=HEAVY_BASE) as heavy, gym.make("rn_gym/Inspect-v0") as nominal:
+    with gym.make("rn_gym/Inspect-v1", robot=HEAVY_BASE) as heavy, gym.make("rn_gym/Inspect-v1") as nominal:
         assert heavy.unwrapped.sim.params.base.mass == 5000.0 == heavy.unwrapped.model.params.base.mass
         mass, _ = heavy.unwrapped.sim.client.getDynamicsInfo(heavy.unwrapped.sim.body, -1)[:2]
         assert mass == pytest.approx(5000.0)
@@ -75,18 +83,19 @@ def test_the_heavy_base_env_simulates_and_models_its_own_robot(rng: np.random.Ge
 def test_rns_inspection_follows_the_env_robot(robot: dict, nominal_exceeds_bound: bool) -> None:
     """On its own env's robot eq. (8) stays reactionless; built on the default robot's model it
     leaves a reaction several times larger (beyond the bound where the arm weighs more)."""
-    with gym.make("rn_gym/Inspect-v0", robot=robot) as env:
+    with gym.make("rn_gym/Inspect-v1", robot=robot) as env:
         own = run_policy_episode(ControllerPolicy.for_env("rns_inspection", env), env, 0, PAPER)
         layout = env.unwrapped.layout
-        nominal = run_policy_episode(ControllerPolicy.for_layout("rns_inspection", layout, DEFAULT_ROBOT), env, 0,
-                                     PAPER)
+        nominal = run_policy_episode(
+            ControllerPolicy.for_layout("rns_inspection", layout, DEFAULT_ROBOT), env, 0, PAPER
+        )
     assert own.success and own.peak_base_deviation_deg <= REACTIONLESS_PEAK_DEG
     assert nominal.peak_base_deviation_deg >= 2.5 * own.peak_base_deviation_deg
     assert (nominal.peak_base_deviation_deg > REACTIONLESS_PEAK_DEG) == nominal_exceeds_bound
 
 
 def test_model_error_perturbs_the_env_robot() -> None:
-    with gym.make("rn_gym/Deploy-v0", robot=HEAVY_BASE, model_error=0.2) as env:
+    with gym.make("rn_gym/Deploy-v1", robot=HEAVY_BASE, model_error=0.2) as env:
         masses = []
         for seed in range(5):
             env.reset(seed=seed)
@@ -95,10 +104,22 @@ def test_model_error_perturbs_the_env_robot() -> None:
     assert all(4000.0 <= m <= 6000.0 for m in masses) and len(set(masses)) == 5
 
 
-ALL_ARGUMENTS = {"render_mode": "rgb_array", "physics_hz": 480.0, "control_hz": 40.0, "model_error": 0.1,
-                 "action_mode": "null_space", "task_weight": 2.0, "attitude_weight": 0.5, "action_weight": 0.0,
-                 "max_base_deviation_deg": 10.0, "residual_scale": 0.3, "robot": HEAVY_BASE, "camera": "hand",
-                 "width": 64, "height": 48}
+ALL_ARGUMENTS = {
+    "render_mode": "rgb_array",
+    "physics_hz": 480.0,
+    "control_hz": 40.0,
+    "model_error": 0.1,
+    "action_mode": "null_space",
+    "task_weight": 2.0,
+    "attitude_weight": 0.5,
+    "action_weight": 0.0,
+    "max_base_deviation_deg": 10.0,
+    "residual_scale": 0.3,
+    "robot": HEAVY_BASE,
+    "camera": "hand",
+    "width": 64,
+    "height": 48,
+}
 
 
 def test_all_arguments_is_every_constructor_argument() -> None:

@@ -15,6 +15,7 @@ from rn_gym.physics.model import SpaceRobotModel
 from rn_gym.physics.params import DEFAULT_ROBOT
 from rn_gym.physics.rotations import axis_angle_matrix
 from rn_gym.physics.simulator import FreeFloatingSimulator
+from tests.readme_blocks import check_block
 
 Q0 = paper_scenarios().inspect.q_start
 BASE_INERTIA = np.diag(DEFAULT_ROBOT.base.inertia_diag)
@@ -26,13 +27,13 @@ def sinusoid_rates(t: float, amplitude: float = 0.1) -> np.ndarray:
     return amplitude * np.sin(np.pi * t / 10.0 * np.arange(1, 8) + 0.3)
 
 
-def run_free_motion(model: SpaceRobotModel, physics_hz: float) -> dict[str, float]:
+def run_free_motion(model: SpaceRobotModel, physics_hz: float, amplitude: float = 0.1) -> dict[str, float]:
     """10 s of non-reactionless motion: eq. (3) prediction error and momentum drift."""
     with FreeFloatingSimulator(physics_hz=physics_hz) as sim:
         sim.reset(Q0)
         w_err, w_peak, l_peak, l_base_peak, clearance = 0.0, 0.0, 0.0, 0.0, np.inf
         for k in range(int(10 * physics_hz)):
-            sim.step(sinusoid_rates(k / physics_hz))
+            sim.step(sinusoid_rates(k / physics_hz, amplitude))
             if k % 20 == 0:
                 clearance = min(clearance, sim.clearance())
             q, qdot = sim.joint_states()
@@ -41,13 +42,31 @@ def run_free_motion(model: SpaceRobotModel, physics_hz: float) -> dict[str, floa
             w_peak = max(w_peak, float(np.linalg.norm(w_sim)))
             l_peak = max(l_peak, float(np.linalg.norm(sim.momentum()[1])))
             l_base_peak = max(l_base_peak, float(np.linalg.norm(BASE_INERTIA @ w_sim)))
-        return {"w_err": w_err / w_peak, "momentum": l_peak / l_base_peak, "clearance": clearance,
-                "deviation_deg": float(np.linalg.norm(sim.attitude_deviation(np.eye(3))))}
+        return {
+            "w_err": w_err / w_peak,
+            "momentum": l_peak / l_base_peak,
+            "clearance": clearance,
+            "deviation_deg": float(np.linalg.norm(sim.attitude_deviation(np.eye(3)))),
+        }
+
+
+RATES_HZ = (240.0, 1000.0)
 
 
 @pytest.fixture(scope="module")
 def free_motion(model: SpaceRobotModel) -> dict[float, dict[str, float]]:
-    return {hz: run_free_motion(model, hz) for hz in (240.0, 1000.0)}
+    return {hz: run_free_motion(model, hz) for hz in RATES_HZ}
+
+
+@pytest.fixture(scope="module")
+def fast_free_motion(model: SpaceRobotModel) -> dict[float, dict[str, float]]:
+    """The same motion at joint rates of 0.2 rad/s."""
+    return {hz: run_free_motion(model, hz, amplitude=0.2) for hz in RATES_HZ}
+
+
+@pytest.fixture(scope="module")
+def reactionless(model: SpaceRobotModel) -> dict[tuple[float, bool], tuple[float, float]]:
+    return {(hz, project): run_reactionless(model, project, hz) for hz in RATES_HZ for project in (True, False)}
 
 
 @pytest.mark.parametrize("hz", [240.0, 1000.0])
@@ -70,26 +89,75 @@ def test_momentum_error_is_first_order_in_dt(free_motion: dict) -> None:
 
 
 def run_reactionless(model: SpaceRobotModel, project: bool, physics_hz: float = 1000.0) -> tuple[float, float]:
-    """10 s at joint speeds of 0.2 rad/s, the command recomputed every 4 ms; with ``project``
-    it is projected into the reaction null space (eq. 4). Returns (base deviation deg, travel rad)."""
+    """10 s at joint speeds of 0.2 rad/s, the command recomputed about every 4 ms; with
+    ``project`` it is projected into the reaction null space (eq. 4). Returns (base deviation
+    deg, travel rad)."""
     direction = np.random.default_rng(0).normal(size=7)
+    substeps = max(1, round(0.004 * physics_hz))
     with FreeFloatingSimulator(physics_hz=physics_hz) as sim:
         sim.reset(Q0)
-        for _ in range(int(10 * physics_hz / 4)):
+        for _ in range(int(10 * physics_hz / substeps)):
             q, _ = sim.joint_states()
             _, m_wm = model.interference_inertia(q)
             qdot = (np.eye(7) - np.linalg.pinv(m_wm) @ m_wm) @ direction if project else direction
-            sim.step(0.2 * qdot / np.abs(qdot).max(), substeps=4)
+            sim.step(0.2 * qdot / np.abs(qdot).max(), substeps=substeps)
         q, _ = sim.joint_states()
         return float(np.linalg.norm(sim.attitude_deviation(np.eye(3)))), float(np.abs(q - Q0).max())
 
 
-def test_reactionless_motion_leaves_the_base_still(model: SpaceRobotModel) -> None:
-    still, travel = run_reactionless(model, project=True)
-    moved, _ = run_reactionless(model, project=False)
+@pytest.mark.parametrize("hz", RATES_HZ)
+def test_reactionless_motion_leaves_the_base_still(reactionless: dict, hz: float) -> None:
+    (still, travel), (moved, _) = reactionless[hz, True], reactionless[hz, False]
     assert travel >= 1.0
     assert still <= 0.001
     assert moved >= 100 * still
+
+
+def test_faster_joint_rates_grow_the_momentum_error(free_motion: dict, fast_free_motion: dict) -> None:
+    """The integrator's error tracks dt times the joint rate: doubling the rate about doubles it."""
+    for hz in RATES_HZ:
+        assert 1.5 < fast_free_motion[hz]["momentum"] / free_motion[hz]["momentum"] < 3.0
+
+
+def simulator_table(free_motion: dict, fast_free_motion: dict, reactionless: dict) -> str:
+    def row(label: str, values: list[str], bound: str) -> str:
+        return f"| {label} | {' | '.join(values)} | {bound} |"
+
+    return "\n".join(
+        [
+            "| check | 240 Hz | 1 kHz | bound |",
+            "|---|---|---|---|",
+            row(
+                "eq. (3) prediction vs simulated base rate, max error / peak (joint rates 0.1 rad/s, 7 frequencies)",
+                [f"{free_motion[hz]['w_err']:.1e}" for hz in RATES_HZ],
+                "1e-2",
+            ),
+            row(
+                "total angular momentum / peak base angular momentum (same run)",
+                [f"{free_motion[hz]['momentum']:.1e}" for hz in RATES_HZ],
+                "1e-3",
+            ),
+            row(
+                "the same at joint rates of 0.2 rad/s",
+                [f"{fast_free_motion[hz]['momentum']:.1e}" for hz in RATES_HZ],
+                "reported",
+            ),
+            row(
+                "reactionless motion at 0.2 rad/s, null space recomputed about every 4 ms: base deviation",
+                [f"{reactionless[hz, True][0]:.1e} deg" for hz in RATES_HZ],
+                "0.001 deg",
+            ),
+            row(
+                "the same joint speeds without the projection",
+                [f"{reactionless[hz, False][0]:.3g} deg" for hz in RATES_HZ],
+                ">= 100x",
+            ),
+        ]
+    )
+
+
+def test_readme_shows_these_measurements(free_motion: dict, fast_free_motion: dict, reactionless: dict) -> None:
+    check_block("simulator", simulator_table(free_motion, fast_free_motion, reactionless))
 
 
 def test_hidden_damping_is_off(sim_240: FreeFloatingSimulator) -> None:
@@ -142,8 +210,15 @@ def test_momentum_reader_of_a_spinning_robot(sim_240: FreeFloatingSimulator, mod
     linear, angular = sim_240.momentum()
     # the base CoM is at the origin but the system CoM is not: remove the linear momentum's moment
     mass = sim_240.params.system_mass
-    com = sum(link.mass * np.array(s[0]) for link, s in zip(
-        sim_240.params.links, sim_240.client.getLinkStates(sim_240.body, list(range(7))), strict=True)) / mass
+    com = (
+        sum(
+            link.mass * np.array(s[0])
+            for link, s in zip(
+                sim_240.params.links, sim_240.client.getLinkStates(sim_240.body, list(range(7))), strict=True
+            )
+        )
+        / mass
+    )
     angular_about_com = angular - np.cross(com, linear)
     np.testing.assert_allclose(angular_about_com, m_w @ w, rtol=1e-6, atol=1e-9)
 
@@ -173,8 +248,9 @@ def test_a_closed_simulator_cannot_drive_the_world_that_reuses_its_id() -> None:
         np.testing.assert_array_equal(other.joint_states()[0], Q0)
 
 
-@pytest.mark.parametrize("bad", [np.zeros((3, 3)), np.diag([1.0, 1.0, -1.0]), np.eye(2), "identity",
-                                 np.full((3, 3), np.nan)])
+@pytest.mark.parametrize(
+    "bad", [np.zeros((3, 3)), np.diag([1.0, 1.0, -1.0]), np.eye(2), "identity", np.full((3, 3), np.nan)]
+)
 def test_bad_base_rotations_are_refused(sim_240: FreeFloatingSimulator, bad: object) -> None:
     with pytest.raises(ValueError, match="base_rotation"):
         sim_240.reset(Q0, base_rotation=bad)

@@ -106,16 +106,28 @@ def test_registration_imports_no_env_module() -> None:
 
 
 PUBLIC_NAMES = [
-    ("rn_gym", "SpaceRobotModel"), ("rn_gym", "FreeFloatingSimulator"), ("rn_gym", "DEFAULT_ROBOT"),
-    ("rn_gym", "RobotParams"), ("rn_gym", "ENV_IDS"), ("rn_gym", "__version__"),
-    ("rn_gym.baselines", "CONTROLLERS"), ("rn_gym.baselines", "ControlInput"), ("rn_gym.baselines", "Controller"),
-    ("rn_gym.policies", "ControllerPolicy"), ("rn_gym.envs", "InspectEnv"), ("rn_gym.envs", "DeployEnv"),
-    ("rn_gym.envs", "PTPEnv"), ("rn_gym.envs", "SpaceRobotEnv"),
-    ("rn_gym.evaluation.episodes", "evaluate"), ("rn_gym.evaluation.episodes", "EVALUATION_SEED"),
-    ("rn_gym.physics.model", "SpaceRobotModel"), ("rn_gym.physics.params", "DEFAULT_ROBOT"),
+    ("rn_gym", "SpaceRobotModel"),
+    ("rn_gym", "FreeFloatingSimulator"),
+    ("rn_gym", "DEFAULT_ROBOT"),
+    ("rn_gym", "RobotParams"),
+    ("rn_gym", "ENV_IDS"),
+    ("rn_gym", "__version__"),
+    ("rn_gym.baselines", "CONTROLLERS"),
+    ("rn_gym.baselines", "ControlInput"),
+    ("rn_gym.baselines", "Controller"),
+    ("rn_gym.policies", "ControllerPolicy"),
+    ("rn_gym.envs", "InspectEnv"),
+    ("rn_gym.envs", "DeployEnv"),
+    ("rn_gym.envs", "PTPEnv"),
+    ("rn_gym.envs", "SpaceRobotEnv"),
+    ("rn_gym.evaluation.episodes", "evaluate"),
+    ("rn_gym.evaluation.episodes", "EVALUATION_SEED"),
+    ("rn_gym.physics.model", "SpaceRobotModel"),
+    ("rn_gym.physics.params", "DEFAULT_ROBOT"),
     ("rn_gym.physics.simulator", "FreeFloatingSimulator"),
     ("rn_gym.control.reaction_null_space", "reaction_null_space_projector"),
-    ("rn_gym.agents.train", "train"), ("rn_gym.cli", "main"),
+    ("rn_gym.agents.train", "train"),
+    ("rn_gym.cli", "main"),
 ]
 
 
@@ -139,14 +151,31 @@ def assignments() -> Counter[str]:
     counts: Counter[str] = Counter()
     for path in set(MODULES.values()):
         for node in ast.walk(ast.parse(path.read_text())):
-            targets = node.targets if isinstance(node, ast.Assign) else [node.target] \
-                if isinstance(node, ast.AnnAssign | ast.NamedExpr) else []
+            targets = (
+                node.targets
+                if isinstance(node, ast.Assign)
+                else [node.target]
+                if isinstance(node, ast.AnnAssign | ast.NamedExpr)
+                else []
+            )
             counts.update(t.id for t in targets if isinstance(t, ast.Name))
     return counts
 
 
-ONE_OWNER = ["ARM_JOINTS", "WRIST_JOINTS", "SUCCESS_ERROR_DEG", "ATTITUDE_TOLERANCE_DEG", "REACTIONLESS_PEAK_DEG",
-             "BOUNDS", "CONTROLLERS", "ALGOS", "ENV_IDS", "EVALUATION_SEED", "INSPECTION_SPLIT", "FOLD_SPLIT"]
+ONE_OWNER = [
+    "ARM_JOINTS",
+    "WRIST_JOINTS",
+    "SUCCESS_ERROR_DEG",
+    "ATTITUDE_TOLERANCE_DEG",
+    "REACTIONLESS_PEAK_DEG",
+    "BOUNDS",
+    "CONTROLLERS",
+    "ALGOS",
+    "ENV_IDS",
+    "EVALUATION_SEED",
+    "INSPECTION_SPLIT",
+    "FOLD_SPLIT",
+]
 
 
 @pytest.mark.parametrize("name", ONE_OWNER)
@@ -159,8 +188,13 @@ def literal_collections() -> list[tuple[Path, set[str]]]:
     found = []
     for path in set(MODULES.values()):
         for node in ast.walk(ast.parse(path.read_text())):
-            items = node.keys if isinstance(node, ast.Dict) else node.elts \
-                if isinstance(node, ast.Tuple | ast.List | ast.Set) else []
+            items = (
+                node.keys
+                if isinstance(node, ast.Dict)
+                else node.elts
+                if isinstance(node, ast.Tuple | ast.List | ast.Set)
+                else []
+            )
             strings = {i.value for i in items if isinstance(i, ast.Constant) and isinstance(i.value, str)}
             if strings:
                 found.append((path, strings))
@@ -171,8 +205,11 @@ def test_no_list_of_algorithms_or_of_a_tasks_controllers_is_written_out() -> Non
     """The algorithms are listed once (ALGOS), and no code lists two controllers together."""
     algorithm_lists = [path for path, strings in literal_collections() if {"ppo", "sac", "td3"} <= strings]
     assert len(algorithm_lists) == 1, algorithm_lists
-    controller_lists = [(path, strings & set(CONTROLLERS)) for path, strings in literal_collections()
-                        if len(strings & set(CONTROLLERS)) >= 2]
+    controller_lists = [
+        (path, strings & set(CONTROLLERS))
+        for path, strings in literal_collections()
+        if len(strings & set(CONTROLLERS)) >= 2
+    ]
     assert not controller_lists
 
 
@@ -190,8 +227,7 @@ def test_joint_sets_are_not_written_out_twice() -> None:
 def test_one_episode_loop_per_purpose_and_one_state_reader() -> None:
     defined: Counter[str] = Counter()
     for path in set(MODULES.values()):
-        defined.update(node.name for node in ast.walk(ast.parse(path.read_text()))
-                       if isinstance(node, ast.FunctionDef))
+        defined.update(node.name for node in ast.walk(ast.parse(path.read_text())) if isinstance(node, ast.FunctionDef))
     assert defined["run_episode"] == 0
     assert defined["run_policy_episode"] == defined["run_scenario"] == defined["read_state"] == 1
 
@@ -225,7 +261,15 @@ def test_docstring_argument_table_matches_the_constructor(env_class: type) -> No
 
 @pytest.mark.parametrize("env_class", [InspectEnv, DeployEnv, PTPEnv])
 def test_docstring_has_the_mujoco_v5_sections(env_class: type) -> None:
-    sections = ["Description", "Action Space", "Observation Space", "Rewards", "Starting State", "Episode End",
-                "Arguments", "Version History"]
+    sections = [
+        "Description",
+        "Action Space",
+        "Observation Space",
+        "Rewards",
+        "Starting State",
+        "Episode End",
+        "Arguments",
+        "Version History",
+    ]
     positions = [env_class.__doc__.index(f"## {s}") for s in sections]
     assert positions == sorted(positions)

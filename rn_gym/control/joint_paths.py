@@ -37,8 +37,9 @@ class JointPath:
         return JointPath(t_start + self.t[-1] - self.t[::-1], self.q[::-1], -self.qdot[::-1], self.fallback)
 
 
-def quintic_path(q_from: np.ndarray, q_to: np.ndarray, t_start: float, duration: float,
-                 step: float = PLAN_STEP_S) -> JointPath:
+def quintic_path(
+    q_from: np.ndarray, q_to: np.ndarray, t_start: float, duration: float, step: float = PLAN_STEP_S
+) -> JointPath:
     """Straight joint-space line with quintic time scaling, sampled every ``step`` s."""
     check_positive(duration, "duration")
     times = np.linspace(0.0, duration, round(duration / step) + 1)
@@ -47,8 +48,9 @@ def quintic_path(q_from: np.ndarray, q_to: np.ndarray, t_start: float, duration:
     return JointPath(times + t_start, q_from + np.outer(scaling[:, 0], delta), np.outer(scaling[:, 1], delta))
 
 
-def reactionless_fold(model: SpaceRobotModel, q_from: np.ndarray, q4_fold: float, duration: float,
-                      step: float = PLAN_STEP_S) -> JointPath:
+def reactionless_fold(
+    model: SpaceRobotModel, q_from: np.ndarray, q4_fold: float, duration: float, step: float = PLAN_STEP_S
+) -> JointPath:
     """Reactionless fold from ``q_from`` over [0, duration]: joint 4 on a quintic to
     ``q4_fold``, joints 1-3 by eq. (5), wrist fixed; integrated on the analytic model (RK4)."""
     check_positive(duration, "duration")

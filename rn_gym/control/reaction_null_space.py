@@ -75,8 +75,10 @@ def guarded_pinv(a: np.ndarray, what: str, guard: Guard) -> GuardedInverse:
     if sigma_min >= guard.threshold:
         return GuardedInverse(vt.T @ np.diag(1.0 / s) @ u.T, sigma_min, None)
     gains = s / (s**2 + guard.threshold**2)
-    fallback = (f"{what}: sigma_min {sigma_min:.3g} < {guard.threshold:g} {guard.unit}, "
-                f"damped least squares ({guard.threshold:g})")
+    fallback = (
+        f"{what}: sigma_min {sigma_min:.3g} < {guard.threshold:g} {guard.unit}, "
+        f"damped least squares ({guard.threshold:g})"
+    )
     return GuardedInverse(vt.T @ np.diag(gains) @ u.T, sigma_min, fallback)
 
 
@@ -118,16 +120,18 @@ def compensation_map(m_wm: np.ndarray, split: JointSplit) -> tuple[np.ndarray, G
     return -inverse.matrix @ m_wm[:, list(split.independent)], inverse
 
 
-def partitioned_compensation(m_wm: np.ndarray, split: JointSplit, qdot_independent: np.ndarray
-                             ) -> tuple[np.ndarray, GuardedInverse]:
+def partitioned_compensation(
+    m_wm: np.ndarray, split: JointSplit, qdot_independent: np.ndarray
+) -> tuple[np.ndarray, GuardedInverse]:
     """Eq. (5): the full joint-rate vector whose dependent joints cancel the independent
     joints' interference angular momentum."""
     k, inverse = compensation_map(m_wm, split)
     return split.full(m_wm.shape[1], qdot_independent, k @ qdot_independent), inverse
 
 
-def extended_jacobian_rates(jw: np.ndarray, m_wm: np.ndarray, w_ref_base: np.ndarray
-                            ) -> tuple[np.ndarray, GuardedInverse]:
+def extended_jacobian_rates(
+    jw: np.ndarray, m_wm: np.ndarray, w_ref_base: np.ndarray
+) -> tuple[np.ndarray, GuardedInverse]:
     """Eq. (7): ``qdot = [Jw; M~wm]^+ [w_ref; 0]``, tool angular velocity with zero reaction.
 
     The inverse returned is that of ``[Jw; M~wm / INERTIA_PER_JACOBIAN_GUARD]``, dimensionless."""
@@ -136,8 +140,9 @@ def extended_jacobian_rates(jw: np.ndarray, m_wm: np.ndarray, w_ref_base: np.nda
     return inverse.matrix @ np.concatenate([w_ref_base, np.zeros(3)]), inverse
 
 
-def inspection_rates(jw: np.ndarray, m_wm: np.ndarray, split: JointSplit, w_ref_base: np.ndarray
-                     ) -> tuple[np.ndarray, tuple[GuardedInverse, GuardedInverse]]:
+def inspection_rates(
+    jw: np.ndarray, m_wm: np.ndarray, split: JointSplit, w_ref_base: np.ndarray
+) -> tuple[np.ndarray, tuple[GuardedInverse, GuardedInverse]]:
     """Eq. (8): ``qdot_I = (JwI + JwD K)^-1 w_ref`` with K of eq. (5), then ``qdot_D = K qdot_I``.
 
     ``split`` has 3 independent joints (the paper: the wrist, joints 5-7).

@@ -19,8 +19,14 @@ from rn_gym.physics.rotations import axis_angle_matrix, rotation_vector
 class Reference(Protocol):
     """The task's side of an episode."""
 
-    def control_input(self, t: float, q: np.ndarray, qdot: np.ndarray, base_rotation_world: np.ndarray,
-                      tool_rotation_world: np.ndarray) -> ControlInput:
+    def control_input(
+        self,
+        t: float,
+        q: np.ndarray,
+        qdot: np.ndarray,
+        base_rotation_world: np.ndarray,
+        tool_rotation_world: np.ndarray,
+    ) -> ControlInput:
         """What the controller may read at time ``t``."""
 
     def task_error_deg(self, t: float, q: np.ndarray, tool_rotation_world: np.ndarray) -> float:
@@ -50,10 +56,21 @@ class AttitudeReference:
         """Rotation vector (rad, world) taking the tool's attitude to the reference."""
         return rotation_vector(self.rotation_world(t) @ tool_rotation_world.T)
 
-    def control_input(self, t: float, q: np.ndarray, qdot: np.ndarray, base_rotation_world: np.ndarray,
-                      tool_rotation_world: np.ndarray) -> ControlInput:
-        return ControlInput(t, q, qdot, orientation_error_base=base_rotation_world.T @ self.error_world(
-            t, tool_rotation_world), angular_velocity_ref_base=base_rotation_world.T @ self.angular_velocity_world(t))
+    def control_input(
+        self,
+        t: float,
+        q: np.ndarray,
+        qdot: np.ndarray,
+        base_rotation_world: np.ndarray,
+        tool_rotation_world: np.ndarray,
+    ) -> ControlInput:
+        return ControlInput(
+            t,
+            q,
+            qdot,
+            orientation_error_base=base_rotation_world.T @ self.error_world(t, tool_rotation_world),
+            angular_velocity_ref_base=base_rotation_world.T @ self.angular_velocity_world(t),
+        )
 
     def task_error_deg(self, t: float, q: np.ndarray, tool_rotation_world: np.ndarray) -> float:
         return float(np.degrees(np.linalg.norm(self.error_world(t, tool_rotation_world))))
@@ -65,8 +82,14 @@ class GoalReference:
 
     q_goal: np.ndarray
 
-    def control_input(self, t: float, q: np.ndarray, qdot: np.ndarray, base_rotation_world: np.ndarray,
-                      tool_rotation_world: np.ndarray) -> ControlInput:
+    def control_input(
+        self,
+        t: float,
+        q: np.ndarray,
+        qdot: np.ndarray,
+        base_rotation_world: np.ndarray,
+        tool_rotation_world: np.ndarray,
+    ) -> ControlInput:
         return ControlInput(t, q, qdot, q_goal=self.q_goal)
 
     def task_error_deg(self, t: float, q: np.ndarray, tool_rotation_world: np.ndarray) -> float:
@@ -76,8 +99,14 @@ class GoalReference:
 class FreeReference:
     """Deployment (paper 4.2): no reference; the path is the controller's own."""
 
-    def control_input(self, t: float, q: np.ndarray, qdot: np.ndarray, base_rotation_world: np.ndarray,
-                      tool_rotation_world: np.ndarray) -> ControlInput:
+    def control_input(
+        self,
+        t: float,
+        q: np.ndarray,
+        qdot: np.ndarray,
+        base_rotation_world: np.ndarray,
+        tool_rotation_world: np.ndarray,
+    ) -> ControlInput:
         return ControlInput(t, q, qdot)
 
     def task_error_deg(self, t: float, q: np.ndarray, tool_rotation_world: np.ndarray) -> float:

@@ -51,8 +51,12 @@ def paper_scenarios() -> PaperScenarios:
     ins, dep, ptp = raw["inspect"], raw["deploy"], raw["ptp"]
     axis = np.array(ins["axis_base"], dtype=float)
     return PaperScenarios(
-        inspect=InspectScenario(np.radians(ins["q_start_deg"]), axis / np.linalg.norm(axis),
-                                float(np.radians(ins["angle_deg"])), float(ins["duration_s"])),
+        inspect=InspectScenario(
+            np.radians(ins["q_start_deg"]),
+            axis / np.linalg.norm(axis),
+            float(np.radians(ins["angle_deg"])),
+            float(ins["duration_s"]),
+        ),
         deploy=DeployScenario(np.radians(dep["q_stowed_deg"]), float(dep["duration_s"])),
         ptp=PTPScenario(np.radians(ptp["q_start_deg"]), np.radians(ptp["q_goal_deg"]), float(ptp["duration_s"])),
     )

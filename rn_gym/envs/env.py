@@ -14,7 +14,7 @@ Frames: the base starts unrotated at the origin, so the world frame *is* the ini
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any, ClassVar
 
 import gymnasium as gym
@@ -28,7 +28,7 @@ from rn_gym.envs.task import ATTITUDE_TOLERANCE_DEG, FULL_TASK_COST, MIN_START_C
 from rn_gym.physics.model import SpaceRobotModel
 from rn_gym.physics.params import RobotParams
 from rn_gym.physics.robot_state import RobotState, read_state
-from rn_gym.physics.simulator import FreeFloatingSimulator
+from rn_gym.physics.simulator import FreeFloatingSimulator, JointRateCommand
 from rn_gym.validation import check_nonnegative, check_positive, check_vector
 
 ACTION_MODES = ("joint_velocity", "null_space", "residual")
@@ -41,8 +41,10 @@ ARGUMENTS_TABLE = """\
 | `physics_hz` | `240.0` | physics rate (Hz), a whole multiple of `control_hz` |
 | `control_hz` | `20.0` | control rate (Hz): each action is held for `1 / control_hz` s |
 | `model_error` | `0.0` | relative size of the per-episode perturbation of the simulated robot, in [0, 1) |
-| `action_mode` | `"joint_velocity"` | `"joint_velocity"`, `"null_space"` (projected into the reaction null space \
-of the env's analytic model) or `"residual"` (added to the task's expert controller) |
+| `action_mode` | `"joint_velocity"` | `"joint_velocity"`, `"null_space"` (at every physics substep: projected into \
+the reaction null space of the env's analytic model at the measured configuration, plus the joint rates that hand the \
+measured angular momentum to the arm, so the base rate is held at zero) or `"residual"` (unprojected, added to the \
+task's expert controller) |
 | `task_weight` | `1.0` | weight of the task cost in the reward (>= 0) |
 | `attitude_weight` | `0.1` | weight of the base deviation in the reward (>= 0) |
 | `action_weight` | `0.01` | weight of the action's mean square in the reward (>= 0) |
@@ -55,6 +57,37 @@ of the env's analytic model) or `"residual"` (added to the task's expert control
 | `height` | `360` | image height (pixels) |"""
 """The table of every env's constructor arguments, with defaults: each task env's docstring
 shows it under ``## Arguments`` (a test checks it against the constructor's signature)."""
+
+
+def null_space_joint_rates(
+    model: SpaceRobotModel,
+    actuated: Sequence[int],
+    rates: np.ndarray,
+    q: np.ndarray,
+    qdot: np.ndarray,
+    w_base: np.ndarray,
+    absorb_momentum: bool = True,
+) -> np.ndarray:
+    """The ``null_space`` action mode's joint rates (rad/s, all joints) at one measured state, on
+    the analytic ``model`` only.
+
+    ``rates`` (of the ``actuated`` joints) are projected into the reaction null space of
+    ``M~wmA = M~wm[:, actuated]`` at ``q`` (eq. 4, ``P rates``). With ``absorb_momentum`` the
+    actuated joints also take up the whole measured angular momentum
+    ``h = M~w w_base + M~wm qdot`` (base frame, from the measured base rate and joint rates):
+    ``qdot_cmd = P rates + M~wmA^+ h``, with the guarded pseudo-inverse of eq. (4). Since the
+    momentum stays at ``h``, the base rate ``M~w^-1 (h - M~wm qdot_cmd)`` this command leaves is
+    zero: whatever momentum the integrator or the model error put into the base is handed to the
+    arm instead of turning the base on. ``P rates`` alone keeps any such momentum in the base.
+    """
+    m_w, m_wm = model.interference_inertia(q)
+    projector, inverse = reaction_null_space_projector(m_wm[:, actuated])
+    rates_actuated = projector @ rates
+    if absorb_momentum:
+        rates_actuated = rates_actuated + inverse.matrix @ (m_w @ w_base + m_wm @ qdot)
+    qdot_cmd = np.zeros(model.dof)
+    qdot_cmd[list(actuated)] = rates_actuated
+    return qdot_cmd
 
 
 def _check_choice(value: object, choices: tuple[Any, ...], name: str) -> None:
@@ -77,16 +110,38 @@ class SpaceRobotEnv(gym.Env[np.ndarray, np.ndarray]):
         if cls.__doc__:
             cls.__doc__ = cls.__doc__.replace("%ARGUMENTS%", ARGUMENTS_TABLE.replace("\n", "\n    "))
 
-    def __init__(self, render_mode: str | None = None, physics_hz: float = 240.0, control_hz: float = 20.0,
-                 model_error: float = 0.0, action_mode: str = "joint_velocity", task_weight: float = 1.0,
-                 attitude_weight: float = 0.1, action_weight: float = 0.01, max_base_deviation_deg: float = 45.0,
-                 residual_scale: float = 0.2, robot: Mapping[str, Any] | None = None, camera: str = "external",
-                 width: int = 480, height: int = 360) -> None:
-        for name, value in {"physics_hz": physics_hz, "control_hz": control_hz, "width": width, "height": height,
-                            "max_base_deviation_deg": max_base_deviation_deg}.items():
+    def __init__(
+        self,
+        render_mode: str | None = None,
+        physics_hz: float = 240.0,
+        control_hz: float = 20.0,
+        model_error: float = 0.0,
+        action_mode: str = "joint_velocity",
+        task_weight: float = 1.0,
+        attitude_weight: float = 0.1,
+        action_weight: float = 0.01,
+        max_base_deviation_deg: float = 45.0,
+        residual_scale: float = 0.2,
+        robot: Mapping[str, Any] | None = None,
+        camera: str = "external",
+        width: int = 480,
+        height: int = 360,
+    ) -> None:
+        for name, value in {
+            "physics_hz": physics_hz,
+            "control_hz": control_hz,
+            "width": width,
+            "height": height,
+            "max_base_deviation_deg": max_base_deviation_deg,
+        }.items():
             check_positive(value, name)
-        for name, value in {"model_error": model_error, "task_weight": task_weight, "attitude_weight": attitude_weight,
-                            "action_weight": action_weight, "residual_scale": residual_scale}.items():
+        for name, value in {
+            "model_error": model_error,
+            "task_weight": task_weight,
+            "attitude_weight": attitude_weight,
+            "action_weight": action_weight,
+            "residual_scale": residual_scale,
+        }.items():
             check_nonnegative(value, name)
         substeps = round(physics_hz / control_hz)
         if substeps < 1 or not np.isclose(substeps * control_hz, physics_hz):
@@ -125,8 +180,9 @@ class SpaceRobotEnv(gym.Env[np.ndarray, np.ndarray]):
         self._steps = 0
 
     # ------------------------------------------------------------------ gymnasium API
-    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None
-              ) -> tuple[np.ndarray, dict[str, Any]]:
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
         paper = self._parse_options(options)
         # one draw seeds the model error, so the scenario's draws do not depend on model_error
@@ -172,8 +228,9 @@ class SpaceRobotEnv(gym.Env[np.ndarray, np.ndarray]):
         self.sim.close()
 
     # ------------------------------------------------------------------ reward
-    def _get_rew(self, reading: TaskReading, deviation_deg: float, action: np.ndarray | None, failed: bool
-                 ) -> tuple[float, dict[str, float]]:
+    def _get_rew(
+        self, reading: TaskReading, deviation_deg: float, action: np.ndarray | None, failed: bool
+    ) -> tuple[float, dict[str, float]]:
         """The reward and its terms (``reward_task``, ``reward_attitude``, ``reward_action``).
 
         Every term is a cost, so a failure ending must never pay: it charges the episode's
@@ -183,9 +240,11 @@ class SpaceRobotEnv(gym.Env[np.ndarray, np.ndarray]):
             return 0.0, {"reward_task": 0.0, "reward_attitude": 0.0, "reward_action": 0.0}
         steps_left = self.steps_per_episode - self._steps if failed else 0
         task_weight, attitude_weight, action_weight = self.weights
-        terms = {"reward_task": -task_weight * (reading.cost + steps_left * max(reading.cost, FULL_TASK_COST)),
-                 "reward_attitude": -attitude_weight * deviation_deg / ATTITUDE_TOLERANCE_DEG * (1 + steps_left),
-                 "reward_action": -action_weight * float(np.mean(action**2))}
+        terms = {
+            "reward_task": -task_weight * (reading.cost + steps_left * max(reading.cost, FULL_TASK_COST)),
+            "reward_attitude": -attitude_weight * deviation_deg / ATTITUDE_TOLERANCE_DEG * (1 + steps_left),
+            "reward_action": -action_weight * float(np.mean(action**2)),
+        }
         return float(sum(terms.values())), terms
 
     # ------------------------------------------------------------------ parts
@@ -205,14 +264,20 @@ class SpaceRobotEnv(gym.Env[np.ndarray, np.ndarray]):
         self.sim.reset(q)
         return self.sim.clearance(MIN_START_CLEARANCE_M) >= MIN_START_CLEARANCE_M
 
-    def _joint_rate_command(self, state: RobotState, action: np.ndarray) -> np.ndarray:
-        """Joint rates (rad/s, all joints) for a clipped action under the env's action mode."""
+    def _joint_rate_command(self, state: RobotState, action: np.ndarray) -> np.ndarray | JointRateCommand:
+        """Joint rates (rad/s, all joints) for a clipped action under the env's action mode: an
+        array held for the control step, or in ``null_space`` mode a command the simulator
+        re-evaluates at every physics substep (:func:`null_space_joint_rates` at the measured state)."""
         rates = action * self._velocity_limit_actuated
         if self.action_mode == "null_space":
-            _, m_wm = self.model.interference_inertia(state.q)
-            projector, _ = reaction_null_space_projector(m_wm[:, self._actuated])
-            rates = projector @ rates
-        elif self.action_mode == "residual":
+            model, actuated = self.model, self._actuated
+
+            def command(sim: FreeFloatingSimulator) -> np.ndarray:
+                q, qdot = sim.joint_states()
+                return null_space_joint_rates(model, actuated, rates, q, qdot, sim.base_angular_velocity_base())
+
+            return command
+        if self.action_mode == "residual":
             rates = self.residual_scale * rates + self._residual_action(state) * self._velocity_limit_actuated
         qdot = np.zeros(self.sim.dof)
         qdot[self._actuated] = rates
@@ -220,8 +285,9 @@ class SpaceRobotEnv(gym.Env[np.ndarray, np.ndarray]):
 
     def _start_residual_controller(self, state: RobotState) -> None:
         """A fresh expert controller of the task for the episode (``residual`` mode)."""
-        self._residual_controller = make_controller(expert_for(self.task.name), self.model, self.task.name,
-                                                    self.task.duration)
+        self._residual_controller = make_controller(
+            expert_for(self.task.name), self.model, self.task.name, self.task.duration
+        )
         self._residual_controller.reset(self.task.control_input(state))
 
     def _residual_action(self, state: RobotState) -> np.ndarray:
@@ -232,15 +298,25 @@ class SpaceRobotEnv(gym.Env[np.ndarray, np.ndarray]):
 
     def _observe(self, state: RobotState, reading: TaskReading) -> np.ndarray:
         time_left = max(0.0, 1.0 - state.t / self.task.duration)
-        return np.concatenate([
-            np.sin(state.q), np.cos(state.q), state.qdot / self.sim.velocity_limit,
-            state.base_deviation_deg_xyz / ATTITUDE_TOLERANCE_DEG,
-            np.degrees(state.base_angular_velocity_base) / ATTITUDE_TOLERANCE_DEG,
-            [time_left], reading.observation,
-        ]).astype(np.float32).clip(-self.layout.high, self.layout.high)
+        return (
+            np.concatenate(
+                [
+                    np.sin(state.q),
+                    np.cos(state.q),
+                    state.qdot / self.sim.velocity_limit,
+                    state.base_deviation_deg_xyz / ATTITUDE_TOLERANCE_DEG,
+                    np.degrees(state.base_angular_velocity_base) / ATTITUDE_TOLERANCE_DEG,
+                    [time_left],
+                    reading.observation,
+                ]
+            )
+            .astype(np.float32)
+            .clip(-self.layout.high, self.layout.high)
+        )
 
-    def _info(self, state: RobotState, reading: TaskReading, collision: bool, terms: dict[str, float]
-              ) -> dict[str, Any]:
+    def _info(
+        self, state: RobotState, reading: TaskReading, collision: bool, terms: dict[str, float]
+    ) -> dict[str, Any]:
         deviation_xyz = state.base_deviation_deg_xyz
         gate = self.task.attitude_gate_deg
         success = reading.goal_met and not collision and (gate is None or self._peak_deviation_deg <= gate)

@@ -48,11 +48,15 @@ class InspectTask(Task):
 
         def draw() -> tuple[np.ndarray, np.ndarray, float]:
             axis = rng.normal(size=3)
-            return (jittered(scenario.q_start, rng, START_SPREAD_DEG, self.actuated_joints),
-                    axis / np.linalg.norm(axis), float(rng.uniform(*ANGLE_RANGE_RAD)))
+            return (
+                jittered(scenario.q_start, rng, START_SPREAD_DEG, self.actuated_joints),
+                axis / np.linalg.norm(axis),
+                float(rng.uniform(*ANGLE_RANGE_RAD)),
+            )
 
         q_start, self.axis_world, self.angle = rejection_sample(
-            draw, lambda d: is_clear(d[0]) and self.law_is_regular(*d), "inspection start and axis")
+            draw, lambda d: is_clear(d[0]) and self.law_is_regular(*d), "inspection start and axis"
+        )
         return q_start
 
     def law_is_regular(self, q_start: np.ndarray, axis_world: np.ndarray, angle: float) -> bool:
@@ -81,13 +85,16 @@ class InspectTask(Task):
         w_ref_world = self.attitude.angular_velocity_world(state.t)
         error_rad = float(np.linalg.norm(error_world))
         rotation_to_base = state.base_rotation_world.T
-        return TaskReading(np.concatenate([rotation_to_base @ error_world, rotation_to_base @ w_ref_world]),
-                           error=float(np.degrees(error_rad)), cost=error_rad / np.pi,
-                           goal_met=time_up and np.degrees(error_rad) <= SUCCESS_ERROR_DEG)
+        return TaskReading(
+            np.concatenate([rotation_to_base @ error_world, rotation_to_base @ w_ref_world]),
+            error=float(np.degrees(error_rad)),
+            cost=error_rad / np.pi,
+            goal_met=time_up and np.degrees(error_rad) <= SUCCESS_ERROR_DEG,
+        )
 
 
 class InspectEnv(SpaceRobotEnv):
-    """Hand-camera inspection with a reactionless arm (``rn_gym/Inspect-v0``).
+    """Hand-camera inspection with a reactionless arm (``rn_gym/Inspect-v1``).
 
     ## Description
     The free-floating satellite's 7-DOF arm turns its hand camera about a fixed axis while the
@@ -100,9 +107,13 @@ class InspectEnv(SpaceRobotEnv):
     ``Box(-1, 1, (7,), float32)``: joint-velocity commands for joints 1-7 as fractions of the
     joint speed limits (1 rad/s), held for one control step by the joint servo. Out-of-range
     values are clipped to [-1, 1]; NaN, inf or a wrong shape raise ``ValueError``. With
-    ``action_mode="null_space"`` the command is first projected into the reaction null space of
-    the nominal model (eq. 4); with ``"residual"`` it is ``residual_scale`` times the action plus
-    the command of the ``rns_inspection`` controller (eq. 8).
+    ``action_mode="null_space"`` the joints execute, re-evaluated at every physics substep on the
+    nominal model at the measured configuration, ``P a + M~wm^+ h``: ``a`` (the action times the
+    speed limits) projected into the reaction null space (eq. 4) plus the rates that hand the
+    measured angular momentum ``h = M~w w_base + M~wm qdot`` (measured base and joint rates) to
+    the arm, so the base rate is held at zero; the command is not scaled down except, as a whole
+    vector, to the speed limits. With ``"residual"`` it is ``residual_scale`` times the action
+    (unprojected) plus the command of the ``rns_inspection`` controller (eq. 8).
 
     ## Observation Space
     ``Box(-high, high, (34,), float32)`` (values clipped to the bounds, reached only in a
@@ -140,6 +151,10 @@ class InspectEnv(SpaceRobotEnv):
     %ARGUMENTS%
 
     ## Version History
+    - v1: ``null_space`` actions re-projected at every physics substep, with the arm absorbing the
+      measured total angular momentum (v0 projected once per control step, and the held command
+      leaked reaction as the arm moved on: the peak base deviation before contact under seeded
+      uniform random actions in [-1, 1], over 20 episodes, fell from 0.22 to 0.008 deg).
     - v0: initial release.
     """
 

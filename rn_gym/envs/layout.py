@@ -9,7 +9,8 @@ import numpy as np
 from rn_gym.envs.task import ATTITUDE_TOLERANCE_DEG, Task
 
 COMMON_OBSERVATION_FIELDS: tuple[tuple[str, int, float], ...] = (
-    ("joint_sin", 7, 1.0), ("joint_cos", 7, 1.0),
+    ("joint_sin", 7, 1.0),
+    ("joint_cos", 7, 1.0),
     ("joint_velocity", 7, 10.0),  # over the speed limits
     ("base_deviation", 3, 180.0 / ATTITUDE_TOLERANCE_DEG),  # a rotation vector is at most 180 deg
     ("base_angular_velocity", 3, 180.0 / ATTITUDE_TOLERANCE_DEG),  # 180 deg/s

@@ -30,8 +30,13 @@ def _vec3(values: np.ndarray) -> Vec3:
 
 
 def _scaled_link(link: LinkParams, factor: float, com_shift: np.ndarray) -> LinkParams:
-    return replace(link, mass=float(link.mass * factor), inertia_diag=_vec3(np.multiply(link.inertia_diag, factor)),
-                   com_xyz=_vec3(np.add(link.com_xyz, com_shift)), box_xyz=link.box_centre)
+    return replace(
+        link,
+        mass=float(link.mass * factor),
+        inertia_diag=_vec3(np.multiply(link.inertia_diag, factor)),
+        com_xyz=_vec3(np.add(link.com_xyz, com_shift)),
+        box_xyz=link.box_centre,
+    )
 
 
 def _perturbed_base(base: LinkParams, model_error: float, rng: np.random.Generator) -> LinkParams:

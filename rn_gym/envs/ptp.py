@@ -41,10 +41,12 @@ class PTPTask(Task):
         def fold_is_clear(q: np.ndarray) -> bool:
             return self.fold_is_clear(q, is_clear)
 
-        self.q_goal = rejection_sample(lambda: jittered(scenario.q_goal, rng, SPREAD_DEG, ARM_JOINTS),
-                                       fold_is_clear, "PTP goal")
-        return rejection_sample(lambda: jittered(scenario.q_start, rng, SPREAD_DEG, ARM_JOINTS),
-                                fold_is_clear, "PTP start")
+        self.q_goal = rejection_sample(
+            lambda: jittered(scenario.q_goal, rng, SPREAD_DEG, ARM_JOINTS), fold_is_clear, "PTP goal"
+        )
+        return rejection_sample(
+            lambda: jittered(scenario.q_start, rng, SPREAD_DEG, ARM_JOINTS), fold_is_clear, "PTP start"
+        )
 
     def fold_is_clear(self, q: np.ndarray, is_clear: Callable[[np.ndarray], bool]) -> bool:
         """Whether ``q`` and its reactionless fold (the paper's phase 1: joint 4 to ``FOLD_Q4``,
@@ -52,8 +54,11 @@ class PTPTask(Task):
         keep the clearance, with ``M~wmD`` of joints 1-3 away from singular."""
         fold = reactionless_fold(self.model, q, FOLD_Q4, self.duration / 3, step=FOLD_SCREEN_STEP_S)
         dependent = list(FOLD_SPLIT.dependent)
-        return all(np.linalg.svd(self.model.interference_inertia(q_k)[1][:, dependent], compute_uv=False)[-1]
-                   >= MIN_SIGMA_FOLD and is_clear(q_k) for q_k in fold.q)
+        return all(
+            np.linalg.svd(self.model.interference_inertia(q_k)[1][:, dependent], compute_uv=False)[-1] >= MIN_SIGMA_FOLD
+            and is_clear(q_k)
+            for q_k in fold.q
+        )
 
     def begin(self, state: RobotState) -> None:
         self.reference = GoalReference(self.q_goal)
@@ -61,12 +66,16 @@ class PTPTask(Task):
     def read(self, state: RobotState, time_up: bool) -> TaskReading:
         goal_error = self.q_goal - state.q
         worst_rad = float(np.max(np.abs(goal_error)))
-        return TaskReading(goal_error, error=float(np.degrees(worst_rad)), cost=worst_rad / np.pi,
-                           goal_met=np.degrees(worst_rad) <= SUCCESS_ERROR_DEG)
+        return TaskReading(
+            goal_error,
+            error=float(np.degrees(worst_rad)),
+            cost=worst_rad / np.pi,
+            goal_met=np.degrees(worst_rad) <= SUCCESS_ERROR_DEG,
+        )
 
 
 class PTPEnv(SpaceRobotEnv):
-    """Point-to-point motion with little base reaction (``rn_gym/PTP-v0``).
+    """Point-to-point motion with little base reaction (``rn_gym/PTP-v1``).
 
     ## Description
     Move all 7 joints from a start to a goal configuration (paper section 4.3). Any joint path
@@ -78,9 +87,13 @@ class PTPEnv(SpaceRobotEnv):
     ## Action Space
     ``Box(-1, 1, (7,), float32)``: joint-velocity commands for joints 1-7 as fractions of the
     joint speed limits (1 rad/s). Out-of-range values are clipped to [-1, 1]; NaN, inf or a wrong
-    shape raise ``ValueError``. ``action_mode="null_space"`` projects the command into the
-    reaction null space of the nominal model (eq. 4); ``"residual"`` adds ``residual_scale``
-    times the action to the ``three_phase`` controller's.
+    shape raise ``ValueError``. ``action_mode="null_space"`` executes, re-evaluated at every
+    physics substep on the nominal model at the measured configuration, ``P a + M~wm^+ h``: ``a``
+    (the action times the speed limits) projected into the reaction null space (eq. 4) plus the
+    rates that hand the measured angular momentum ``h = M~w w_base + M~wm qdot`` (measured base
+    and joint rates) to the arm, so the base rate is held at zero; the command is not scaled down
+    except, as a whole vector, to the speed limits. ``"residual"`` adds ``residual_scale`` times
+    the action (unprojected) to the ``three_phase`` controller's.
 
     ## Observation Space
     ``Box(-high, high, (35,), float32)`` (values clipped to the bounds, reached only in a
@@ -120,6 +133,10 @@ class PTPEnv(SpaceRobotEnv):
     %ARGUMENTS%
 
     ## Version History
+    - v1: ``null_space`` actions re-projected at every physics substep, with the arm absorbing the
+      measured total angular momentum (v0 projected once per control step, and the held command
+      leaked reaction as the arm moved on: the peak base deviation before contact under seeded
+      uniform random actions in [-1, 1], over 20 episodes, fell from 0.72 to 0.025 deg).
     - v0: initial release.
     """
 

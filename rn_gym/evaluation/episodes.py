@@ -24,8 +24,13 @@ EVALUATION_SEED = 1_000_000
 class Predictor(Protocol):
     """Anything with SB3's ``predict`` (an SB3 model, a :class:`ControllerPolicy`)."""
 
-    def predict(self, observation: np.ndarray, state: Any = None, episode_start: np.ndarray | None = None,
-                deterministic: bool = True) -> tuple[np.ndarray, Any]: ...
+    def predict(
+        self,
+        observation: np.ndarray,
+        state: Any = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = True,
+    ) -> tuple[np.ndarray, Any]: ...
 
 
 @dataclass(frozen=True)
@@ -60,14 +65,17 @@ class Evaluation:
         units of ``error_key``), and mean and standard deviation of return and peak base deviation."""
         peaks = [e.peak_base_deviation_deg for e in self.episodes]
         returns = [e.episode_return for e in self.episodes]
-        return {"success_rate": self.success_rate,
-                "collision_rate": float(np.mean([e.collision for e in self.episodes])),
-                "mean_length": float(np.mean([e.length for e in self.episodes])),
-                f"mean_final_{self.error_key}": float(np.mean([e.final_task_error for e in self.episodes])),
-                "mean_return": float(np.mean(returns)),
-                "std_return": float(np.std(returns)), "mean_peak_base_deviation_deg": float(np.mean(peaks)),
-                "std_peak_base_deviation_deg": float(np.std(peaks)),
-                "max_peak_base_deviation_deg": float(np.max(peaks))}
+        return {
+            "success_rate": self.success_rate,
+            "collision_rate": float(np.mean([e.collision for e in self.episodes])),
+            "mean_length": float(np.mean([e.length for e in self.episodes])),
+            f"mean_final_{self.error_key}": float(np.mean([e.final_task_error for e in self.episodes])),
+            "mean_return": float(np.mean(returns)),
+            "std_return": float(np.std(returns)),
+            "mean_peak_base_deviation_deg": float(np.mean(peaks)),
+            "std_peak_base_deviation_deg": float(np.std(peaks)),
+            "max_peak_base_deviation_deg": float(np.max(peaks)),
+        }
 
 
 def task_error_key(env: gym.Env) -> str:
@@ -78,8 +86,9 @@ def task_error_key(env: gym.Env) -> str:
     return unwrapped.task.error_key
 
 
-def run_policy_episode(policy: Predictor, env: gym.Env, seed: int, options: dict[str, Any] | None = None,
-                deterministic: bool = True) -> EpisodeMetrics:
+def run_policy_episode(
+    policy: Predictor, env: gym.Env, seed: int, options: dict[str, Any] | None = None, deterministic: bool = True
+) -> EpisodeMetrics:
     """Reset ``env`` with ``seed`` and ``options`` and run ``policy`` to the episode's end."""
     obs, info = env.reset(seed=seed, options=options)
     episode_return, length, peak_xyz = 0.0, 0, np.zeros(3)
@@ -93,12 +102,27 @@ def run_policy_episode(policy: Predictor, env: gym.Env, seed: int, options: dict
         done = terminated or truncated
     error_key = task_error_key(env)
     x, y, z = (float(v) for v in peak_xyz)
-    return EpisodeMetrics(seed, bool(info["is_success"]), episode_return, length, info["peak_base_deviation_deg"],
-                          (x, y, z), float(info[error_key]), bool(info["collision"]))
+    return EpisodeMetrics(
+        seed,
+        bool(info["is_success"]),
+        episode_return,
+        length,
+        info["peak_base_deviation_deg"],
+        (x, y, z),
+        float(info[error_key]),
+        bool(info["collision"]),
+    )
 
 
-def evaluate(policy: Predictor, env: gym.Env, n_episodes: int, seed: int = 0, options: dict[str, Any] | None = None,
-             deterministic: bool = True, progress: bool = False) -> Evaluation:
+def evaluate(
+    policy: Predictor,
+    env: gym.Env,
+    n_episodes: int,
+    seed: int = 0,
+    options: dict[str, Any] | None = None,
+    deterministic: bool = True,
+    progress: bool = False,
+) -> Evaluation:
     """``n_episodes`` episodes of ``policy`` on ``env``, episode ``i`` seeded ``seed + i``
     (with a progress bar over the episodes when ``progress``)."""
     if isinstance(n_episodes, bool) or not isinstance(n_episodes, int) or n_episodes < 1:

@@ -28,11 +28,19 @@ def model_error_study(model_error: float = 0.2, n_episodes: int = 20, seed: int 
             for name in names:
                 progress.set_postfix_str(f"{env_id}/{name}")
                 nominal = run_policy_episode(ControllerPolicy.for_env(name, nominal_env), nominal_env, seed, paper)
-                perturbed = evaluate(ControllerPolicy.for_env(name, perturbed_env), perturbed_env, n_episodes,
-                                     seed, paper)
-                rows.append({"env_id": env_id, "controller": name, "model_error": model_error,
-                             "nominal_peak_base_deviation_deg": nominal.peak_base_deviation_deg,
-                             "nominal_success": nominal.success, **perturbed.summary()})
+                perturbed = evaluate(
+                    ControllerPolicy.for_env(name, perturbed_env), perturbed_env, n_episodes, seed, paper
+                )
+                rows.append(
+                    {
+                        "env_id": env_id,
+                        "controller": name,
+                        "model_error": model_error,
+                        "nominal_peak_base_deviation_deg": nominal.peak_base_deviation_deg,
+                        "nominal_success": nominal.success,
+                        **perturbed.summary(),
+                    }
+                )
                 progress.update()
     progress.close()
     return rows
@@ -41,11 +49,16 @@ def model_error_study(model_error: float = 0.2, n_episodes: int = 20, seed: int 
 def markdown_table(rows: list[dict[str, Any]]) -> str:
     """The study as a markdown table (deviations in deg)."""
     n = rows[0]["model_error"]
-    lines = [f"| env | controller | nominal peak | peak, model_error={n} (mean +- std) | max "
-             "| success nominal -> perturbed |",
-             "|---|---|---|---|---|---|"]
-    lines += [f"| {r['env_id']} | {r['controller']} | {r['nominal_peak_base_deviation_deg']:.4g} | "
-              f"{r['mean_peak_base_deviation_deg']:.4g} +- {r['std_peak_base_deviation_deg']:.2g} | "
-              f"{r['max_peak_base_deviation_deg']:.4g} | {r['nominal_success']:d} -> {r['success_rate']:.0%} |"
-              for r in rows]
+    lines = [
+        f"| env | controller | nominal peak | peak, model_error={n} (mean +- std) | x nominal | max "
+        "| success nominal -> perturbed |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    lines += [
+        f"| {r['env_id']} | {r['controller']} | {r['nominal_peak_base_deviation_deg']:.4g} | "
+        f"{r['mean_peak_base_deviation_deg']:.4g} +- {r['std_peak_base_deviation_deg']:.2g} | "
+        f"{r['mean_peak_base_deviation_deg'] / r['nominal_peak_base_deviation_deg']:.3g} | "
+        f"{r['max_peak_base_deviation_deg']:.4g} | {r['nominal_success']:d} -> {r['success_rate']:.0%} |"
+        for r in rows
+    ]
     return "\n".join(lines)

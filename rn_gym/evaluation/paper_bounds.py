@@ -24,6 +24,8 @@ TRACKING_MAX_ERROR_DEG = 0.01
 """Final orientation error (deg) of the reactionless inspection laws."""
 WRIST_DISPLACEMENT_RANGE_M = (0.05, 0.25)
 """Wrist travel of eq. (8)'s inspection (m): the paper's is about 0.10."""
+EXTENDED_JACOBIAN_WRIST_MIN_RATIO = 2.0
+"""Eq. (7) moves the wrist at least this many times more than eq. (8): "it moves a lot"."""
 DEPLOY_MIN_GAIN_M = 1.0
 """Tool distance gain (m) of the deployment."""
 DEPLOY_MIN_SIGMA = 1.0
@@ -59,8 +61,11 @@ def _value(scenario: str, controller: str, metric: str) -> Callable[[Metrics], A
 
 
 def _per_axis_ratios_hold(m: Metrics) -> bool:
-    pairs = zip(m["ptp"]["three_phase"]["peak_base_deviation_deg_xyz"],
-                m["ptp"]["joint_interpolation"]["peak_base_deviation_deg_xyz"], strict=True)
+    pairs = zip(
+        m["ptp"]["three_phase"]["peak_base_deviation_deg_xyz"],
+        m["ptp"]["joint_interpolation"]["peak_base_deviation_deg_xyz"],
+        strict=True,
+    )
     compared = [(ours, theirs) for ours, theirs in pairs if theirs > PER_AXIS_MIN_DEG]
     return bool(compared) and all(ours <= THREE_PHASE_PER_AXIS_MAX * theirs for ours, theirs in compared)
 
@@ -69,44 +74,145 @@ _ins_rns, _ins_conv = ("inspect", "rns_inspection"), ("inspect", "conventional")
 _ptp_3p, _ptp_ji = ("ptp", "three_phase"), ("ptp", "joint_interpolation")
 
 BOUNDS: tuple[Bound, ...] = (
-    Bound(*_ins_rns, "peak_base_deviation_deg_xyz", "reactionless (Fig. 6)", f"<= {REACTIONLESS_PEAK_DEG} per axis",
-          lambda m: max(_value(*_ins_rns, "peak_base_deviation_deg_xyz")(m)) <= REACTIONLESS_PEAK_DEG),
-    Bound(*_ins_rns, "peak_base_deviation_deg", "", f"<= {RNS_TO_CONVENTIONAL_MAX} x conventional",
-          lambda m: _value(*_ins_rns, "peak_base_deviation_deg")(m)
-          <= RNS_TO_CONVENTIONAL_MAX * _value(*_ins_conv, "peak_base_deviation_deg")(m)),
-    Bound(*_ins_conv, "peak_base_deviation_deg", "about 0.15 (Fig. 7)", f">= {CONVENTIONAL_MIN_PEAK_DEG}",
-          lambda m: _value(*_ins_conv, "peak_base_deviation_deg")(m) >= CONVENTIONAL_MIN_PEAK_DEG),
-    Bound(*_ins_rns, "final_task_error_deg", "tracked (Fig. 6)", f"<= {TRACKING_MAX_ERROR_DEG}",
-          lambda m: _value(*_ins_rns, "final_task_error_deg")(m) <= TRACKING_MAX_ERROR_DEG),
-    Bound("inspect", "extended_jacobian", "final_task_error_deg", "", f"<= {TRACKING_MAX_ERROR_DEG}",
-          lambda m: _value("inspect", "extended_jacobian", "final_task_error_deg")(m) <= TRACKING_MAX_ERROR_DEG),
-    Bound(*_ins_rns, "wrist_displacement_m", "about 0.10",
-          f"{WRIST_DISPLACEMENT_RANGE_M[0]} to {WRIST_DISPLACEMENT_RANGE_M[1]}",
-          lambda m: WRIST_DISPLACEMENT_RANGE_M[0] <= _value(*_ins_rns, "wrist_displacement_m")(m)
-          <= WRIST_DISPLACEMENT_RANGE_M[1]),
-    Bound("deploy", "rns_deploy", "peak_base_deviation_deg", "reactionless", f"<= {REACTIONLESS_PEAK_DEG}",
-          lambda m: _value("deploy", "rns_deploy", "peak_base_deviation_deg")(m) <= REACTIONLESS_PEAK_DEG),
-    Bound("deploy", "rns_deploy", "tool_distance_gain_m", "deploys (Fig. 8)", f">= {DEPLOY_MIN_GAIN_M}",
-          lambda m: _value("deploy", "rns_deploy", "tool_distance_gain_m")(m) >= DEPLOY_MIN_GAIN_M),
-    Bound("deploy", "rns_deploy", "min_singular_value", "not treated", f">= {DEPLOY_MIN_SIGMA}",
-          lambda m: _value("deploy", "rns_deploy", "min_singular_value")(m) >= DEPLOY_MIN_SIGMA),
-    Bound("deploy", "rns_deploy", "min_clearance_m", "passes near the surface", f">= {MIN_CLEARANCE_M}",
-          lambda m: _value("deploy", "rns_deploy", "min_clearance_m")(m) >= MIN_CLEARANCE_M),
-    Bound(*_ptp_3p, "peak_base_deviation_deg", "below joint interpolation (Fig. 10)",
-          f"<= {THREE_PHASE_TO_INTERPOLATION_MAX} x joint_interpolation",
-          lambda m: _value(*_ptp_3p, "peak_base_deviation_deg")(m)
-          <= THREE_PHASE_TO_INTERPOLATION_MAX * _value(*_ptp_ji, "peak_base_deviation_deg")(m)),
-    Bound(*_ptp_3p, "peak_base_deviation_deg_xyz", "about 50% less on pitch (Fig. 11)",
-          f"<= {THREE_PHASE_PER_AXIS_MAX} x per axis > {PER_AXIS_MIN_DEG:g} deg", _per_axis_ratios_hold),
-    Bound(*_ptp_3p, "phase_base_change_deg", "fold, unfold reactionless", f"fold, unfold <= {FOLD_UNFOLD_MAX_DEG}",
-          lambda m: max(_value(*_ptp_3p, "phase_base_change_deg")(m)[::2]) <= FOLD_UNFOLD_MAX_DEG),
-    Bound(*_ptp_3p, "final_task_error_deg", "goal reached", f"<= {PTP_MAX_FINAL_ERROR_DEG}",
-          lambda m: _value(*_ptp_3p, "final_task_error_deg")(m) <= PTP_MAX_FINAL_ERROR_DEG),
-    Bound(*_ptp_3p, "min_clearance_m", "not treated", f">= {MIN_CLEARANCE_M}",
-          lambda m: _value(*_ptp_3p, "min_clearance_m")(m) >= MIN_CLEARANCE_M),
+    Bound(
+        *_ins_rns,
+        "peak_base_deviation_deg_xyz",
+        "reactionless (Fig. 6)",
+        f"<= {REACTIONLESS_PEAK_DEG} per axis",
+        lambda m: max(_value(*_ins_rns, "peak_base_deviation_deg_xyz")(m)) <= REACTIONLESS_PEAK_DEG,
+    ),
+    Bound(
+        *_ins_rns,
+        "peak_base_deviation_deg",
+        "",
+        f"<= {RNS_TO_CONVENTIONAL_MAX} x conventional",
+        lambda m: (
+            _value(*_ins_rns, "peak_base_deviation_deg")(m)
+            <= RNS_TO_CONVENTIONAL_MAX * _value(*_ins_conv, "peak_base_deviation_deg")(m)
+        ),
+    ),
+    Bound(
+        *_ins_conv,
+        "peak_base_deviation_deg",
+        "about 0.15 (Fig. 7)",
+        f">= {CONVENTIONAL_MIN_PEAK_DEG}",
+        lambda m: _value(*_ins_conv, "peak_base_deviation_deg")(m) >= CONVENTIONAL_MIN_PEAK_DEG,
+    ),
+    Bound(
+        *_ins_rns,
+        "final_task_error_deg",
+        "tracked (Fig. 6)",
+        f"<= {TRACKING_MAX_ERROR_DEG}",
+        lambda m: _value(*_ins_rns, "final_task_error_deg")(m) <= TRACKING_MAX_ERROR_DEG,
+    ),
+    Bound(
+        "inspect",
+        "extended_jacobian",
+        "final_task_error_deg",
+        "",
+        f"<= {TRACKING_MAX_ERROR_DEG}",
+        lambda m: _value("inspect", "extended_jacobian", "final_task_error_deg")(m) <= TRACKING_MAX_ERROR_DEG,
+    ),
+    Bound(
+        "inspect",
+        "extended_jacobian",
+        "peak_base_deviation_deg_xyz",
+        "reactionless (eq. 7)",
+        f"<= {REACTIONLESS_PEAK_DEG} per axis",
+        lambda m: (
+            max(_value("inspect", "extended_jacobian", "peak_base_deviation_deg_xyz")(m)) <= REACTIONLESS_PEAK_DEG
+        ),
+    ),
+    Bound(
+        "inspect",
+        "extended_jacobian",
+        "wrist_displacement_m",
+        "moves a lot",
+        f">= {EXTENDED_JACOBIAN_WRIST_MIN_RATIO:g} x rns_inspection",
+        lambda m: (
+            _value("inspect", "extended_jacobian", "wrist_displacement_m")(m)
+            >= EXTENDED_JACOBIAN_WRIST_MIN_RATIO * _value(*_ins_rns, "wrist_displacement_m")(m)
+        ),
+    ),
+    Bound(
+        *_ins_rns,
+        "wrist_displacement_m",
+        "about 0.10",
+        f"{WRIST_DISPLACEMENT_RANGE_M[0]} to {WRIST_DISPLACEMENT_RANGE_M[1]}",
+        lambda m: (
+            WRIST_DISPLACEMENT_RANGE_M[0]
+            <= _value(*_ins_rns, "wrist_displacement_m")(m)
+            <= WRIST_DISPLACEMENT_RANGE_M[1]
+        ),
+    ),
+    Bound(
+        "deploy",
+        "rns_deploy",
+        "peak_base_deviation_deg",
+        "reactionless",
+        f"<= {REACTIONLESS_PEAK_DEG}",
+        lambda m: _value("deploy", "rns_deploy", "peak_base_deviation_deg")(m) <= REACTIONLESS_PEAK_DEG,
+    ),
+    Bound(
+        "deploy",
+        "rns_deploy",
+        "tool_distance_gain_m",
+        "deploys (Fig. 8)",
+        f">= {DEPLOY_MIN_GAIN_M}",
+        lambda m: _value("deploy", "rns_deploy", "tool_distance_gain_m")(m) >= DEPLOY_MIN_GAIN_M,
+    ),
+    Bound(
+        "deploy",
+        "rns_deploy",
+        "min_singular_value",
+        "not treated",
+        f">= {DEPLOY_MIN_SIGMA}",
+        lambda m: _value("deploy", "rns_deploy", "min_singular_value")(m) >= DEPLOY_MIN_SIGMA,
+    ),
+    Bound(
+        "deploy",
+        "rns_deploy",
+        "min_clearance_m",
+        "passes near the surface",
+        f">= {MIN_CLEARANCE_M}",
+        lambda m: _value("deploy", "rns_deploy", "min_clearance_m")(m) >= MIN_CLEARANCE_M,
+    ),
+    Bound(
+        *_ptp_3p,
+        "peak_base_deviation_deg",
+        "below joint interpolation (Fig. 10)",
+        f"<= {THREE_PHASE_TO_INTERPOLATION_MAX} x joint_interpolation",
+        lambda m: (
+            _value(*_ptp_3p, "peak_base_deviation_deg")(m)
+            <= THREE_PHASE_TO_INTERPOLATION_MAX * _value(*_ptp_ji, "peak_base_deviation_deg")(m)
+        ),
+    ),
+    Bound(
+        *_ptp_3p,
+        "peak_base_deviation_deg_xyz",
+        "about 50% less on pitch (Fig. 11)",
+        f"<= {THREE_PHASE_PER_AXIS_MAX} x per axis > {PER_AXIS_MIN_DEG:g} deg",
+        _per_axis_ratios_hold,
+    ),
+    Bound(
+        *_ptp_3p,
+        "phase_base_change_deg",
+        "fold, unfold reactionless",
+        f"fold, unfold <= {FOLD_UNFOLD_MAX_DEG}",
+        lambda m: max(_value(*_ptp_3p, "phase_base_change_deg")(m)[::2]) <= FOLD_UNFOLD_MAX_DEG,
+    ),
+    Bound(
+        *_ptp_3p,
+        "final_task_error_deg",
+        "goal reached",
+        f"<= {PTP_MAX_FINAL_ERROR_DEG}",
+        lambda m: _value(*_ptp_3p, "final_task_error_deg")(m) <= PTP_MAX_FINAL_ERROR_DEG,
+    ),
+    Bound(
+        *_ptp_3p,
+        "min_clearance_m",
+        "not treated",
+        f">= {MIN_CLEARANCE_M}",
+        lambda m: _value(*_ptp_3p, "min_clearance_m")(m) >= MIN_CLEARANCE_M,
+    ),
 )
-
-PAPER_NOTES: dict[tuple[str, str, str], str] = {
-    ("inspect", "extended_jacobian", "wrist_displacement_m"): "moves a lot",
-}
-"""What the paper says of a metric that has no bound."""

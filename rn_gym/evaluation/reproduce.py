@@ -28,7 +28,7 @@ from rn_gym.baselines.ptp import PathTracker
 from rn_gym.control.references import AttitudeReference, FreeReference, GoalReference, Reference
 from rn_gym.control.scenarios import paper_scenarios
 from rn_gym.evaluation.figures import save_figures
-from rn_gym.evaluation.paper_bounds import BOUNDS, PAPER_NOTES, Metrics
+from rn_gym.evaluation.paper_bounds import BOUNDS, Metrics
 from rn_gym.evaluation.scenario_runner import (
     Recording,
     common_metrics,
@@ -51,6 +51,7 @@ PHYSICS_HZ = 1000.0
 FIGURE_DPI = 110
 AXES = ("x (roll)", "y (pitch)", "z (yaw)")
 
+
 @dataclass(frozen=True)
 class Episode:
     """One controller on one scenario."""
@@ -68,16 +69,20 @@ def paper_episodes(model: SpaceRobotModel) -> list[Episode]:
     ins, dep, ptp = paper.inspect, paper.deploy, paper.ptp
     # at reset the base frame is the world frame, so the base-frame axis is the world axis
     cases: dict[str, tuple[Reference, np.ndarray, float]] = {
-        "inspect": (AttitudeReference(model.tool_pose(ins.q_start)[1], ins.axis_base, ins.angle, ins.duration),
-                    ins.q_start, ins.duration),
+        "inspect": (
+            AttitudeReference(model.tool_pose(ins.q_start)[1], ins.axis_base, ins.angle, ins.duration),
+            ins.q_start,
+            ins.duration,
+        ),
         "deploy": (FreeReference(), dep.q_stowed, dep.duration),
         "ptp": (GoalReference(ptp.q_goal), ptp.q_start, ptp.duration),
     }
     return [Episode(task, name, *cases[task]) for task in TASKS for name in controllers_for(task)]
 
 
-def episode_metrics(model: SpaceRobotModel, episode: Episode, recording: Recording,
-                    phase_ends: list[float]) -> dict[str, float | list[float] | None]:
+def episode_metrics(
+    model: SpaceRobotModel, episode: Episode, recording: Recording, phase_ends: list[float]
+) -> dict[str, float | list[float] | None]:
     """The metrics of one episode: the common ones and its scenario's own."""
     metrics = common_metrics(recording)
     if episode.scenario == "inspect":
@@ -100,7 +105,8 @@ def run_all(sim: FreeFloatingSimulator, model: SpaceRobotModel) -> tuple[Metrics
         recording = run_scenario(sim, controller, episode.reference, episode.q_start, episode.duration)
         phase_ends = controller.phase_ends if isinstance(controller, PathTracker) else []
         metrics.setdefault(episode.scenario, {})[episode.controller] = episode_metrics(
-            model, episode, recording, phase_ends)
+            model, episode, recording, phase_ends
+        )
         recordings[episode.scenario, episode.controller] = recording
     return metrics, recordings
 
@@ -122,22 +128,53 @@ def metrics_table(metrics: Metrics) -> str:
     for scenario, by_controller in metrics.items():
         for controller, values in by_controller.items():
             for metric, value in values.items():
-                key = (scenario, controller, metric)
-                bound = bounds.get(key)
-                paper = bound.paper if bound else PAPER_NOTES.get(key, "")
-                text, holds = (bound.text, "yes" if bound.holds(metrics) else "**no**") if bound else ("", "")
+                bound = bounds.get((scenario, controller, metric))
+                paper, text = (bound.paper, bound.text) if bound else ("", "")
+                holds = ("yes" if bound.holds(metrics) else "**no**") if bound else ""
                 cells = (scenario, controller, metric, _format(value), paper, text, holds)
                 lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
 
+def ratio_lines(metrics: Metrics) -> str:
+    """The ratios the paper claims, as markdown bullets: reactionless against conventional
+    inspection, three-phase against joint-interpolation PTP (total and per base axis)."""
+    inspect, ptp = metrics["inspect"], metrics["ptp"]
+    peak = "peak_base_deviation_deg"
+    per_axis = [
+        ours / theirs
+        for ours, theirs in zip(
+            ptp["three_phase"][f"{peak}_xyz"], ptp["joint_interpolation"][f"{peak}_xyz"], strict=True
+        )
+    ]
+    return "\n".join(
+        [
+            f"- `rns_inspection` / `conventional`, peak base deviation: "
+            f"{inspect['rns_inspection'][peak] / inspect['conventional'][peak]:.2g}",
+            f"- `three_phase` / `joint_interpolation`, peak base deviation: "
+            f"{ptp['three_phase'][peak] / ptp['joint_interpolation'][peak]:.2f} in total, "
+            + ", ".join(f"{r:.2f}" for r in per_axis)
+            + " per axis (x, y, z)",
+        ]
+    )
+
+
 def results_table(metrics: Metrics, recordings: dict[tuple[str, str], Recording]) -> str:
     """``results.md``: the metrics table and the guarded inverses' fallbacks."""
-    lines = ["# Reproducing the paper: our robot on the three scenarios", "",
-             f"Physics {PHYSICS_HZ:g} Hz. Angles in deg, lengths in m, singular values in N m s.", "",
-             metrics_table(metrics)]
-    fallbacks = [f"- {s}/{c}: {len(r.fallbacks)} steps, first at t = {r.fallbacks[0][0]:.2f} s: {r.fallbacks[0][1]}"
-                 for (s, c), r in recordings.items() if r.fallbacks]
+    lines = [
+        "# Reproducing the paper: our robot on the three scenarios",
+        "",
+        f"Physics {PHYSICS_HZ:g} Hz. Angles in deg, lengths in m, singular values in N m s.",
+        "",
+        metrics_table(metrics),
+        "",
+        ratio_lines(metrics),
+    ]
+    fallbacks = [
+        f"- {s}/{c}: {len(r.fallbacks)} steps, first at t = {r.fallbacks[0][0]:.2f} s: {r.fallbacks[0][1]}"
+        for (s, c), r in recordings.items()
+        if r.fallbacks
+    ]
     lines += ["", "## Guarded inverses", "", *(fallbacks or ["No controller step needed a fallback."])]
     return "\n".join(lines) + "\n"
 
@@ -163,10 +200,12 @@ def plot_inspection(recordings: dict[tuple[str, str], Recording], axis_world: np
     """Figs. 6 and 7: base attitude per axis, and the tool's rotation about the inspection axis."""
     import matplotlib.pyplot as plt
 
+    names = controllers_for("inspect")
+    reactionless = [name for name in names if name != "conventional"]
     fig6, axes = plt.subplots(2, 2, figsize=(10, 6.5))
-    for ax, name in zip(axes[0], ("rns_inspection", "extended_jacobian"), strict=True):
+    for ax, name in zip(axes[0], reactionless, strict=True):
         _plot_base_attitude(ax, recordings["inspect", name], f"Fig. 6 analogue: base attitude, {name}")
-    for name in ("rns_inspection", "extended_jacobian", "conventional"):
+    for name in names:
         rec = recordings["inspect", name]
         axes[1, 0].plot(rec.t, _tool_rotation_about_axis_deg(rec, axis_world), label=name)
         axes[1, 1].plot(rec.t, rec.task_error_deg, label=name)
@@ -176,8 +215,9 @@ def plot_inspection(recordings: dict[tuple[str, str], Recording], axis_world: np
         ax.legend(fontsize=7)
     fig7, ax7 = plt.subplots(figsize=(5.5, 3.5))
     _plot_base_attitude(ax7, recordings["inspect", "conventional"], "Fig. 7 analogue: base attitude, conventional")
-    return save_figures({fig6: out / "fig6_inspect_reactionless.png", fig7: out / "fig7_inspect_conventional.png"},
-                        dpi=FIGURE_DPI)
+    return save_figures(
+        {fig6: out / "fig6_inspect_reactionless.png", fig7: out / "fig7_inspect_conventional.png"}, dpi=FIGURE_DPI
+    )
 
 
 def plot_deployment(sim: FreeFloatingSimulator, recording: Recording, out: Path, n_snapshots: int = 7) -> list[Path]:
@@ -197,7 +237,7 @@ def plot_deployment(sim: FreeFloatingSimulator, recording: Recording, out: Path,
     ax_distance = axes.flat[-1]
     ax_distance.plot(recording.t, np.linalg.norm(recording.tool_position_base, axis=1))
     ax_distance.set(title="tool distance from base centre", xlabel="time (s)", ylabel="m")
-    for ax in axes.flat[len(picks):-1]:
+    for ax in axes.flat[len(picks) : -1]:
         ax.axis("off")
     fig.suptitle("Fig. 8 analogue: reactionless deployment from the stowed configuration")
     return save_figures({fig: out / "fig8_deploy_snapshots.png"}, dpi=FIGURE_DPI)
@@ -207,7 +247,7 @@ def plot_ptp(recordings: dict[tuple[str, str], Recording], metrics: dict[str, di
     """Figs. 10 and 11: base attitude per axis under both PTP controllers, and its peak per axis."""
     import matplotlib.pyplot as plt
 
-    names = ("joint_interpolation", "three_phase")
+    names = controllers_for("ptp")[::-1]  # the expert last, drawn over the conventional
     fig10, axes = plt.subplots(1, 3, figsize=(13, 3.6), sharey=True)
     for name, style in zip(names, ("--", "-"), strict=True):
         deviation = np.array(recordings["ptp", name].base_deviation_deg)
@@ -223,8 +263,9 @@ def plot_ptp(recordings: dict[tuple[str, str], Recording], metrics: dict[str, di
         ax11.bar(x + offset, metrics[name]["peak_base_deviation_deg_xyz"], 0.4, label=name)
     ax11.set(xticks=x, xticklabels=AXES, ylabel="peak |attitude| (deg)", title="Fig. 11 analogue: peak per axis")
     ax11.legend(fontsize=7)
-    return save_figures({fig10: out / "fig10_ptp_base_attitude.png", fig11: out / "fig11_ptp_peak_per_axis.png"},
-                        dpi=FIGURE_DPI)
+    return save_figures(
+        {fig10: out / "fig10_ptp_base_attitude.png", fig11: out / "fig11_ptp_peak_per_axis.png"}, dpi=FIGURE_DPI
+    )
 
 
 # ---------------------------------------------------------------------- entry point
@@ -238,9 +279,11 @@ def run(out: Path) -> Metrics:
     model = SpaceRobotModel.default()
     with FreeFloatingSimulator(physics_hz=PHYSICS_HZ) as sim:
         metrics, recordings = run_all(sim, model)
-        figures = [*plot_inspection(recordings, paper_scenarios().inspect.axis_base, out),
-                   *plot_deployment(sim, recordings["deploy", "rns_deploy"], out),
-                   *plot_ptp(recordings, metrics["ptp"], out)]
+        figures = [
+            *plot_inspection(recordings, paper_scenarios().inspect.axis_base, out),
+            *plot_deployment(sim, recordings["deploy", "rns_deploy"], out),
+            *plot_ptp(recordings, metrics["ptp"], out),
+        ]
     (out / "metrics.json").write_text(json.dumps(metrics, indent=2))
     (out / "results.md").write_text(results_table(metrics, recordings))
     for path in [*figures, out / "metrics.json", out / "results.md"]:

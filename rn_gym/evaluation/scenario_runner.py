@@ -24,7 +24,6 @@ CONTROL_HZ = 100.0
 """Control rate of the scenarios (Hz); the simulator's physics runs faster (1 kHz)."""
 
 
-
 @dataclass
 class Recording:
     """One episode sampled at every control step (and at its end); positions in the base frame
@@ -56,8 +55,14 @@ class Recording:
         self.task_error_deg.append(reference.task_error_deg(state.t, state.q, state.tool_rotation_world))
 
 
-def run_scenario(sim: FreeFloatingSimulator, controller: Controller, reference: Reference, q_start: np.ndarray,
-                duration: float, control_hz: float = CONTROL_HZ) -> Recording:
+def run_scenario(
+    sim: FreeFloatingSimulator,
+    controller: Controller,
+    reference: Reference,
+    q_start: np.ndarray,
+    duration: float,
+    control_hz: float = CONTROL_HZ,
+) -> Recording:
     """Reset the robot at rest at ``q_start`` (base at the origin, unrotated), then apply the
     controller's command, held for ``1 / control_hz`` s, until ``duration``."""
     substeps = round(1.0 / (control_hz * sim.dt))
@@ -71,8 +76,9 @@ def run_scenario(sim: FreeFloatingSimulator, controller: Controller, reference: 
         recording.sample(sim, reference, state)
         if k == n_steps:
             break
-        inp = reference.control_input(state.t, state.q, state.qdot, state.base_rotation_world,
-                                      state.tool_rotation_world)
+        inp = reference.control_input(
+            state.t, state.q, state.qdot, state.base_rotation_world, state.tool_rotation_world
+        )
         if k == 0:
             controller.reset(inp)
         qdot_cmd = controller.command(inp)
@@ -110,8 +116,9 @@ def tool_distance_gain_m(recording: Recording) -> float:
 
 def min_singular_value(model: SpaceRobotModel, recording: Recording, joints: tuple[int, ...]) -> float:
     """Smallest singular value (N m s) of ``M~wm`` restricted to ``joints`` along the path."""
-    return float(min(np.linalg.svd(model.interference_inertia(q)[1][:, list(joints)], compute_uv=False)[-1]
-                     for q in recording.q))
+    return float(
+        min(np.linalg.svd(model.interference_inertia(q)[1][:, list(joints)], compute_uv=False)[-1] for q in recording.q)
+    )
 
 
 def phase_base_change_deg(recording: Recording, phase_ends: list[float]) -> list[float]:
@@ -121,7 +128,11 @@ def phase_base_change_deg(recording: Recording, phase_ends: list[float]) -> list
     for end in phase_ends:
         inside = np.flatnonzero((t >= start - 1e-9) & (t <= end + 1e-9))
         rotation_start = recording.base_rotation_world[inside[0]]
-        changes.append(max(float(np.degrees(np.linalg.norm(rotation_vector(
-            rotation_start.T @ recording.base_rotation_world[i])))) for i in inside))
+        changes.append(
+            max(
+                float(np.degrees(np.linalg.norm(rotation_vector(rotation_start.T @ recording.base_rotation_world[i]))))
+                for i in inside
+            )
+        )
         start = end
     return changes

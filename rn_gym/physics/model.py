@@ -39,8 +39,7 @@ class SpaceRobotModel:
         self._q_full = pin.neutral(self.model)
         self._joint_ids = [self.model.getJointId(j.name) for j in params.joints]
         tool = pin.SE3(np.eye(3), np.array(params.tool_xyz_link7))
-        self._tool_frame = self.model.addFrame(
-            pin.Frame("tool", self._joint_ids[-1], tool, pin.FrameType.OP_FRAME))
+        self._tool_frame = self.model.addFrame(pin.Frame("tool", self._joint_ids[-1], tool, pin.FrameType.OP_FRAME))
         self.data = self.model.createData()
 
     @classmethod
@@ -91,16 +90,14 @@ class SpaceRobotModel:
     def tool_jacobian(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(Jv, Jw), 3x7 each: tool linear and angular velocity per joint rate, base held still."""
         self._kinematics(q)
-        jac = pin.getFrameJacobian(self.model, self.data, self._tool_frame,
-                                   pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+        jac = pin.getFrameJacobian(self.model, self.data, self._tool_frame, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
         return jac[_LIN, _NB:].copy(), jac[_ANG, _NB:].copy()
 
     def generalized_jacobian(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(Jv*, Jw*), 3x7 each: tool velocity per joint rate of the free-floating system (p = l = 0)."""
         mass = self.mass_matrix(q)
         self._kinematics(q)
-        jac = pin.getFrameJacobian(self.model, self.data, self._tool_frame,
-                                   pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+        jac = pin.getFrameJacobian(self.model, self.data, self._tool_frame, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
         base_per_joint = -np.linalg.solve(mass[:_NB, :_NB], mass[:_NB, _NB:])
         jac_star = jac[:, _NB:] + jac[:, :_NB] @ base_per_joint
         return jac_star[_LIN].copy(), jac_star[_ANG].copy()

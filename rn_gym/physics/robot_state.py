@@ -46,5 +46,6 @@ def read_state(sim: FreeFloatingSimulator, t: float) -> RobotState:
     q, qdot = sim.joint_states()
     base_position, base_rotation = sim.base_pose()
     tool_position, tool_rotation = sim.tool_pose()
-    return RobotState(t, q, qdot, base_position, base_rotation, sim.base_angular_velocity_base(),
-                      tool_position, tool_rotation)
+    return RobotState(
+        t, q, qdot, base_position, base_rotation, sim.base_angular_velocity_base(), tool_position, tool_rotation
+    )

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import os
 import sys
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from typing import Literal
 
@@ -31,6 +31,9 @@ from rn_gym.physics.urdf import urdf_file
 from rn_gym.validation import check_rotation, check_vector
 
 BASE = -1  # pybullet's link index of the base
+
+JointRateCommand = Callable[["FreeFloatingSimulator"], np.ndarray]
+"""A joint-rate command evaluated at every physics substep: ``command(sim) -> qdot`` (rad/s)."""
 
 
 @contextmanager
@@ -62,8 +65,9 @@ class FreeFloatingSimulator:
         mode: ``"direct"`` (headless, default) or ``"gui"``.
     """
 
-    def __init__(self, params: RobotParams = DEFAULT_ROBOT, physics_hz: float = 1000.0,
-                 mode: Literal["direct", "gui"] = "direct") -> None:
+    def __init__(
+        self, params: RobotParams = DEFAULT_ROBOT, physics_hz: float = 1000.0, mode: Literal["direct", "gui"] = "direct"
+    ) -> None:
         if not np.isfinite(physics_hz) or physics_hz <= 0:
             raise ValueError(f"physics_hz must be positive, got {physics_hz}")
         if mode not in ("direct", "gui"):
@@ -79,6 +83,8 @@ class FreeFloatingSimulator:
         self._cid: int = self._client._client
         self._client.setGravity(0, 0, 0)
         self._client.setTimeStep(self.dt)
+        # sorted overlapping pairs, so the solver's order does not follow heap addresses
+        self._client.setPhysicsEngineParameter(deterministicOverlappingPairs=1)
         self._joints = list(range(self.dof))
         self.body = self._load(params)
         self._clearance_pairs = self._non_adjacent_pairs()
@@ -113,10 +119,9 @@ class FreeFloatingSimulator:
     def _non_adjacent_pairs(self) -> list[tuple[int, int]]:
         """Link pairs the clearance query watches: base with links 2..7, and arm links not adjacent."""
         links = [BASE, *self._joints]
-        return [(a, b) for i, a in enumerate(links) for b in links[i + 2:]]
+        return [(a, b) for i, a in enumerate(links) for b in links[i + 2 :]]
 
-    def reset(self, q: np.ndarray, qdot: np.ndarray | None = None,
-              base_rotation: np.ndarray | None = None) -> None:
+    def reset(self, q: np.ndarray, qdot: np.ndarray | None = None, base_rotation: np.ndarray | None = None) -> None:
         """Put the base at the origin (rotation ``base_rotation``, default identity) at rest and
         the joints at ``q`` with rates ``qdot`` (default zero). The base is at rest, so a nonzero
         ``qdot`` gives the system nonzero momentum."""
@@ -137,20 +142,33 @@ class FreeFloatingSimulator:
         m_bb, m_bm = mass[:6, :6], mass[:6, 6:]
         return mass[6:, 6:] - m_bm.T @ np.linalg.solve(m_bb, m_bm)
 
-    def step(self, qdot_cmd: np.ndarray, substeps: int = 1) -> None:
+    def step(self, qdot_cmd: np.ndarray | JointRateCommand, substeps: int = 1) -> None:
         """Servo the joints to ``qdot_cmd`` (rad/s) for ``substeps`` physics steps.
+
+        ``qdot_cmd`` is either an array, held for every substep, or a callable
+        ``command(sim) -> qdot`` evaluated on this simulator at the start of every substep, for
+        commands that follow the state within the hold (e.g. re-projected into the reaction null
+        space as the arm moves). Either way each substep's command is scaled as a whole vector to
+        the speed limit (``last_command_scale``: the smallest scale of the call) and its torque to
+        the torque limit (``last_torque_scale``); H* is refreshed once per call.
 
         The hot path of every env: raw pybullet calls with the client id (the BulletClient
         wrapper costs about 1.5 us a call) and the torque limit checked on Python floats.
         """
         if not isinstance(substeps, int | np.integer) or substeps < 1:
             raise ValueError(f"substeps must be a positive integer, got {substeps!r}")
-        cmd, self.last_command_scale = scale_to_limit(check_vector(qdot_cmd, self.dof, "qdot_cmd"),
-                                                      self.velocity_limit)
+        command: JointRateCommand | None = None
+        if callable(qdot_cmd):
+            command, cmd, self.last_command_scale = qdot_cmd, np.zeros(self.dof), 1.0
+        else:
+            cmd, self.last_command_scale = self._limited(qdot_cmd)
         gain = self.joint_space_inertia() / self.dt
         body, joints, cid, limits = self.body, self._joints, self.client_id, self._torque_limit_list
         torque_scale = 1.0
         for _ in range(substeps):
+            if command is not None:
+                cmd, scale = self._limited(command(self))
+                self.last_command_scale = min(self.last_command_scale, scale)
             qdot = np.array([s[1] for s in p.getJointStates(body, joints, physicsClientId=cid)])
             tau = (gain @ (cmd - qdot)).tolist()
             ratio = max(abs(t) / lim for t, lim in zip(tau, limits, strict=True))
@@ -160,6 +178,10 @@ class FreeFloatingSimulator:
             p.setJointMotorControlArray(body, joints, p.TORQUE_CONTROL, forces=tau, physicsClientId=cid)
             p.stepSimulation(physicsClientId=cid)
         self.last_torque_scale = torque_scale
+
+    def _limited(self, qdot_cmd: np.ndarray) -> tuple[np.ndarray, float]:
+        """A checked command scaled as a whole vector to the speed limit, and the scale."""
+        return scale_to_limit(check_vector(qdot_cmd, self.dof, "qdot_cmd"), self.velocity_limit)
 
     # ------------------------------------------------------------------ state readers
     def joint_states(self) -> tuple[np.ndarray, np.ndarray]:
@@ -205,8 +227,9 @@ class FreeFloatingSimulator:
         p_base_world, rot_base_world = self.base_pose()
         v_base_world, w_base_world = self.base_twist()
         bodies = [(self.params.base, p_base_world, rot_base_world, v_base_world, w_base_world)]
-        states = self.client.getLinkStates(self.body, self._joints, computeLinkVelocity=True,
-                                           computeForwardKinematics=True)
+        states = self.client.getLinkStates(
+            self.body, self._joints, computeLinkVelocity=True, computeForwardKinematics=True
+        )
         for link, s in zip(self.params.links, states, strict=True):
             bodies.append((link, np.array(s[0]), quaternion_to_matrix(s[1]), np.array(s[6]), np.array(s[7])))
         linear_world, angular_world = np.zeros(3), np.zeros(3)
@@ -232,9 +255,16 @@ class FreeFloatingSimulator:
         return any(abs(c[3] - c[4]) > 1 for c in self.client.getContactPoints(self.body, self.body))
 
     # ------------------------------------------------------------------ rendering, closing
-    def render(self, width: int = 320, height: int = 240, camera: Literal["external", "hand"] = "external",
-               target: tuple[float, float, float] = (0.6, 0.3, 1.0), distance: float = 6.0,
-               yaw: float = 40.0, pitch: float = -25.0) -> np.ndarray:
+    def render(
+        self,
+        width: int = 320,
+        height: int = 240,
+        camera: Literal["external", "hand"] = "external",
+        target: tuple[float, float, float] = (0.6, 0.3, 1.0),
+        distance: float = 6.0,
+        yaw: float = 40.0,
+        pitch: float = -25.0,
+    ) -> np.ndarray:
         """An RGB image (height x width x 3, uint8) from an external camera aimed at ``target``
         (world) or from the hand camera looking along the tool's z axis."""
         if camera == "hand":

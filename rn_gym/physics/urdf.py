@@ -36,7 +36,7 @@ def _link_xml(link: LinkParams, colour: str) -> str:
     origin = f'<origin xyz="{_xyz(link.box_centre)}" rpy="0 0 0"/>'
     return (
         f'  <link name="{link.name}">\n'
-        f"    <inertial>\n      {com}\n      <mass value=\"{_num(link.mass)}\"/>\n"
+        f'    <inertial>\n      {com}\n      <mass value="{_num(link.mass)}"/>\n'
         f'      <inertia ixx="{_num(ix)}" ixy="0" ixz="0" iyy="{_num(iy)}" iyz="0" izz="{_num(iz)}"/>\n'
         f"    </inertial>\n"
         f"    <visual>\n      {origin}\n      <geometry>{box}</geometry>\n"

@@ -1,0 +1,121 @@
+"""The files of a run folder, named in one place: ``rn-gym train`` writes them, ``rn-gym train
+--resume`` and ``rn-gym evaluate --model`` read them back.
+
+A run folder ``runs/<env>_<algo>_seed<seed>_<time>/`` holds:
+
+- ``config.yaml``: the resolved configuration, seed and package versions;
+- ``command.txt``: the command line of each invocation (the first, then each resume), one a line;
+- ``monitor/``: SB3 Monitor CSVs of the first invocation, ``monitor/resume<k>/`` those of the
+  k-th resume (Monitor overwrites its file, so each invocation writes its own);
+- ``tb/``: TensorBoard logs (a resume continues the same curve);
+- ``evaluations.npz`` and ``best_model.zip``: the evaluations of every invocation, in order, and
+  the best evaluated model;
+- ``checkpoints/``: ``<algo>_<steps>_steps.zip``, with ``<algo>_replay_buffer_<steps>_steps.pkl``
+  for off-policy algorithms (SAC, TD3);
+- ``final_model.zip`` at the end, ``interrupted_model.zip`` when training stopped early (a Ctrl-C
+  or an error), each with ``<name>_replay_buffer.pkl`` for off-policy algorithms.
+"""
+
+from __future__ import annotations
+
+import json
+import shlex
+import sys
+import time
+import zipfile
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import yaml
+
+if TYPE_CHECKING:
+    from rn_gym.agents.config import TrainConfig
+
+CONFIG = "config.yaml"
+COMMAND = "command.txt"
+MONITOR = "monitor"
+CHECKPOINTS = "checkpoints"
+BEST_MODEL = "best_model.zip"
+
+
+def model_file(run_dir: Path, name: str) -> Path:
+    """``<name>_model.zip`` of ``run_dir`` (``final``, ``interrupted``)."""
+    return run_dir / f"{name}_model.zip"
+
+
+def new_run_dir(root: Path, config: TrainConfig, seed: int) -> Path:
+    """A fresh run folder under ``root``, named by env, algorithm, seed and start time."""
+    name = config.env_id.split("/")[-1]
+    run_dir = root / f"{name}_{config.algo}_seed{seed}_{time.strftime('%Y%m%d-%H%M%S')}"
+    run_dir.mkdir(parents=True, exist_ok=False)
+    return run_dir
+
+
+def read_record(run_dir: Path) -> dict[str, Any]:
+    """The ``config.yaml`` of ``run_dir``; ``ValueError`` naming ``run_dir`` unless it is a run folder."""
+    if not run_dir.is_dir():
+        raise ValueError(f"no run folder {run_dir}: give a folder made by rn-gym train")
+    path = run_dir / CONFIG
+    if not path.is_file():
+        raise ValueError(f"{run_dir} is not a run folder of rn-gym train: it holds no {CONFIG}")
+    record = yaml.safe_load(path.read_text())
+    if not isinstance(record, dict):
+        raise ValueError(f"{path} holds no run configuration")
+    return record
+
+
+def write_record(run_dir: Path, record: dict[str, Any]) -> None:
+    """Write ``record`` as the ``config.yaml`` of ``run_dir``."""
+    (run_dir / CONFIG).write_text(yaml.safe_dump(record, sort_keys=False))
+
+
+def append_command(run_dir: Path, command: str | None = None) -> None:
+    """Add the command line of this invocation (default: this process's ``sys.argv``, shell-quoted)
+    to ``command.txt``."""
+    with (run_dir / COMMAND).open("a") as file:
+        file.write((command or shlex.join(sys.argv)) + "\n")
+
+
+def next_segment(run_dir: Path) -> int:
+    """The number of this invocation's training segment: 0 for a new run, k for its k-th resume."""
+    monitor = run_dir / MONITOR
+    return 1 + sum(1 for _ in monitor.glob("resume*")) if monitor.exists() else 0
+
+
+def monitor_dir(run_dir: Path, segment: int) -> Path:
+    """Where the training envs of ``segment`` write their Monitor CSVs."""
+    return run_dir / MONITOR if segment == 0 else run_dir / MONITOR / f"resume{segment}"
+
+
+def saved_timesteps(model_path: Path) -> int:
+    """The ``num_timesteps`` a Stable-Baselines3 model ``.zip`` was saved at, read from its JSON
+    ``data`` member without loading the model."""
+    try:
+        with zipfile.ZipFile(model_path) as archive:
+            return int(json.loads(archive.read("data"))["num_timesteps"])
+    except (OSError, KeyError, ValueError, zipfile.BadZipFile) as exc:
+        raise ValueError(f"{model_path} is not a Stable-Baselines3 model: {exc}") from exc
+
+
+def latest_model(run_dir: Path) -> Path:
+    """The model of ``run_dir`` saved at the most timesteps, among ``interrupted_model.zip``,
+    ``final_model.zip`` and ``checkpoints/`` (the first of these on a tie): after an
+    interruption the interrupted model, after a finished run its final model, after a crash
+    (no model saved at the end) the newest checkpoint."""
+    candidates = [path for path in (model_file(run_dir, "interrupted"), model_file(run_dir, "final")) if path.is_file()]
+    candidates += sorted((run_dir / CHECKPOINTS).glob("*_steps.zip"))
+    if not candidates:
+        raise ValueError(
+            f"{run_dir} holds no model: no interrupted_model.zip, final_model.zip or {CHECKPOINTS}/*_steps.zip"
+        )
+    return max(candidates, key=saved_timesteps)
+
+
+def replay_buffer_file(model_path: Path) -> Path:
+    """The replay buffer saved with ``model_path``: ``<name>_replay_buffer.pkl`` next to
+    ``<name>_model.zip``, SB3's ``<algo>_replay_buffer_<steps>_steps.pkl`` next to the checkpoint
+    ``<algo>_<steps>_steps.zip``."""
+    stem = model_path.stem
+    if stem.endswith("_model"):
+        return model_path.with_name(stem.removesuffix("_model") + "_replay_buffer.pkl")
+    return model_path.with_name(stem.replace("_", "_replay_buffer_", 1) + ".pkl")
