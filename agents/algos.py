@@ -3,7 +3,8 @@ config loader, the trainer, the evaluator and the CLI's ``--algo`` all read, so 
 added in one place. Each needs a ``configs/<name>.yaml``.
 
 Importing this module imports Stable-Baselines3 and torch (seconds): the CLI imports it only when
-a command needs it.
+a command needs it. The imitation methods, which train an SB3 policy by regression on an
+analytic expert's actions rather than by reinforcement, are the second map, :data:`IMITATION`.
 """
 
 from __future__ import annotations
@@ -12,3 +13,8 @@ from stable_baselines3 import PPO, SAC, TD3
 from stable_baselines3.common.base_class import BaseAlgorithm
 
 ALGOS: dict[str, type[BaseAlgorithm]] = {"ppo": PPO, "sac": SAC, "td3": TD3}
+
+IMITATION: dict[str, type[BaseAlgorithm]] = {"bc": PPO, "dagger": PPO}
+"""The imitation methods of ``rn-gym train`` (:mod:`rn_gym.agents.imitation`: behaviour cloning
+and DAgger of an analytic expert), each with the SB3 class whose actor it trains and whose stock
+``.zip`` it saves. Each needs a ``configs/<name>.yaml``."""

@@ -28,8 +28,17 @@ if TYPE_CHECKING:
     from stable_baselines3.common.base_class import BaseAlgorithm
 
 #: Keys the trainer reads itself; every other key goes to the SB3 algorithm's constructor.
-RUN_KEYS = ("n_timesteps", "n_envs", "eval_freq", "n_eval_episodes", "checkpoint_freq", "env_kwargs", "torch_threads")
-_COUNTS = tuple(key for key in RUN_KEYS if key != "env_kwargs")
+RUN_KEYS = (
+    "n_timesteps",
+    "n_envs",
+    "eval_freq",
+    "n_eval_episodes",
+    "checkpoint_freq",
+    "env_kwargs",
+    "torch_threads",
+    "curve_freq",
+)
+_COUNTS = tuple(key for key in RUN_KEYS if key not in ("env_kwargs", "curve_freq"))
 
 #: Constructor arguments the trainer sets (the run's env, --seed, --verbose, the run's tb/ folder).
 TRAINER_ARGUMENTS = ("self", "env", "seed", "verbose", "tensorboard_log", "_init_setup_model")
@@ -47,6 +56,7 @@ class TrainConfig:
     n_eval_episodes: int
     checkpoint_freq: int
     torch_threads: int
+    curve_freq: int = 0  # env steps between learning-curve points (agents/curve.py); 0: no curve
     env_kwargs: dict[str, Any] = field(default_factory=dict)
     algo_kwargs: dict[str, Any] = field(default_factory=dict)
 
@@ -61,21 +71,25 @@ class TrainConfig:
             "n_eval_episodes": self.n_eval_episodes,
             "checkpoint_freq": self.checkpoint_freq,
             "torch_threads": self.torch_threads,
+            "curve_freq": self.curve_freq,
             "env_kwargs": self.env_kwargs,
             "algo_kwargs": self.algo_kwargs,
         }
 
 
 def algo_class(algo: object) -> type[BaseAlgorithm]:
-    """The SB3 class of ``algo``, a key of :data:`rn_gym.agents.algos.ALGOS`.
+    """The SB3 class of the models a run of ``algo`` saves: ``algo``'s, a key of
+    :data:`rn_gym.agents.algos.ALGOS`, or for an imitation method (a key of
+    :data:`~rn_gym.agents.algos.IMITATION`) the class whose actor it trains.
 
-    The map is imported here, not at module level, so that the env checks of this module serve
+    The maps are imported here, not at module level, so that the env checks of this module serve
     ``rn-gym evaluate --controller`` without importing torch."""
-    from rn_gym.agents.algos import ALGOS
+    from rn_gym.agents.algos import ALGOS, IMITATION
 
-    if not isinstance(algo, str) or algo not in ALGOS:
-        raise ValueError(f"unknown algorithm {algo!r}; choose one of {list(ALGOS)}")
-    return ALGOS[algo]
+    classes = {**ALGOS, **IMITATION}
+    if not isinstance(algo, str) or algo not in classes:
+        raise ValueError(f"unknown algorithm {algo!r}; choose one of {list(classes)}")
+    return classes[algo]
 
 
 def _yaml(text: str, what: str) -> Any:
@@ -132,6 +146,9 @@ def _check_counts(run: Mapping[str, Any]) -> None:
         value = run.get(key)
         if isinstance(value, bool) or not isinstance(value, int) or value < 1:
             raise ValueError(f"{key} must be a positive integer, got {value!r}")
+    curve_freq = run.get("curve_freq", 0)
+    if isinstance(curve_freq, bool) or not isinstance(curve_freq, int) or curve_freq < 0:
+        raise ValueError(f"curve_freq must be an integer >= 0 (0: no learning curve), got {curve_freq!r}")
 
 
 def _check_hyperparameters(cls: type[BaseAlgorithm], algo_kwargs: Mapping[str, Any]) -> None:
@@ -166,6 +183,17 @@ def _check_learning_starts(cls: type[BaseAlgorithm], algo_kwargs: Mapping[str, A
         )
 
 
+def _refuse_imitation(algo: object) -> None:
+    """``ValueError`` for an imitation method: its runs have their own configuration, and no resume."""
+    from rn_gym.agents.algos import IMITATION
+
+    if isinstance(algo, str) and algo in IMITATION:
+        raise ValueError(
+            f"{algo} imitates an analytic expert (rn_gym.agents.imitation): its runs are configured by "
+            f"configs/{algo}.yaml through load_imitation_config and trained whole, so they cannot be resumed"
+        )
+
+
 def build_config(algo: str, env_id: str, values: Mapping[str, Any]) -> TrainConfig:
     """The checked configuration of ``algo`` on ``env_id`` from flat ``values``: the trainer's
     :data:`RUN_KEYS` and the algorithm's hyperparameters (see the module's docstring)."""
@@ -180,19 +208,27 @@ def build_config(algo: str, env_id: str, values: Mapping[str, Any]) -> TrainConf
     return TrainConfig(algo=algo, env_id=env_id, env_kwargs=env_kwargs, algo_kwargs=algo_kwargs, **run)
 
 
+def config_values(name: str, env_id: str, overrides: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    """The flat values of ``configs/<name>.yaml`` for ``env_id``: its ``default``, then the
+    env's entry, then ``overrides`` (the layering of every hyperparameter file)."""
+    table = yaml.safe_load(resources.files("rn_gym.configs").joinpath(f"{name}.yaml").read_text())
+    if env_id not in table:
+        known = sorted(k for k in table if k != "default")
+        raise ValueError(f"configs/{name}.yaml has no entry for {env_id!r}; known: {known}")
+    return {**table["default"], **(table[env_id] or {}), **(overrides or {})}
+
+
 def load_config(algo: str, env_id: str, overrides: dict[str, Any] | None = None) -> TrainConfig:
     """The hyperparameters of ``algo`` on ``env_id``: default, then the env's entry, then ``overrides``."""
     algo_class(algo)  # before its YAML file is looked for
-    table = yaml.safe_load(resources.files("rn_gym.configs").joinpath(f"{algo}.yaml").read_text())
-    if env_id not in table:
-        known = sorted(k for k in table if k != "default")
-        raise ValueError(f"configs/{algo}.yaml has no entry for {env_id!r}; known: {known}")
-    return build_config(algo, env_id, {**table["default"], **(table[env_id] or {}), **(overrides or {})})
+    _refuse_imitation(algo)
+    return build_config(algo, env_id, config_values(algo, env_id, overrides))
 
 
 def config_from_record(record: Mapping[str, Any], n_timesteps: int | None = None) -> TrainConfig:
     """The configuration a run's ``config.yaml`` records (:meth:`TrainConfig.as_dict`), checked
     again, with its ``n_timesteps`` replaced when one is given."""
+    _refuse_imitation(record.get("algo"))
     values = {key: record[key] for key in RUN_KEYS if key in record}
     if n_timesteps is not None:
         values["n_timesteps"] = n_timesteps

@@ -10,6 +10,8 @@ A run folder ``runs/<env>_<algo>_seed<seed>_<time>/`` holds:
 - ``tb/``: TensorBoard logs (a resume continues the same curve);
 - ``evaluations.npz`` and ``best_model.zip``: the evaluations of every invocation, in order, and
   the best evaluated model;
+- ``curve.jsonl``: the learning curve, one line per point: the run's env steps and its scores on
+  the same fixed validation episodes (appended, a resume goes on with it);
 - ``checkpoints/``: ``<algo>_<steps>_steps.zip``, with ``<algo>_replay_buffer_<steps>_steps.pkl``
   for off-policy algorithms (SAC, TD3);
 - ``final_model.zip`` at the end, ``interrupted_model.zip`` when training stopped early (a Ctrl-C
@@ -36,6 +38,7 @@ COMMAND = "command.txt"
 MONITOR = "monitor"
 CHECKPOINTS = "checkpoints"
 BEST_MODEL = "best_model.zip"
+CURVE = "curve.jsonl"
 
 
 def model_file(run_dir: Path, name: str) -> Path:

@@ -14,6 +14,7 @@ import sys
 from importlib import metadata
 from pathlib import Path
 
+import gymnasium as gym
 import numpy as np
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback, EvalCallback
@@ -23,9 +24,11 @@ from stable_baselines3.common.vec_env import VecEnv
 from tqdm import tqdm
 
 from rn_gym.agents.config import TrainConfig, algo_class, config_from_record
+from rn_gym.agents.curve import CurveCallback
 from rn_gym.agents.run_folder import (
     CHECKPOINTS,
     CONFIG,
+    CURVE,
     append_command,
     latest_model,
     model_file,
@@ -148,9 +151,11 @@ def _save(model: BaseAlgorithm, run_dir: Path, name: str) -> Path:
     return path
 
 
-def _callbacks(run_dir: Path, config: TrainConfig, eval_env: VecEnv, verbose: int) -> list[BaseCallback]:
-    """Evaluation, checkpoints (with the replay buffer), progress bar and task metrics; SB3
-    counts callback periods in calls, each of which is ``n_envs`` steps."""
+def _callbacks(
+    run_dir: Path, config: TrainConfig, eval_env: VecEnv, curve_env: gym.Env, verbose: int
+) -> list[BaseCallback]:
+    """Evaluation, learning curve, checkpoints (with the replay buffer), progress bar and task
+    metrics; SB3 counts callback periods in calls, each of which is ``n_envs`` steps."""
 
     def calls(steps: int) -> int:
         return max(steps // config.n_envs, 1)
@@ -169,6 +174,7 @@ def _callbacks(run_dir: Path, config: TrainConfig, eval_env: VecEnv, verbose: in
         ),
         ProgressBar(config.n_timesteps),
         TaskMetrics(),
+        *([CurveCallback(run_dir / CURVE, curve_env, config.curve_freq)] if config.curve_freq else []),
     ]
 
 
@@ -194,6 +200,7 @@ def _learn(model: BaseAlgorithm, run_dir: Path, config: TrainConfig, seed: int) 
         env_kwargs=config.env_kwargs,
     )
     eval_env = make_vec_env(config.env_id, 1, seed=seed + EVAL_SEED_OFFSET, env_kwargs=config.env_kwargs)
+    curve_env = gym.make(config.env_id, **config.env_kwargs)
     try:
         model.set_env(env)
         model.tensorboard_log = str(run_dir / "tb")
@@ -201,7 +208,7 @@ def _learn(model: BaseAlgorithm, run_dir: Path, config: TrainConfig, seed: int) 
             model.learn(
                 config.n_timesteps - model.num_timesteps,
                 reset_num_timesteps=segment == 0,
-                callback=_callbacks(run_dir, config, eval_env, model.verbose),
+                callback=_callbacks(run_dir, config, eval_env, curve_env, model.verbose),
             )
         except BaseException:
             path = _save(model, run_dir, "interrupted")
@@ -215,6 +222,7 @@ def _learn(model: BaseAlgorithm, run_dir: Path, config: TrainConfig, seed: int) 
     finally:
         env.close()
         eval_env.close()
+        curve_env.close()
 
 
 def train(

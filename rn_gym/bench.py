@@ -126,6 +126,17 @@ def _steps_per_second(env_id: str, seconds: float, n_workers: int) -> tuple[floa
     return single, parallel
 
 
+def _null_space_cost(env_id: str, seconds: float) -> tuple[float, float]:
+    """us per step of ``env_id`` with random actions in ``joint_velocity`` and in ``null_space``
+    mode, measured one after the other in this process (the held null-space mode re-projects the
+    action and absorbs the measured momentum at every physics substep)."""
+    costs = []
+    for mode in ("joint_velocity", "null_space"):
+        with gym.make(env_id, action_mode=mode) as env:
+            costs.append(time_per_call(_env_stepper(env), seconds))
+    return costs[0], costs[1]
+
+
 def _inspection_peak_deg() -> float:
     """Peak base deviation of ``rns_inspection`` on the paper's case through Inspect-v1 at its defaults."""
     from rn_gym.evaluation.episodes import run_policy_episode
@@ -149,8 +160,17 @@ def bench_env(args: argparse.Namespace) -> None:
     for env_id, (single, parallel) in rates.items():
         ratios = ("", "") if reference is None else (f"{single / reference[0]:.2f}", f"{parallel / reference[1]:.2f}")
         print(f"{env_id:22s} {single:9.0f} {ratios[0]:>8s} {parallel:9.0f} {ratios[1]:>8s}")
-    if reference is None:
-        print("(pip install rn-gym[bench] for the PandaReach-v3 and Pusher-v5 peers)")
+    missing = [
+        name
+        for name, module in (("PandaReach-v3", "panda_gym"), ("Pusher-v5", "mujoco"))
+        if importlib.util.find_spec(module) is None
+    ]
+    if missing:
+        print(f"(skipped {', '.join(missing)}: pip install 'rn-gym[bench]' for the peers)")
+    print(f"\n{'action mode cost':22s} {'joint_velocity':>15s} {'null_space':>11s} {'ratio':>6s}  (us per step)")
+    for env_id in ENV_IDS:
+        plain, held = _null_space_cost(env_id, args.seconds)
+        print(f"{env_id:22s} {plain:15.0f} {held:11.0f} {held / plain:6.2f}")
     print(
         f"rns_inspection on the paper's case through Inspect-v1 at these settings: peak base deviation "
         f"{_inspection_peak_deg():.4f} deg (bound {REACTIONLESS_PEAK_DEG})"

@@ -48,6 +48,7 @@ def _model_error(args: argparse.Namespace) -> None:
 def _train(args: argparse.Namespace) -> None:
     """A new run from ``configs/<algo>.yaml`` and the flags, or ``--resume`` of a run with its own
     configuration: the flags that would set another are refused, not silently ignored."""
+    from rn_gym.agents.algos import IMITATION
     from rn_gym.agents.config import load_config, parse_overrides
     from rn_gym.agents.train import resume, train
 
@@ -58,13 +59,33 @@ def _train(args: argparse.Namespace) -> None:
                 f"{' '.join(args.config_flags)} (only --timesteps may go with it, to raise the total)"
             )
         run_dir = resume(args.resume, args.timesteps, args.verbose, args.command_line)
+    elif args.algo in IMITATION:
+        run_dir = _train_imitation(args, parse_overrides(args.params))
     else:
+        if args.expert is not None or args.dataset is not None:
+            raise ValueError(f"--expert and --dataset go with an imitation method: --algo {' or '.join(IMITATION)}")
         overrides = parse_overrides(args.params)
         if args.timesteps is not None:
             overrides["n_timesteps"] = args.timesteps
         config = load_config(args.algo, args.env, overrides)
         run_dir = train(config, args.seed, args.runs, args.verbose, args.command_line)
     print(f"run saved in {run_dir}")
+
+
+def _train_imitation(args: argparse.Namespace, overrides: dict[str, Any]) -> Path:
+    """A new imitation run from ``configs/<algo>.yaml``, ``-params``, ``--expert`` and ``--dataset``."""
+    from rn_gym.agents.imitation import load_imitation_config, train_imitation
+
+    if args.timesteps is not None:
+        raise ValueError(
+            f"--timesteps does not apply to {args.algo}: its length is set by n_demos (and n_rounds, "
+            f"episodes_per_round) episodes, e.g. -params n_demos:20"
+        )
+    for key in ("expert", "dataset"):
+        if getattr(args, key) is not None:
+            overrides[key] = str(getattr(args, key))
+    config = load_imitation_config(args.algo, args.env, overrides)
+    return train_imitation(config, args.seed, args.runs, args.verbose, args.command_line)
 
 
 def _policy_and_env(args: argparse.Namespace, env_kwargs: dict[str, Any]) -> tuple[Any, str, str, dict[str, Any]]:
@@ -121,6 +142,21 @@ def _render(args: argparse.Namespace) -> None:
     print(f"wrote {args.out}")
 
 
+def _curves(args: argparse.Namespace) -> None:
+    from rn_gym.agents.curves import write_curves
+
+    curves = write_curves(args.runs, args.out)
+    for env_id, methods in curves.items():
+        for method, curve in methods.items():
+            reached = curve["env_steps_to_reach"]
+            reach = "never reached" if reached is None else f"reached at {reached:.0f} env steps"
+            print(
+                f"{env_id} {method}: {len(curve['seeds'])} seeds, 80% success {reach}, final success "
+                f"{curve['success_rate']['mean'][-1]:.0%} at {curve['env_steps'][-1]:.0f} env steps"
+            )
+    print(f"wrote {args.out / 'curves.json'} and the figures beside it")
+
+
 def _bench(args: argparse.Namespace) -> None:
     from rn_gym import bench
 
@@ -128,9 +164,10 @@ def _bench(args: argparse.Namespace) -> None:
 
 
 class _AlgoNames:
-    """The names of :data:`rn_gym.agents.algos.ALGOS` as ``--algo`` choices, imported only when
-    argparse checks or lists them: importing SB3 and torch takes seconds, which every other
-    command (and an install without the ``train`` extra) should not pay."""
+    """The names of :data:`rn_gym.agents.algos.ALGOS` and :data:`~rn_gym.agents.algos.IMITATION`
+    as ``--algo`` choices, imported only when argparse checks or lists them: importing SB3 and
+    torch takes seconds, which every other command (and an install without the ``train`` extra)
+    should not pay."""
 
     def __contains__(self, name: object) -> bool:
         return name in self._names()
@@ -141,12 +178,12 @@ class _AlgoNames:
     @staticmethod
     def _names() -> list[str]:
         try:
-            from rn_gym.agents.algos import ALGOS
+            from rn_gym.agents.algos import ALGOS, IMITATION
         except ImportError as exc:
             raise argparse.ArgumentError(
                 None, f"training needs the train extra (pip install 'rn-gym[train]'): {exc}"
             ) from exc
-        return list(ALGOS)
+        return [*ALGOS, *IMITATION]
 
 
 class _ConfigFlag(argparse.Action):
@@ -192,7 +229,11 @@ def _add_studies(sub: _Subparsers) -> None:
 
 def _add_train(sub: _Subparsers) -> None:
     train = _command(
-        sub, "train", "train a Stable-Baselines3 agent, or go on with a run (needs the train extra)", _train
+        sub,
+        "train",
+        "train a Stable-Baselines3 agent, by RL or by imitation of an analytic expert, or go on with an RL "
+        "run (needs the train extra)",
+        _train,
     )
     train.set_defaults(config_flags=[])
     train.add_argument(
@@ -201,7 +242,7 @@ def _add_train(sub: _Subparsers) -> None:
         metavar="ALGO",
         default="ppo",
         action=_ConfigFlag,
-        help="the algorithm: %(choices)s",
+        help="one of %(choices)s",
     )
     train.add_argument(
         "--env", choices=ENV_IDS, default="rn_gym/Deploy-v1", action=_ConfigFlag, help="the env to train on"
@@ -229,6 +270,20 @@ def _add_train(sub: _Subparsers) -> None:
         default=None,
         metavar="RUN",
         help="go on with this run folder from its latest model, with its own configuration",
+    )
+    train.add_argument(
+        "--expert",
+        default=None,
+        action=_ConfigFlag,
+        help="with an imitation method: the analytic controller to imitate; None: the env task's expert",
+    )
+    train.add_argument(
+        "--dataset",
+        type=Path,
+        default=None,
+        action=_ConfigFlag,
+        help="with an imitation method: expert-labelled episodes to start from (a dataset.npz, or an imitation run "
+        "folder holding one)",
     )
     train.add_argument("--runs", type=Path, default=Path("runs"), help="folder that receives new run folders")
     train.add_argument("--verbose", type=int, default=0, help="Stable-Baselines3 verbosity: 0, 1 or 2")
@@ -274,6 +329,9 @@ def _add_tools(sub: _Subparsers) -> None:
     render.add_argument("--width", type=int, default=640, help="image width (pixels)")
     render.add_argument("--height", type=int, default=480, help="image height (pixels)")
     render.add_argument("--out", type=Path, default=Path("out/robot.png"), help="output image")
+    curves = _command(sub, "curves", "learning curves of run folders, by method, over seeds", _curves)
+    curves.add_argument("runs", type=Path, nargs="+", help="run folders trained with -params curve_freq:<steps>")
+    curves.add_argument("--out", type=Path, default=Path("out/curves"), help="output folder")
     bench = _command(sub, "bench", "micro-benchmarks (figures printed, nothing asserted)", _bench)
     bench.add_argument("what", choices=["model", "env"], help="model: per-call costs; env: env steps/s")
     bench.add_argument("--seconds", type=float, default=3.0, help="time spent on each measurement")

@@ -103,7 +103,16 @@ def test_version_is_the_package_version(capsys: pytest.CaptureFixture[str]) -> N
 def test_every_flag_of_every_subcommand_has_help_and_shows_its_default() -> None:
     parser = build_parser()
     (commands,) = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
-    assert set(commands.choices) == {"analyze", "reproduce", "model-error", "train", "evaluate", "render", "bench"}
+    assert set(commands.choices) == {
+        "analyze",
+        "reproduce",
+        "model-error",
+        "train",
+        "evaluate",
+        "render",
+        "curves",
+        "bench",
+    }
     for name, sub in commands.choices.items():
         assert sub.formatter_class is argparse.ArgumentDefaultsHelpFormatter, name
         for action in sub._actions:

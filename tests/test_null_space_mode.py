@@ -27,6 +27,7 @@ from rn_gym.envs.env import null_space_joint_rates
 from rn_gym.physics.model import SpaceRobotModel
 from rn_gym.physics.params import ARM_JOINTS
 from rn_gym.physics.simulator import FreeFloatingSimulator
+from tests.readme_blocks import check_block
 
 INSPECT, DEPLOY, PTP = rn_gym.ENV_IDS
 STEPS = 60
@@ -182,3 +183,17 @@ def test_a_callable_command_is_evaluated_at_every_substep() -> None:
         assert by_call.last_command_scale == by_array.last_command_scale == pytest.approx(1.0 / 1.5)
         np.testing.assert_allclose(by_call.joint_states()[1], by_array.joint_states()[1], atol=1e-9)
         np.testing.assert_allclose(by_call.joint_states()[0], by_array.joint_states()[0], atol=1e-9)
+
+
+def test_readme_shows_these_figures() -> None:
+    """The README's table of the mode, from the same measurements as the bounds above (to 5%:
+    rounding that follows memory layout can move a chaotic episode's last digits)."""
+    rows = ["| env | actions in | model_error | worst peak (deg) | bound (deg) |", "|---|---|---|---|---|"]
+    for env_id, amplitude, model_error, bound_deg in BOUNDS_DEG:
+        peak_deg, _ = worst_peak(env_id, amplitude, model_error)
+        rows.append(
+            f"| {env_id} | [-{amplitude:g}, {amplitude:g}] | {model_error:g} | {peak_deg:.2g} | {bound_deg:g} |"
+        )
+    peak_deg, _ = worst_peak(INSPECT, 1.0, absorb_momentum=False)
+    rows.append(f"| {INSPECT}, projection alone (no momentum correction) | [-1, 1] | 0 | {peak_deg:.2g} | - |")
+    check_block("null-space-mode", "\n".join(rows), rel=0.05)

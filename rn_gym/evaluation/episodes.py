@@ -18,7 +18,14 @@ from rn_gym.envs.env import SpaceRobotEnv
 from rn_gym.progress import progress_bar
 
 EVALUATION_SEED = 1_000_000
-"""First seed of held-out evaluation episodes: far from the seeds agents train on."""
+"""First seed of held-out evaluation (test) episodes: far from the seeds agents train on."""
+
+VALIDATION_SEED = 2_000_000
+"""First seed of the validation episodes: the fixed episodes of every learning-curve point, on
+which the shipped agents are picked (the test episodes stay unseen until the final score)."""
+
+VALIDATION_EPISODES = 20
+"""Episodes per learning-curve point: the same 20 at every point of every run."""
 
 
 class Predictor(Protocol):

@@ -1,0 +1,37 @@
+# DAgger hyperparameters per env id (rl-baselines3-zoo style, as configs/ppo.yaml): `default`
+# applies to every env, an env's own entries override it, `rn-gym train --algo dagger -params
+# key:value` overrides both (--expert and --dataset set `expert` and `dataset`). Round 0 clones
+# n_demos expert episodes (with Gaussian noise demo_noise on the executed actions, the expert's
+# own recorded); each of the n_rounds rounds then runs episodes_per_round episodes of the mixture
+# policy (the expert acts with probability beta0 * decay**i in round i = 0, 1, ...), labels every
+# visited state with the expert's action and fits the actor again on the aggregate: epochs
+# passes, at most max_grad_steps minibatches of batch_size, Adam at learning_rate. policy_kwargs
+# go to PPO("MlpPolicy", ...); log_std is the saved policy's (low: a PPO fine-tune then starts
+# with little exploration noise). env_kwargs go to gym.make and are recorded in the run's
+# config.yaml: rn-gym evaluate scores the run on that same env.
+default:
+  env_kwargs: {}
+  expert: null  # null: the env task's expert (rn_gym.baselines.expert_for)
+  policy_kwargs: {net_arch: [256, 256]}
+  log_std: -3.0
+  learning_rate: 1.0e-3
+  batch_size: 256
+  epochs: 20
+  max_grad_steps: 2000
+  n_demos: 10
+  demo_noise: 0.1
+  n_rounds: 8
+  episodes_per_round: 10
+  beta0: 0.5
+  decay: 0.5
+  normalize: false  # true: fit the actor on standardized observations (folded into its first layer)
+  torch_threads: 1
+# the held null-space mode makes the base reaction impossible: the clone only tracks the camera
+rn_gym/Inspect-v1:
+  env_kwargs: {action_mode: null_space}
+# the base deviation and rate components reach tens (Deploy) to hundreds (PTP) of units of
+# the 0.05 deg tolerance, the joint terms stay within 1: standardized, they no longer dominate
+rn_gym/Deploy-v1:
+  normalize: true
+rn_gym/PTP-v1:
+  normalize: true

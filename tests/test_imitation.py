@@ -1,0 +1,179 @@
+"""Imitation of the analytic experts (rn_gym.agents.imitation): behaviour cloning and DAgger into
+stock SB3 policies, on tiny budgets."""
+
+from __future__ import annotations
+
+import copy
+import json
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch
+import yaml
+from stable_baselines3 import PPO
+
+from rn_gym.agents.imitation import (
+    DATASET,
+    Dataset,
+    Normalization,
+    actor_mean,
+    bc_loss,
+    collect_episode,
+    fit_actor,
+    fold_normalization,
+    load_imitation_config,
+)
+from rn_gym.cli import main
+from rn_gym.policies import ControllerPolicy
+
+DEPLOY = "rn_gym/Deploy-v1"
+# episodes end at 0.02 deg of base deviation: the untrained clone's episodes stay a few steps long
+SHORT = "env_kwargs:{max_base_deviation_deg: 0.02}"
+TINY = [
+    "-params",
+    "n_demos:1",
+    "n_rounds:1",
+    "episodes_per_round:1",
+    "epochs:2",
+    "policy_kwargs:{net_arch: [16]}",
+    SHORT,
+]
+
+
+def run_cli(argv: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str]:
+    try:
+        code = main(argv)
+    except SystemExit as exc:
+        code = exc.code if isinstance(exc.code, int) else 1
+    return code, capsys.readouterr().err
+
+
+@pytest.fixture(scope="module")
+def dagger_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    runs = tmp_path_factory.mktemp("runs")
+    assert main(["train", "--algo", "dagger", "--env", DEPLOY, "--runs", str(runs), "--seed", "1", *TINY]) == 0
+    (run,) = runs.iterdir()
+    return run
+
+
+def test_a_dagger_run_folder_records_its_configuration_curve_and_data(dagger_run: Path) -> None:
+    record = yaml.safe_load((dagger_run / "config.yaml").read_text())
+    assert record["algo"] == "dagger" and record["expert"] == "rns_deploy" and record["seed"] == 1
+    assert record["n_rounds"] == 1 and record["env_kwargs"] == {"max_base_deviation_deg": 0.02}
+    assert "stable-baselines3" in record["versions"]
+    assert (dagger_run / "command.txt").read_text().startswith("rn-gym train --algo dagger")
+    points = [json.loads(line) for line in (dagger_run / "curve.jsonl").read_text().splitlines()]
+    assert [p["round"] for p in points] == [0, 1]
+    assert 0 < points[0]["env_steps"] < points[1]["env_steps"]
+    assert all(p["expert_queries"] == p["env_steps"] > 0 for p in points)
+    with np.load(dagger_run / DATASET) as data:
+        assert len(data["observations"]) == len(data["actions"]) == points[-1]["env_steps"]
+        assert data["episode_starts"].sum() == 2 and list(np.unique(data["rounds"])) == [0, 1]
+        assert np.all(np.abs(data["actions"]) <= 1.0)
+
+
+def test_the_final_model_is_a_stock_ppo_zip_scored_by_evaluate(
+    dagger_run: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    for name in ("final_model.zip", "best_model.zip"):
+        model = PPO.load(dagger_run / name, device="cpu")
+        assert torch.allclose(model.policy.log_std, torch.full_like(model.policy.log_std, -3.0))
+    assert model.num_timesteps > 0  # the env steps it was trained on
+    out = tmp_path / "score.json"
+    argv = ["evaluate", "--model", str(dagger_run), "--episodes", "1", "--out", str(out)]  # its best_model.zip
+    assert main(argv) == 0
+    summary = json.loads(out.read_text())
+    assert summary["env_id"] == DEPLOY and summary["env_kwargs"] == {"max_base_deviation_deg": 0.02}
+    assert summary["mean_length"] >= 1
+
+
+def test_the_bc_loss_decreases_on_a_fixed_batch() -> None:
+    with gym.make(DEPLOY) as env:
+        model = PPO("MlpPolicy", env, policy_kwargs={"net_arch": [32]}, seed=0, device="cpu")
+        rng = np.random.default_rng(0)
+        observations = rng.uniform(-1, 1, (64, *env.observation_space.shape)).astype(np.float32)
+        actions = rng.uniform(-1, 1, (64, *env.action_space.shape)).astype(np.float32)
+    before = bc_loss(model.policy, torch.as_tensor(observations), torch.as_tensor(actions)).item()
+    optimizer = torch.optim.Adam(model.policy.parameters(), lr=1e-2)
+    losses = fit_actor(model.policy, optimizer, observations, actions, 50, 64, 50, rng)
+    after = bc_loss(model.policy, torch.as_tensor(observations), torch.as_tensor(actions)).item()
+    assert len(losses) == 50 and after < 0.5 * before
+
+
+def test_the_expert_is_asked_at_every_step_of_a_learner_rollout() -> None:
+    with gym.make(DEPLOY, max_base_deviation_deg=0.02) as env:
+        expert = ControllerPolicy.for_env("rns_deploy", env)
+
+        class Still:
+            def predict(self, obs: np.ndarray, state: object = None, episode_start: object = None, deterministic=True):
+                return np.zeros(env.action_space.shape, np.float32), state
+
+        rng = np.random.default_rng(0)
+        observations, labels = collect_episode(env, expert, Still(), 0.0, 0.0, rng, seed=5)
+        replay = [expert.predict(obs)[0] for obs in observations]  # a fresh episode: the same labels
+    assert len(observations) == len(labels) >= 1
+    assert np.allclose(labels, replay) and np.any(labels != 0)
+
+
+def test_a_dataset_round_trips_and_starts_a_bc_run(dagger_run: Path, tmp_path: Path) -> None:
+    with gym.make(DEPLOY) as env:
+        data = Dataset.load(dagger_run / DATASET, env)
+    data.save(tmp_path / DATASET)
+    with np.load(dagger_run / DATASET) as saved, np.load(tmp_path / DATASET) as again:
+        assert all(np.array_equal(saved[key], again[key]) for key in saved.files)
+    argv = ["train", "--algo", "bc", "--env", DEPLOY, "--runs", str(tmp_path / "runs"), "--dataset", str(dagger_run)]
+    assert main([*argv, "-params", "n_demos:0", "epochs:1", "policy_kwargs:{net_arch: [16]}", SHORT]) == 0
+    (run,) = (tmp_path / "runs").iterdir()
+    (point,) = [json.loads(line) for line in (run / "curve.jsonl").read_text().splitlines()]
+    assert point["env_steps"] == point["samples"] == len(data)
+
+
+@pytest.mark.parametrize(
+    ("argv", "word"),
+    [
+        (["--algo", "dagger", "--env", "rn_gym/Inspect-v1", "--expert", "rns_deploy"], "serves the deploy task"),
+        (["--algo", "bc", "-params", "n_rounds:3"], "unknown hyperparameter 'n_rounds' for bc"),
+        (["--algo", "dagger", "-params", "n_demo:3"], "did you mean n_demos"),
+        (["--algo", "dagger", "-params", "beta0:2"], "beta0"),
+        (["--algo", "dagger", "--timesteps", "100"], "--timesteps"),
+        (["--algo", "ppo", "--expert", "rns_deploy"], "--expert"),
+        (["--algo", "bc", "-params", "n_demos:0"], "nothing to imitate"),
+        (["--algo", "bc", "-params", "env_kwargs:{action_mode: residual}"], "residual"),
+        (["--algo", "bc", "--dataset", "{tmp}/nowhere.npz"], "nowhere.npz"),
+    ],
+)
+def test_a_mistake_is_one_line_and_leaves_no_folder(
+    argv: list[str], word: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    runs = tmp_path / "runs"
+    argv = ["train", "--runs", str(runs), *(a.replace("{tmp}", str(tmp_path)) for a in argv)]
+    code, err = run_cli(argv, capsys)
+    assert code == 2
+    (line,) = err.strip().splitlines()
+    assert line.startswith("rn-gym train: error: ") and word in line
+    assert not runs.exists()
+
+
+def test_an_imitation_run_is_not_resumed(dagger_run: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    code, err = run_cli(["train", "--resume", str(dagger_run)], capsys)
+    assert code == 2 and "cannot be resumed" in err
+
+
+def test_the_default_expert_is_the_tasks() -> None:
+    assert load_imitation_config("dagger", "rn_gym/PTP-v1").expert == "three_phase"
+    assert load_imitation_config("bc", "rn_gym/Inspect-v1").env_kwargs == {"action_mode": "null_space"}
+
+
+def test_the_normalization_folds_into_a_stock_policy_that_reads_raw_observations() -> None:
+    with gym.make("rn_gym/PTP-v1") as env:
+        model = PPO("MlpPolicy", env, policy_kwargs={"net_arch": [16]}, seed=0, device="cpu")
+    trainee = copy.deepcopy(model.policy)
+    observations = (np.random.default_rng(1).normal(size=(32, 35)) * 50.0).astype(np.float32)
+    normalization = Normalization.of(observations, normalize=True)
+    fold_normalization(trainee, model.policy, normalization)
+    with torch.no_grad():
+        fitted = actor_mean(trainee, torch.as_tensor(normalization(observations)))
+        folded = actor_mean(model.policy, torch.as_tensor(observations))
+    assert torch.allclose(fitted, folded, atol=1e-5)
