@@ -65,6 +65,7 @@ def aggregate(seeds: list[tuple[int, list[dict[str, Any]]]]) -> dict[str, Any]:
             "max": values.max(axis=0).tolist(),
         }
     result["env_steps_to_reach"] = steps_to_reach(seeds)
+    result["expert_queries"] = float(np.mean([points[-1].get("expert_queries", 0) for _, points in seeds]))
     return result
 
 
@@ -101,8 +102,29 @@ def plot(curves: dict[str, dict[str, Any]], env_id: str, path: Path) -> None:
     save_figures({fig: path}, dpi=110)
 
 
+def markdown_table(curves: dict[str, dict[str, Any]]) -> str:
+    """Per env and method: seeds, env steps until the mean success reaches 80%, env steps and
+    expert queries in all, and the last point's mean success and peak base deviation (the
+    validation episodes)."""
+    lines = [
+        f"| env | method | seeds | env steps to {REACHED_SUCCESS:.0%} success | env steps in all | expert queries "
+        "| final success | final peak base deviation (deg) |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for env_id, methods in curves.items():
+        for method, curve in methods.items():
+            reached = curve["env_steps_to_reach"]
+            lines.append(
+                f"| {env_id} | {method} | {', '.join(map(str, curve['seeds']))} | "
+                f"{'never' if reached is None else f'{reached:,.0f}'} | {curve['env_steps'][-1]:,.0f} | "
+                f"{curve['expert_queries']:,.0f} | {curve['success_rate']['mean'][-1]:.0%} | "
+                f"{curve['mean_peak_base_deviation_deg']['mean'][-1]:.2g} |"
+            )
+    return "\n".join(lines)
+
+
 def write_curves(run_dirs: list[Path], out: Path) -> dict[str, dict[str, Any]]:
-    """The curves of ``run_dirs`` into ``out`` (``curves.json`` and one figure per env)."""
+    """The curves of ``run_dirs`` into ``out`` (``curves.json``, ``curves.md`` and one figure per env)."""
     runs = load_runs(run_dirs)
     out.mkdir(parents=True, exist_ok=True)
     by_env: dict[str, dict[str, Any]] = defaultdict(dict)
@@ -111,4 +133,5 @@ def write_curves(run_dirs: list[Path], out: Path) -> dict[str, dict[str, Any]]:
     for env_id, curves in by_env.items():
         plot(curves, env_id, out / f"{env_id.split('/')[-1]}_curves.png")
     (out / "curves.json").write_text(json.dumps(by_env, indent=1))
+    (out / "curves.md").write_text(markdown_table(by_env) + "\n")
     return dict(by_env)

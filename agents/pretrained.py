@@ -3,7 +3,7 @@
 
 Each lives in ``agents/pretrained/<name>/`` (installed as package data of ``rn_gym.agents``) as a
 small run folder: ``config.yaml`` (algorithm, env id, env kwargs with the action mode, seed),
-``final_model.zip`` (a stock SB3 zip: ``PPO.load`` opens it without ``custom_objects``) and
+``model.zip`` (a stock SB3 zip: ``PPO.load`` opens it without ``custom_objects``) and
 ``evaluation.json`` (its scores, how it was picked). Which run became which agent, and on what
 validation figures, is in the README.
 """
@@ -24,7 +24,7 @@ if TYPE_CHECKING:
 
 PREFIX = "pretrained:"
 """How ``rn-gym evaluate --model`` names a shipped agent."""
-MODEL_FILE = "final_model.zip"
+MODEL_FILE = "model.zip"
 
 
 def pretrained_root() -> Path:

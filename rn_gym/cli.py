@@ -96,9 +96,11 @@ def _policy_and_env(args: argparse.Namespace, env_kwargs: dict[str, Any]) -> tup
             raise ValueError("--controller needs --env, an env of the controller's task")
         return args.controller, args.controller, args.env, env_kwargs
     from rn_gym.agents.evaluate import load_agent
+    from rn_gym.agents.pretrained import PREFIX, resolve_model
 
-    agent = load_agent(args.model)
-    return agent.model, str(agent.path), args.env or agent.env_id, {**agent.env_kwargs, **env_kwargs}
+    agent = load_agent(resolve_model(args.model))
+    name = args.model if args.model.startswith(PREFIX) else str(agent.path)
+    return agent.model, name, args.env or agent.env_id, {**agent.env_kwargs, **env_kwargs}
 
 
 def _evaluate(args: argparse.Namespace) -> None:
@@ -293,7 +295,9 @@ def _add_evaluate(sub: _Subparsers) -> None:
     evaluate = _command(sub, "evaluate", "score a trained agent or an analytic controller on an env", _evaluate)
     policy = evaluate.add_mutually_exclusive_group(required=True)
     policy.add_argument(
-        "--model", type=Path, help="a run folder (its best model, else its latest) or a model .zip in one"
+        "--model",
+        help="a run folder (its best model, else its latest), a model .zip in one, or a shipped agent "
+        "pretrained:<name> (inspect, deploy, ptp, ...)",
     )
     policy.add_argument("--controller", help="an analytic controller of rn_gym.baselines.CONTROLLERS")
     evaluate.add_argument(

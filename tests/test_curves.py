@@ -80,3 +80,12 @@ def test_aggregate_is_the_mean_and_spread_over_seeds() -> None:
 def test_a_folder_without_a_curve_is_refused(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["curves", str(tmp_path), "--out", str(tmp_path / "out")]) == 2
     assert "has no curve.jsonl" in capsys.readouterr().err
+
+
+def test_readme_shows_the_committed_learning_results(tmp_path: Path) -> None:
+    """The README's table is `rn-gym curves` on the committed run summaries."""
+    from rn_gym.agents.curves import markdown_table, write_curves
+    from tests.readme_blocks import check_block
+
+    runs = sorted((Path(__file__).resolve().parents[1] / "docs/results/runs").iterdir())
+    check_block("learning", markdown_table(write_curves(runs, tmp_path)))

@@ -80,3 +80,14 @@ def agents_table(results: dict) -> str:
 
 def test_readme_shows_the_learned_agents_results() -> None:
     check_block("agents", agents_table(json.loads((ROOT / "docs/results/agents.json").read_text())))
+
+
+def saved_output(name: str) -> str:
+    return "```\n" + (ROOT / f"docs/results/{name}.txt").read_text().strip() + "\n```"
+
+
+def test_readme_shows_the_saved_benchmark_outputs() -> None:
+    """The bench blocks are `rn-gym bench` outputs saved under docs/results/ (machine figures: the
+    files are the record, the README shows them as they are)."""
+    check_block("bench-model", saved_output("bench_model"))
+    check_block("bench-env", saved_output("bench_env"))
