@@ -13,20 +13,10 @@ from rn_gym.agents.curve import read_curve
 from rn_gym.agents.curves import aggregate, steps_to_reach
 from rn_gym.agents.train import train
 from rn_gym.cli import main
+from tests.test_agents import TINY as AGENTS_TINY
 
 # episodes that end at once (any base motion above 1e-6 deg), so 20 validation episodes are cheap
-TINY = {
-    "n_timesteps": 256,
-    "n_envs": 2,
-    "n_steps": 64,
-    "batch_size": 32,
-    "n_epochs": 1,
-    "eval_freq": 128,
-    "n_eval_episodes": 1,
-    "checkpoint_freq": 128,
-    "curve_freq": 128,
-    "env_kwargs": {"max_base_deviation_deg": 1e-6},
-}
+TINY = {**AGENTS_TINY, "curve_freq": 128, "env_kwargs": {"max_base_deviation_deg": 1e-6}}
 
 
 @pytest.fixture(scope="module")

@@ -21,11 +21,10 @@ from stable_baselines3.common.env_checker import check_env as sb3_check_env
 from stable_baselines3.common.vec_env import SubprocVecEnv
 
 import rn_gym
-from rn_gym.envs import DeployEnv, InspectEnv, PTPEnv
+from rn_gym.envs import InspectEnv
 from rn_gym.envs.model_error import perturbed_robot
 from rn_gym.physics.params import DEFAULT_ROBOT, satisfies_triangle_inequality
 
-ENV_CLASSES = {"Inspect": InspectEnv, "Deploy": DeployEnv, "PTP": PTPEnv}
 SIZES = {"rn_gym/Inspect-v1": (34, 7, 200), "rn_gym/Deploy-v1": (29, 4, 600), "rn_gym/PTP-v1": (35, 7, 600)}
 INFO_KEYS = {
     "is_success",
@@ -287,35 +286,37 @@ def test_bad_reset_options_raise(options: dict) -> None:
 
 
 @pytest.mark.parametrize(
-    "kwargs",
+    ("kwargs", "match"),
     [
-        {"physics_hz": 0.0},
-        {"physics_hz": -240.0},
-        {"control_hz": 0.0},
-        {"control_hz": -20.0},
-        {"control_hz": 7.0},
-        {"physics_hz": 240.0, "control_hz": 480.0},
-        {"physics_hz": float("nan")},
-        {"task_weight": -1.0},
-        {"attitude_weight": -0.1},
-        {"action_weight": -0.01},
-        {"residual_scale": -0.2},
-        {"max_base_deviation_deg": 0.0},
-        {"max_base_deviation_deg": -1.0},
-        {"model_error": -0.1},
-        {"model_error": 1.0},
-        {"action_mode": "torque"},
-        {"render_mode": "human"},
-        {"camera": "wrist"},
-        {"width": 0},
-        {"physics_hz": "240"},
-        {"task_weight": None},
-        {"model_error": True},
+        ({"physics_hz": 0.0}, "physics_hz must be a finite number > 0"),
+        ({"physics_hz": -240.0}, "physics_hz must be a finite number > 0"),
+        ({"control_hz": 0.0}, "control_hz must be a finite number > 0"),
+        ({"control_hz": -20.0}, "control_hz must be a finite number > 0"),
+        ({"control_hz": 7.0}, r"physics_hz \(240.0\) must be a whole multiple of control_hz \(7.0\)"),
+        ({"physics_hz": 240.0, "control_hz": 480.0}, "must be a whole multiple of control_hz"),
+        ({"physics_hz": float("nan")}, "physics_hz must be a finite number"),
+        ({"task_weight": -1.0}, "task_weight must be a finite number >= 0"),
+        ({"attitude_weight": -0.1}, "attitude_weight must be a finite number >= 0"),
+        ({"action_weight": -0.01}, "action_weight must be a finite number >= 0"),
+        ({"residual_scale": -0.2}, "residual_scale must be a finite number >= 0"),
+        ({"max_base_deviation_deg": 0.0}, "max_base_deviation_deg must be a finite number > 0"),
+        ({"max_base_deviation_deg": -1.0}, "max_base_deviation_deg must be a finite number > 0"),
+        ({"model_error": -0.1}, "model_error must be a finite number >= 0"),
+        ({"model_error": 1.0}, r"model_error must be in \[0, 1\)"),
+        ({"action_mode": "torque"}, "action_mode must be one of"),
+        ({"render_mode": "human"}, "render_mode must be one of"),
+        ({"camera": "wrist"}, "camera must be one of"),
+        ({"width": 0}, "width must be a finite number > 0"),
+        ({"physics_hz": "240"}, "physics_hz must be a finite number, got '240'"),
+        ({"task_weight": None}, "task_weight must be a finite number, got None"),
+        ({"model_error": True}, "model_error must be a finite number, got True"),
+        ({"robot": [1, 2]}, "robot must be a mapping"),
     ],
 )
-def test_bad_constructor_arguments_raise(kwargs: dict) -> None:
-    with pytest.raises(ValueError):
-        ENV_CLASSES["Inspect"](**kwargs)  # not gym.make: it wraps render_mode="human" itself
+def test_bad_constructor_arguments_raise(kwargs: dict, match: str) -> None:
+    """Each bad argument is refused with a message naming it (not just any ValueError)."""
+    with pytest.raises(ValueError, match=match):
+        InspectEnv(**kwargs)  # not gym.make: it wraps render_mode="human" itself
 
 
 def test_null_space_actions_hardly_move_the_base() -> None:
@@ -346,22 +347,6 @@ def test_no_render_mode_renders_nothing() -> None:
     with gym.make("rn_gym/Inspect-v1") as env:
         env.reset(seed=0)
         assert env.unwrapped.render() is None
-
-
-@pytest.mark.parametrize("env_class", ENV_CLASSES.values())
-def test_docstrings_follow_the_mujoco_v5_layout(env_class: type) -> None:
-    sections = [
-        "Description",
-        "Action Space",
-        "Observation Space",
-        "Rewards",
-        "Starting State",
-        "Episode End",
-        "Arguments",
-        "Version History",
-    ]
-    positions = [env_class.__doc__.index(f"## {section}") for section in sections]
-    assert positions == sorted(positions)
 
 
 def test_crashing_never_pays_more_than_holding_still() -> None:

@@ -27,6 +27,7 @@ from rn_gym.agents.imitation import (
 )
 from rn_gym.cli import main
 from rn_gym.policies import ControllerPolicy
+from tests.test_cli import run_cli
 
 DEPLOY = "rn_gym/Deploy-v1"
 # episodes end at 0.02 deg of base deviation: the untrained clone's episodes stay a few steps long
@@ -40,14 +41,6 @@ TINY = [
     "policy_kwargs:{net_arch: [16]}",
     SHORT,
 ]
-
-
-def run_cli(argv: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str]:
-    try:
-        code = main(argv)
-    except SystemExit as exc:
-        code = exc.code if isinstance(exc.code, int) else 1
-    return code, capsys.readouterr().err
 
 
 @pytest.fixture(scope="module")
