@@ -10,6 +10,7 @@ A run folder ``runs/<env>_<algo>_seed<seed>_<time>/`` holds:
 - ``tb/``: TensorBoard logs (a resume continues the same curve);
 - ``evaluations.npz`` and ``best_model.zip``: the evaluations of every invocation, in order, and
   the best evaluated model;
+- ``dataset.npz`` (imitation runs): the aggregated observations and expert actions;
 - ``curve.jsonl``: the learning curve, one line per point: the run's env steps and its scores on
   the same fixed validation episodes (appended, a resume goes on with it);
 - ``checkpoints/``: ``<algo>_<steps>_steps.zip``, with ``<algo>_replay_buffer_<steps>_steps.pkl``
