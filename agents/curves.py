@@ -96,7 +96,8 @@ def plot(curves: dict[str, dict[str, Any]], env_id: str, path: Path) -> None:
         for ax, (metric, label, scale) in zip(axes, PANELS, strict=True):
             line = ax.plot(x, curve[metric]["mean"], label=f"{method}, {len(curve['seeds'])} seeds")[0]
             ax.fill_between(x, curve[metric]["min"], curve[metric]["max"], color=line.get_color(), alpha=0.2)
-            ax.set(xlabel="env steps", ylabel=label, yscale=scale)
+            ax.set(xlabel="env steps (log beyond 1,000)", ylabel=label, yscale=scale)
+            ax.set_xscale("symlog", linthresh=1000)
     axes[0].legend(fontsize=7)
     fig.suptitle(f"{env_id}: mean over seeds, band from the worst to the best seed")
     save_figures({fig: path}, dpi=110)
