@@ -298,3 +298,18 @@ def test_subproc_workers_draw_different_episodes_and_reruns_reproduce() -> None:
     size = (len(first) - 2) // 2
     assert not np.array_equal(first[:size], first[size : 2 * size])  # the two workers' starts differ
     assert first[-2] != first[-1]  # and so do their perturbed robots
+
+
+def test_a_failure_ending_charges_full_cost_even_when_the_task_was_going_well() -> None:
+    """Inspect's task cost is near 0 at its start; a failure ending there (the base beyond a tiny
+    max_base_deviation_deg) still charges every remaining step the full cost 1, not that cost."""
+    with gym.make("rn_gym/Inspect-v1", max_base_deviation_deg=1e-4, **WEIGHTS) as env:
+        env.reset(seed=0, options=PAPER)
+        raw = Raw(env)
+        start = {"tool_rotation": raw.tool()[1]}
+        action = np.zeros(7, np.float32)
+        action[0] = 0.1
+        _, _, terminated, _, info = env.step(action)
+        cost, _ = task_cost_and_error(env, raw, start)
+    assert terminated and not info["collision"] and cost < 0.01
+    assert info["reward_task"] == pytest.approx(-0.7 * (cost + 199 * 1.0), rel=1e-7)  # 200 steps at 20 Hz
