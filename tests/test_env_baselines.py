@@ -108,13 +108,6 @@ def test_conventional_inspection_fails_the_attitude_gate(paper_runs: dict) -> No
     assert not run.success
 
 
-@pytest.mark.parametrize(("env_id", "name"), EXPERTS)
-def test_reactionless_controllers_succeed_on_random_episodes(env_id: str, name: str) -> None:
-    with gym.make(env_id) as env:
-        result = evaluate(ControllerPolicy.for_env(name, env), env, 2 if name == "three_phase" else 4, seed=100)
-    assert result.success_rate == 1.0
-
-
 def test_sb3_evaluate_policy_scores_a_controller_as_our_evaluator_does() -> None:
     """SB3's evaluate_policy on two envs seeded 7 and 8 (one episode each) gives the returns and
     lengths of our evaluator's episodes seeded 7 and 8."""
@@ -149,9 +142,11 @@ def test_evaluate_refuses_zero_episodes() -> None:
 
 
 @pytest.mark.parametrize(("env_id", "name"), EXPERTS)
-def test_reactionless_controllers_succeed_on_20_random_episodes(env_id: str, name: str) -> None:
+def test_reactionless_controllers_succeed_on_random_episodes(env_id: str, name: str) -> None:
+    """Each task's expert succeeds on every random episode: 20 on Inspect and Deploy, 10 on PTP
+    (30 s episodes; the shipped-agents table has the experts on 50 test episodes)."""
     with gym.make(env_id) as env:
-        result = evaluate(ControllerPolicy.for_env(name, env), env, 20, seed=100)
+        result = evaluate(ControllerPolicy.for_env(name, env), env, 10 if name == "three_phase" else 20, seed=100)
     assert result.success_rate == 1.0
 
 
