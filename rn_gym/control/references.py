@@ -13,21 +13,15 @@ import numpy as np
 
 from rn_gym.control.control_input import ControlInput
 from rn_gym.control.time_scaling import quintic
+from rn_gym.physics.robot_state import RobotState
 from rn_gym.physics.rotations import axis_angle_matrix, rotation_vector
 
 
 class Reference(Protocol):
     """The task's side of an episode."""
 
-    def control_input(
-        self,
-        t: float,
-        q: np.ndarray,
-        qdot: np.ndarray,
-        base_rotation_world: np.ndarray,
-        tool_rotation_world: np.ndarray,
-    ) -> ControlInput:
-        """What the controller may read at time ``t``."""
+    def control_input(self, state: RobotState) -> ControlInput:
+        """What the controller may read at the robot's ``state``."""
 
     def task_error_deg(self, t: float, q: np.ndarray, tool_rotation_world: np.ndarray) -> float:
         """The task error at time ``t`` (deg); NaN when the task has none."""
@@ -56,20 +50,14 @@ class AttitudeReference:
         """Rotation vector (rad, world) taking the tool's attitude to the reference."""
         return rotation_vector(self.rotation_world(t) @ tool_rotation_world.T)
 
-    def control_input(
-        self,
-        t: float,
-        q: np.ndarray,
-        qdot: np.ndarray,
-        base_rotation_world: np.ndarray,
-        tool_rotation_world: np.ndarray,
-    ) -> ControlInput:
+    def control_input(self, state: RobotState) -> ControlInput:
+        to_base = state.base_rotation_world.T
         return ControlInput(
-            t,
-            q,
-            qdot,
-            orientation_error_base=base_rotation_world.T @ self.error_world(t, tool_rotation_world),
-            angular_velocity_ref_base=base_rotation_world.T @ self.angular_velocity_world(t),
+            state.t,
+            state.q,
+            state.qdot,
+            orientation_error_base=to_base @ self.error_world(state.t, state.tool_rotation_world),
+            angular_velocity_ref_base=to_base @ self.angular_velocity_world(state.t),
         )
 
     def task_error_deg(self, t: float, q: np.ndarray, tool_rotation_world: np.ndarray) -> float:
@@ -82,15 +70,8 @@ class GoalReference:
 
     q_goal: np.ndarray
 
-    def control_input(
-        self,
-        t: float,
-        q: np.ndarray,
-        qdot: np.ndarray,
-        base_rotation_world: np.ndarray,
-        tool_rotation_world: np.ndarray,
-    ) -> ControlInput:
-        return ControlInput(t, q, qdot, q_goal=self.q_goal)
+    def control_input(self, state: RobotState) -> ControlInput:
+        return ControlInput(state.t, state.q, state.qdot, q_goal=self.q_goal)
 
     def task_error_deg(self, t: float, q: np.ndarray, tool_rotation_world: np.ndarray) -> float:
         return float(np.degrees(np.max(np.abs(q - self.q_goal))))
@@ -99,15 +80,8 @@ class GoalReference:
 class FreeReference:
     """Deployment (paper 4.2): no reference; the path is the controller's own."""
 
-    def control_input(
-        self,
-        t: float,
-        q: np.ndarray,
-        qdot: np.ndarray,
-        base_rotation_world: np.ndarray,
-        tool_rotation_world: np.ndarray,
-    ) -> ControlInput:
-        return ControlInput(t, q, qdot)
+    def control_input(self, state: RobotState) -> ControlInput:
+        return ControlInput(state.t, state.q, state.qdot)
 
     def task_error_deg(self, t: float, q: np.ndarray, tool_rotation_world: np.ndarray) -> float:
         return float("nan")

@@ -104,6 +104,4 @@ class Task(ABC):
         """What an analytic controller may read at ``state``: the reference of :meth:`begin`."""
         if self.reference is None:
             raise RuntimeError("the task has no reference before begin()")
-        return self.reference.control_input(
-            state.t, state.q, state.qdot, state.base_rotation_world, state.tool_rotation_world
-        )
+        return self.reference.control_input(state)

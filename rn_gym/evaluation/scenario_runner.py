@@ -76,9 +76,7 @@ def run_scenario(
         recording.sample(sim, reference, state)
         if k == n_steps:
             break
-        inp = reference.control_input(
-            state.t, state.q, state.qdot, state.base_rotation_world, state.tool_rotation_world
-        )
+        inp = reference.control_input(state)
         if k == 0:
             controller.reset(inp)
         qdot_cmd = controller.command(inp)
