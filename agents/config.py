@@ -27,6 +27,9 @@ import yaml
 if TYPE_CHECKING:
     from stable_baselines3.common.base_class import BaseAlgorithm
 
+#: Keys of an expert-started run (:mod:`rn_gym.agents.expert_start`), optional.
+START_KEYS = ("init", "init_log_std", "init_episodes", "critic_warmup_steps", "demos")
+
 #: Keys the trainer reads itself; every other key goes to the SB3 algorithm's constructor.
 RUN_KEYS = (
     "n_timesteps",
@@ -37,8 +40,9 @@ RUN_KEYS = (
     "env_kwargs",
     "torch_threads",
     "curve_freq",
+    *START_KEYS,
 )
-_COUNTS = tuple(key for key in RUN_KEYS if key not in ("env_kwargs", "curve_freq"))
+_COUNTS = tuple(key for key in RUN_KEYS if key not in ("env_kwargs", "curve_freq", *START_KEYS))
 
 #: Constructor arguments the trainer sets (the run's env, --seed, --verbose, the run's tb/ folder).
 TRAINER_ARGUMENTS = ("self", "env", "seed", "verbose", "tensorboard_log", "_init_setup_model")
@@ -57,6 +61,11 @@ class TrainConfig:
     checkpoint_freq: int
     torch_threads: int
     curve_freq: int = 0  # env steps between learning-curve points (agents/curve.py); 0: no curve
+    init: str | None = None  # the run whose policy this one starts from (--init)
+    init_log_std: float = -3.0  # the started policy's log standard deviation
+    init_episodes: int = 20  # episodes of the source that SAC's or TD3's actor is fitted on
+    critic_warmup_steps: int = 0  # env steps with the actor held still
+    demos: str | None = None  # a Minari dataset preloaded in the replay buffer (--demos)
     env_kwargs: dict[str, Any] = field(default_factory=dict)
     algo_kwargs: dict[str, Any] = field(default_factory=dict)
 
@@ -72,6 +81,7 @@ class TrainConfig:
             "checkpoint_freq": self.checkpoint_freq,
             "torch_threads": self.torch_threads,
             "curve_freq": self.curve_freq,
+            **{key: getattr(self, key) for key in START_KEYS},
             "env_kwargs": self.env_kwargs,
             "algo_kwargs": self.algo_kwargs,
         }
@@ -151,6 +161,23 @@ def _check_counts(run: Mapping[str, Any]) -> None:
         raise ValueError(f"curve_freq must be an integer >= 0 (0: no learning curve), got {curve_freq!r}")
 
 
+def _check_start(cls: type[BaseAlgorithm], run: Mapping[str, Any]) -> None:
+    """The expert-start keys: sources given as strings, counts and the noise level in range,
+    ``demos`` only for an algorithm with a replay buffer."""
+    for key in ("init", "demos"):
+        if run.get(key) is not None and not isinstance(run[key], str):
+            raise ValueError(f"{key} must name a run, a model or a dataset, got {run[key]!r}")
+    log_std = run.get("init_log_std", -3.0)
+    if isinstance(log_std, bool) or not isinstance(log_std, int | float) or not -20.0 <= log_std <= 2.0:
+        raise ValueError(f"init_log_std must be a number in [-20, 2], got {log_std!r}")
+    for key, low in (("init_episodes", 1), ("critic_warmup_steps", 0)):
+        value = run.get(key, low)
+        if isinstance(value, bool) or not isinstance(value, int) or value < low:
+            raise ValueError(f"{key} must be an integer >= {low}, got {value!r}")
+    if run.get("demos") is not None and "replay_buffer_class" not in inspect.signature(cls.__init__).parameters:
+        raise ValueError(f"--demos fills a replay buffer: {cls.__name__} has none (use sac or td3)")
+
+
 def _check_hyperparameters(cls: type[BaseAlgorithm], algo_kwargs: Mapping[str, Any]) -> None:
     """Every key an argument of ``cls``'s constructor that the trainer does not set: a misspelt
     name would otherwise reach SB3 as a ``TypeError`` after the run folder exists."""
@@ -201,6 +228,7 @@ def build_config(algo: str, env_id: str, values: Mapping[str, Any]) -> TrainConf
     algo_kwargs = dict(values)
     run = {key: algo_kwargs.pop(key) for key in RUN_KEYS if key in algo_kwargs}
     _check_counts(run)
+    _check_start(cls, run)
     env_kwargs = check_env_kwargs(run.pop("env_kwargs", None), "env_kwargs")
     _check_hyperparameters(cls, algo_kwargs)
     _check_learning_starts(cls, algo_kwargs, run["n_timesteps"])

@@ -40,7 +40,6 @@ from __future__ import annotations
 import copy
 import dataclasses
 import difflib
-import itertools
 import math
 import sys
 from collections.abc import Callable, Mapping
@@ -58,6 +57,8 @@ from stable_baselines3.common.torch_layers import FlattenExtractor
 from rn_gym.agents.algos import IMITATION
 from rn_gym.agents.config import check_env_kwargs, config_values, make_env
 from rn_gym.agents.curve import append_point, curve_point
+from rn_gym.agents.dataset import DATASET, Dataset, collect_episode
+from rn_gym.agents.demos import check_dataset_source, load_dataset
 from rn_gym.agents.run_folder import BEST_MODEL, CURVE, append_command, model_file, new_run_dir, write_record
 from rn_gym.agents.train import _versions
 from rn_gym.baselines import check_controller_task, expert_for
@@ -69,12 +70,10 @@ from rn_gym.progress import progress_bar
 if TYPE_CHECKING:
     from rn_gym.agents.config import TrainConfig
 
-DATASET = "dataset.npz"
-"""The aggregated dataset of an imitation run, in its run folder."""
-
 DEMO_KEYS = (
     "env_kwargs",
     "expert",
+    "expert_options",
     "dataset",
     "policy_kwargs",
     "log_std",
@@ -90,6 +89,9 @@ DEMO_KEYS = (
 """The keys of ``bc``; ``dagger`` adds :data:`ROUND_KEYS`."""
 
 ROUND_KEYS = ("n_rounds", "episodes_per_round", "beta0", "decay")
+
+OPTIONAL_KEYS = ("expert", "expert_options", "dataset")
+"""Keys a configuration may leave out (the task's expert with its defaults; no dataset)."""
 
 
 def _integer(low: int) -> tuple[str, Callable[[Any], bool]]:
@@ -148,6 +150,7 @@ class ImitationConfig:
     beta0: float = 0.0
     decay: float = 0.0
     dataset: str | None = None
+    expert_options: dict[str, Any] = field(default_factory=dict)
     env_kwargs: dict[str, Any] = field(default_factory=dict)
     policy_kwargs: dict[str, Any] = field(default_factory=dict)
 
@@ -173,7 +176,7 @@ def _check_keys(algo: str, values: Mapping[str, Any]) -> None:
             close = difflib.get_close_matches(key, keys, n=3)
             hint = f"did you mean {' or '.join(close)}?" if close else f"{algo} takes {list(keys)}"
             raise ValueError(f"unknown hyperparameter {key!r} for {algo}; {hint}")
-    missing = [key for key in keys if key not in values and key not in ("expert", "dataset")]
+    missing = [key for key in keys if key not in values and key not in OPTIONAL_KEYS]
     if missing:
         raise ValueError(f"configs/{algo}.yaml gives no {', '.join(missing)}")
     for key in keys:
@@ -202,6 +205,23 @@ def _check_expert(expert: object, env_id: str) -> str:
     return expert
 
 
+def _check_expert_options(value: object, expert: str, env_id: str) -> dict[str, Any]:
+    """The expert's constructor options (e.g. ``{duration: 27.0}`` for a path tracker that plans
+    to arrive early); ``ValueError`` unless the expert accepts them."""
+    if value is None:
+        return {}
+    if not isinstance(value, Mapping) or not all(isinstance(key, str) for key in value):
+        raise ValueError(f"expert_options must be a mapping such as {{duration: 27.0}}, got {value!r}")
+    env = make_env(env_id, {})
+    try:
+        ControllerPolicy.for_env(expert, env, **value).make_controller()
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"expert {expert} refused expert_options {dict(value)}: {exc}") from exc
+    finally:
+        env.close()
+    return dict(value)
+
+
 def _check_env(env_id: str, env_kwargs: dict[str, Any], dataset: str | None) -> None:
     """The env accepts ``env_kwargs``, its actions are joint rates the expert can give, and a
     dataset to start from fits its spaces."""
@@ -213,7 +233,7 @@ def _check_env(env_id: str, env_kwargs: dict[str, Any], dataset: str | None) -> 
     env = make_env(env_id, env_kwargs)
     try:
         if dataset is not None:
-            Dataset.load(Path(dataset), env)
+            load_dataset(dataset, env)
     finally:
         env.close()
 
@@ -227,9 +247,10 @@ def build_imitation_config(algo: str, env_id: str, values: Mapping[str, Any]) ->
     env_kwargs = check_env_kwargs(values.pop("env_kwargs", None), "env_kwargs")
     policy_kwargs = _check_policy_kwargs(values.pop("policy_kwargs", None))
     expert = _check_expert(values.pop("expert", None), env_id)
+    expert_options = _check_expert_options(values.pop("expert_options", None), expert, env_id)
     dataset = values.pop("dataset", None)
     if dataset is not None:
-        dataset = str(dataset_file(Path(str(dataset))).resolve())
+        dataset = check_dataset_source(str(dataset))
     if values["n_demos"] == 0 and dataset is None:
         raise ValueError("n_demos is 0 and no --dataset is given: there is nothing to imitate")
     _check_env(env_id, env_kwargs, dataset)
@@ -237,6 +258,7 @@ def build_imitation_config(algo: str, env_id: str, values: Mapping[str, Any]) ->
         algo=algo,
         env_id=env_id,
         expert=expert,
+        expert_options=expert_options,
         dataset=dataset,
         env_kwargs=env_kwargs,
         policy_kwargs=policy_kwargs,
@@ -251,70 +273,6 @@ def load_imitation_config(algo: str, env_id: str, overrides: Mapping[str, Any] |
     if algo not in IMITATION:
         raise ValueError(f"unknown imitation method {algo!r}; choose one of {list(IMITATION)}")
     return build_imitation_config(algo, env_id, config_values(algo, env_id, overrides))
-
-
-# ---------------------------------------------------------------------- the dataset
-
-
-def dataset_file(path: Path) -> Path:
-    """``path``'s dataset: the file itself, or the ``dataset.npz`` of a run folder."""
-    file = path / DATASET if path.is_dir() else path
-    if not file.is_file():
-        raise ValueError(f"no dataset {file}: give a {DATASET} or a run folder of an imitation run")
-    return file
-
-
-@dataclass
-class Dataset:
-    """Expert-labelled episodes: the observations visited and the expert's action at each."""
-
-    observations: list[np.ndarray] = field(default_factory=list)
-    actions: list[np.ndarray] = field(default_factory=list)
-    rounds: list[int] = field(default_factory=list)
-
-    def __len__(self) -> int:
-        return sum(len(obs) for obs in self.observations)
-
-    def add(self, observations: np.ndarray, actions: np.ndarray, round_index: int) -> None:
-        self.observations.append(np.asarray(observations, np.float32))
-        self.actions.append(np.asarray(actions, np.float32))
-        self.rounds.append(round_index)
-
-    def arrays(self) -> tuple[np.ndarray, np.ndarray]:
-        """Every observation and its expert action, stacked."""
-        return np.concatenate(self.observations), np.concatenate(self.actions)
-
-    def save(self, path: Path) -> None:
-        observations, actions = self.arrays()
-        starts = np.zeros(len(observations), bool)
-        starts[np.cumsum([0, *(len(obs) for obs in self.observations[:-1])])] = True
-        rounds = np.concatenate(
-            [np.full(len(obs), r, np.int16) for obs, r in zip(self.observations, self.rounds, strict=True)]
-        )
-        np.savez_compressed(path, observations=observations, actions=actions, episode_starts=starts, rounds=rounds)
-
-    @classmethod
-    def load(cls, path: Path, env: gym.Env) -> Dataset:
-        """The dataset saved at ``path``; ``ValueError`` unless it holds observations and actions
-        of ``env``'s shapes."""
-        try:
-            with np.load(path) as saved:
-                observations, actions, starts = saved["observations"], saved["actions"], saved["episode_starts"]
-                rounds = saved["rounds"] if "rounds" in saved else np.zeros(len(observations), np.int16)
-        except (OSError, KeyError, ValueError) as exc:
-            raise ValueError(f"{path} is not a dataset of an imitation run: {exc}") from exc
-        shapes = observations.shape[1:], actions.shape[1:]
-        if shapes != (env.observation_space.shape, env.action_space.shape) or len(observations) != len(actions):
-            raise ValueError(
-                f"{path} holds observations of shape {shapes[0]} and actions of shape {shapes[1]}, but "
-                f"{getattr(env.spec, 'id', 'the env')} observes {env.observation_space.shape} and acts in "
-                f"{env.action_space.shape}"
-            )
-        dataset = cls()
-        bounds = [*np.flatnonzero(starts), len(observations)]
-        for begin, end in itertools.pairwise(bounds):
-            dataset.add(observations[begin:end], actions[begin:end], int(rounds[begin]))
-        return dataset
 
 
 # ---------------------------------------------------------------------- the regression
@@ -427,36 +385,6 @@ class Counts:
     expert_queries: int = 0
 
 
-def collect_episode(
-    env: gym.Env,
-    expert: ControllerPolicy,
-    learner: Predictor | None,
-    beta: float,
-    noise: float,
-    rng: np.random.Generator,
-    seed: int | None = None,
-) -> tuple[np.ndarray, np.ndarray]:
-    """One episode and the expert's action at each of its observations.
-
-    At each step the expert acts with probability ``beta`` (always when ``learner`` is ``None``),
-    with Gaussian noise of standard deviation ``noise`` added to what is executed; otherwise the
-    learner acts (deterministic). The expert is asked at every step either way."""
-    obs, _ = env.reset(seed=seed)
-    observations, labels = [], []
-    done = False
-    while not done:
-        label, _ = expert.predict(obs)
-        observations.append(obs)
-        labels.append(label)
-        if learner is None or rng.random() < beta:
-            action = np.clip(label + noise * rng.standard_normal(label.shape), -1.0, 1.0) if noise else label
-        else:
-            action, _ = learner.predict(obs, deterministic=True)
-        obs, _, terminated, truncated, _ = env.step(action)
-        done = terminated or truncated
-    return np.array(observations), np.array(labels)
-
-
 # ---------------------------------------------------------------------- the run
 
 
@@ -485,21 +413,22 @@ class _Imitation:
 
     def __init__(self, config: ImitationConfig, seed: int, env: gym.Env, model: PPO, run_dir: Path) -> None:
         self.config, self.env, self.model, self.run_dir = config, env, model, run_dir
-        self.expert = ControllerPolicy.for_env(config.expert, env)
+        self.expert = ControllerPolicy.for_env(config.expert, env, **config.expert_options)
         input_layers(model.policy)  # a policy the normalization folds into
         self.trainee = copy.deepcopy(model.policy)  # the actor fitted in normalized coordinates
         self.optimizer = torch.optim.Adam(self.trainee.parameters(), lr=config.learning_rate)
         self.normalization: Normalization | None = None
         self.rng = np.random.default_rng(seed)
         self.next_seed: int | None = seed  # the first reset seeds the env, as SB3 seeds its envs
-        self.data = Dataset() if config.dataset is None else Dataset.load(Path(config.dataset), env)
+        self.data = Dataset() if config.dataset is None else load_dataset(config.dataset, env)
         self.counts = Counts(len(self.data), len(self.data))  # a given dataset's steps count as spent
         self.best: tuple[float, float] | None = None
 
     def collect(self, episodes: int, round_index: int, learner: Predictor | None, beta: float, noise: float) -> None:
         for _ in range(episodes):
-            obs, labels = collect_episode(self.env, self.expert, learner, beta, noise, self.rng, self.next_seed)
+            record = collect_episode(self.env, self.expert, learner, beta, noise, self.rng, self.next_seed)
             self.next_seed = None
+            obs, labels = record.labelled()
             self.data.add(obs, labels, round_index)
             self.counts.env_steps += len(obs)
             self.counts.expert_queries += len(obs)

@@ -21,6 +21,7 @@ A run folder ``runs/<env>_<algo>_seed<seed>_<time>/`` holds:
 
 from __future__ import annotations
 
+import itertools
 import json
 import shlex
 import sys
@@ -48,11 +49,19 @@ def model_file(run_dir: Path, name: str) -> Path:
 
 
 def new_run_dir(root: Path, config: TrainConfig, seed: int) -> Path:
-    """A fresh run folder under ``root``, named by env, algorithm, seed and start time."""
+    """A fresh run folder under ``root``, named by env, algorithm, seed and start time (with
+    ``-2``, ``-3``, ... when a run of the same name started in the same second)."""
     name = config.env_id.split("/")[-1]
-    run_dir = root / f"{name}_{config.algo}_seed{seed}_{time.strftime('%Y%m%d-%H%M%S')}"
-    run_dir.mkdir(parents=True, exist_ok=False)
-    return run_dir
+    base = root / f"{name}_{config.algo}_seed{seed}_{time.strftime('%Y%m%d-%H%M%S')}"
+    root.mkdir(parents=True, exist_ok=True)
+    for suffix in itertools.count(1):
+        run_dir = base if suffix == 1 else base.with_name(f"{base.name}-{suffix}")
+        try:
+            run_dir.mkdir()
+        except FileExistsError:
+            continue
+        return run_dir
+    raise AssertionError("unreachable")
 
 
 def read_record(run_dir: Path) -> dict[str, Any]:

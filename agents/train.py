@@ -25,6 +25,7 @@ from tqdm import tqdm
 
 from rn_gym.agents.config import TrainConfig, algo_class, config_from_record
 from rn_gym.agents.curve import CurveCallback
+from rn_gym.agents.expert_start import CriticWarmup, preload_demos, start_from
 from rn_gym.agents.run_folder import (
     CHECKPOINTS,
     CONFIG,
@@ -174,6 +175,7 @@ def _callbacks(
         ),
         ProgressBar(config.n_timesteps),
         TaskMetrics(),
+        *([CriticWarmup(config.critic_warmup_steps)] if config.critic_warmup_steps else []),
         *([CurveCallback(run_dir / CURVE, curve_env, config.curve_freq)] if config.curve_freq else []),
     ]
 
@@ -225,6 +227,21 @@ def _learn(model: BaseAlgorithm, run_dir: Path, config: TrainConfig, seed: int) 
         curve_env.close()
 
 
+def _start(model: BaseAlgorithm, config: TrainConfig, seed: int) -> None:
+    """An expert start (:mod:`rn_gym.agents.expert_start`): the ``init`` policy, the ``demos``
+    in the replay buffer; before the run folder exists, so a refused source leaves none."""
+    if config.init is None and config.demos is None:
+        return
+    if config.init is not None:
+        start_from(model, config, seed)
+    if config.demos is not None:
+        env = gym.make(config.env_id, **config.env_kwargs)
+        try:
+            preload_demos(model, config.demos, env)
+        finally:
+            env.close()
+
+
 def train(
     config: TrainConfig, seed: int, root: Path = Path("runs"), verbose: int = 0, command: str | None = None
 ) -> Path:
@@ -232,6 +249,7 @@ def train(
     ``root``; returns the folder. ``command`` (default: this process's ``sys.argv``) goes to its
     ``command.txt``, as each resume's does."""
     model = _new_model(config, seed, verbose)
+    _start(model, config, seed)
     run_dir = new_run_dir(root, config, seed)
     write_record(run_dir, {**config.as_dict(), "seed": seed, "versions": _versions()})
     append_command(run_dir, command)

@@ -7,8 +7,9 @@
   fixed); phase 2 moves in joint space between the two folded configurations; phase 3 unfolds
   along the stored time-reverse of the reactionless fold *from the goal*, so it ends on the goal.
 
-Both track ``qdot = qdot_ref(t) + K_JOINT (q_ref(t) - q)``; the feedforward is the planned rate,
-the feedback removes the servo's small tracking error so the goal is reached.
+Both track ``qdot = qdot_ref(t) + gain (q_ref(t) - q)`` (``gain`` = :data:`K_JOINT` by default);
+the feedforward is the planned rate, the feedback removes the servo's small tracking error so the
+goal is reached. Once the plan is over, ``settle_gain`` holds the goal.
 """
 
 from __future__ import annotations
@@ -29,12 +30,17 @@ PHASES = ("fold", "transfer", "unfold")  # the phases of ThreePhasePTP, in order
 
 
 class PathTracker(Controller):
-    """Tracks the phases planned by :meth:`plan` with joint feedback, within the speed limits.
-    A step reports the fallback met while planning its phase, if any."""
+    """Tracks the phases planned by :meth:`plan` with joint feedback of ``gain`` (1/s), within
+    the speed limits, and holds the goal with ``settle_gain`` (default: ``gain``) once the plan
+    is over. A step reports the fallback met while planning its phase, if any."""
 
-    def __init__(self, model: SpaceRobotModel, duration: float = 30.0) -> None:
+    def __init__(
+        self, model: SpaceRobotModel, duration: float = 30.0, gain: float = K_JOINT, settle_gain: float | None = None
+    ) -> None:
         super().__init__(model)
         self.duration = check_positive(duration, "duration")
+        self.gain = check_positive(gain, "gain")
+        self.settle_gain = self.gain if settle_gain is None else check_positive(settle_gain, "settle_gain")
         self.velocity_limit = np.array(model.params.joint_velocity_limit, dtype=float)
         self.phases: list[JointPath] = []
 
@@ -58,7 +64,8 @@ class PathTracker(Controller):
         path = next((p for p in self.phases if inp.t < p.t[-1]), self.phases[-1])
         self.last_fallback = path.fallback
         q_ref, qdot_ref = path.at(inp.t)
-        return scale_to_limit(qdot_ref + K_JOINT * (q_ref - inp.q), self.velocity_limit)[0]
+        gain = self.settle_gain if inp.t >= self.phase_ends[-1] else self.gain
+        return scale_to_limit(qdot_ref + gain * (q_ref - inp.q), self.velocity_limit)[0]
 
 
 class JointInterpolation(PathTracker):
@@ -76,6 +83,8 @@ class ThreePhasePTP(PathTracker):
         q4_fold: joint 4's angle in the folded configurations (rad); 0 folds link 4 back
             along link 3 for our geometry.
         phase_durations: fold, transfer and unfold durations (s); the paper's 10 s each.
+        gain: the joint feedback gain (1/s) along the plan.
+        settle_gain: the gain that holds the goal once the plan is over (default: ``gain``).
     """
 
     name = "three_phase"
@@ -88,8 +97,10 @@ class ThreePhasePTP(PathTracker):
         duration: float = 30.0,
         q4_fold: float = 0.0,
         phase_durations: tuple[float, float, float] | None = None,
+        gain: float = K_JOINT,
+        settle_gain: float | None = None,
     ) -> None:
-        super().__init__(model, duration)
+        super().__init__(model, duration, gain, settle_gain)
         if not np.isfinite(q4_fold):
             raise ValueError(f"q4_fold must be finite, got {q4_fold}")
         self.q4_fold = float(q4_fold)

@@ -9,6 +9,7 @@
 default:
   env_kwargs: {}
   expert: null  # null: the env task's expert (rn_gym.baselines.expert_for)
+  expert_options: {}  # the expert's constructor options
   policy_kwargs: {net_arch: [256, 256]}
   log_std: -3.0
   learning_rate: 1.0e-3

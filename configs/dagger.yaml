@@ -12,6 +12,7 @@
 default:
   env_kwargs: {}
   expert: null  # null: the env task's expert (rn_gym.baselines.expert_for)
+  expert_options: {}  # the expert's constructor options
   policy_kwargs: {net_arch: [256, 256]}
   log_std: -3.0
   learning_rate: 1.0e-3
@@ -33,5 +34,12 @@ rn_gym/Inspect-v1:
 # the 0.05 deg tolerance, the joint terms stay within 1: standardized, they no longer dominate
 rn_gym/Deploy-v1:
   normalize: true
+# three_phase planned over the whole 30 s arrives with 1.3 s to spare, and a clone that lags
+# behind it is truncated short of the goal: the expert plans to arrive 5 s early instead (the
+# same path, so the same base reaction). Once there, its feedback holds the goal 4x harder than
+# along the path: a clone's regression error then leaves a quarter of the offset from the goal.
+# The clone needs many rounds of its own states near the goal (45% after 8 rounds, 85% after 12)
 rn_gym/PTP-v1:
   normalize: true
+  expert_options: {duration: 25.0, settle_gain: 8.0}
+  n_rounds: 20

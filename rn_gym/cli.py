@@ -1,4 +1,4 @@
-"""The `rn-gym` command: analyze, reproduce, model-error, train, evaluate, render, bench.
+"""The `rn-gym` command: analyze, reproduce, model-error, train, evaluate, demos, render, curves, bench.
 
 A user's mistake (a bad value, a misspelt hyperparameter, a missing run folder, a model or a
 controller of another env) ends the command with one line ``rn-gym <command>: error: <message>``
@@ -34,15 +34,25 @@ def _reproduce(args: argparse.Namespace) -> None:
 def _model_error(args: argparse.Namespace) -> None:
     import json
 
-    from rn_gym.evaluation.model_error_study import markdown_table, model_error_study
+    if args.compare:
+        from rn_gym.agents.model_error_comparison import compare_under_model_error, comparison_table
 
-    rows = model_error_study(args.model_error, args.episodes, args.seed)
-    table = markdown_table(rows)
+        rows = compare_under_model_error(
+            args.model_error,
+            50 if args.episodes is None else args.episodes,
+            EVALUATION_SEED if args.seed is None else args.seed,
+        )
+        table, name = comparison_table(rows), "model_error_comparison"
+    else:
+        from rn_gym.evaluation.model_error_study import markdown_table, model_error_study
+
+        rows = model_error_study(args.model_error, 20 if args.episodes is None else args.episodes, args.seed or 0)
+        table, name = markdown_table(rows), "model_error"
     print(table)
     args.out.mkdir(parents=True, exist_ok=True)
-    (args.out / "model_error.json").write_text(json.dumps(rows, indent=2))
-    (args.out / "model_error.md").write_text(table + "\n")
-    print(f"wrote {args.out / 'model_error.json'} and {args.out / 'model_error.md'}")
+    (args.out / f"{name}.json").write_text(json.dumps(rows, indent=2))
+    (args.out / f"{name}.md").write_text(table + "\n")
+    print(f"wrote {args.out / f'{name}.json'} and {args.out / f'{name}.md'}")
 
 
 def _train(args: argparse.Namespace) -> None:
@@ -67,6 +77,12 @@ def _train(args: argparse.Namespace) -> None:
         overrides = parse_overrides(args.params)
         if args.timesteps is not None:
             overrides["n_timesteps"] = args.timesteps
+        if args.init is not None:
+            from rn_gym.agents.expert_start import check_init_source
+
+            overrides["init"] = check_init_source(args.init)
+        if args.demos is not None:
+            overrides["demos"] = args.demos
         config = load_config(args.algo, args.env, overrides)
         run_dir = train(config, args.seed, args.runs, args.verbose, args.command_line)
     print(f"run saved in {run_dir}")
@@ -76,6 +92,8 @@ def _train_imitation(args: argparse.Namespace, overrides: dict[str, Any]) -> Pat
     """A new imitation run from ``configs/<algo>.yaml``, ``-params``, ``--expert`` and ``--dataset``."""
     from rn_gym.agents.imitation import load_imitation_config, train_imitation
 
+    if args.init is not None or args.demos is not None:
+        raise ValueError(f"--init and --demos start an RL run (ppo, sac, td3), not {args.algo}")
     if args.timesteps is not None:
         raise ValueError(
             f"--timesteps does not apply to {args.algo}: its length is set by n_demos (and n_rounds, "
@@ -126,6 +144,27 @@ def _evaluate(args: argparse.Namespace) -> None:
         args.out.parent.mkdir(parents=True, exist_ok=True)
         args.out.write_text(json.dumps(summary, indent=2))
         print(f"wrote {args.out}")
+
+
+def _demos(args: argparse.Namespace) -> None:
+    from rn_gym.agents.config import parse_env_kwargs
+    from rn_gym.agents.demos import record_demos
+
+    dataset = record_demos(
+        args.env,
+        args.controller,
+        args.episodes,
+        args.dataset_id,
+        args.seed,
+        parse_env_kwargs(args.env_kwargs),
+        args.noise,
+        progress=True,
+    )
+    metadata = dataset.storage.metadata
+    print(
+        f"wrote Minari dataset {metadata['dataset_id']}: {dataset.total_episodes} episodes, {dataset.total_steps} "
+        f"steps, ref_min_score {metadata['ref_min_score']:.1f}, ref_max_score {metadata['ref_max_score']:.1f}"
+    )
 
 
 def _render(args: argparse.Namespace) -> None:
@@ -224,8 +263,24 @@ def _add_studies(sub: _Subparsers) -> None:
     reproduce.add_argument("--out", type=Path, default=Path("out/reproduce"), help="output folder")
     error = _command(sub, "model-error", "analytic controllers on a perturbed robot (envs' model_error)", _model_error)
     error.add_argument("--model-error", type=float, default=0.2, help="relative size of the perturbation")
-    error.add_argument("--episodes", type=int, default=20, help="perturbed robots per controller")
-    error.add_argument("--seed", type=int, default=0, help="seed of the first perturbed robot")
+    error.add_argument(
+        "--compare",
+        action="store_true",
+        help="on random episodes: each controller feedforward and through the held null_space mode, and the "
+        "shipped agents, with 95%% bootstrap intervals and paired differences (needs the train extra)",
+    )
+    error.add_argument(
+        "--episodes",
+        type=int,
+        default=None,
+        help="perturbed robots per policy (None: 20 on the paper's case, 50 with --compare)",
+    )
+    error.add_argument(
+        "--seed",
+        type=int,
+        default=None,
+        help=f"seed of the first perturbed robot (None: 0, {EVALUATION_SEED} with --compare)",
+    )
     error.add_argument("--out", type=Path, default=Path("out/model_error"), help="output folder")
 
 
@@ -281,11 +336,25 @@ def _add_train(sub: _Subparsers) -> None:
     )
     train.add_argument(
         "--dataset",
-        type=Path,
         default=None,
         action=_ConfigFlag,
-        help="with an imitation method: expert-labelled episodes to start from (a dataset.npz, or an imitation run "
-        "folder holding one)",
+        help="with an imitation method: expert-labelled episodes to start from (a Minari dataset id "
+        "rn_gym/<task>/<name>-v<N> from rn-gym demos, a dataset.npz, or an imitation run folder holding one)",
+    )
+    train.add_argument(
+        "--init",
+        default=None,
+        metavar="RUN",
+        action=_ConfigFlag,
+        help="with ppo, sac or td3: start from this run's policy (a BC or DAgger run folder, a model zip, or "
+        "pretrained:<name>), its critic warmed up first (configs' init_log_std, critic_warmup_steps)",
+    )
+    train.add_argument(
+        "--demos",
+        default=None,
+        metavar="DATASET_ID",
+        action=_ConfigFlag,
+        help="with sac or td3: preload the replay buffer with this Minari dataset of rn-gym demos",
     )
     train.add_argument("--runs", type=Path, default=Path("runs"), help="folder that receives new run folders")
     train.add_argument("--verbose", type=int, default=0, help="Stable-Baselines3 verbosity: 0, 1 or 2")
@@ -320,6 +389,25 @@ def _add_evaluate(sub: _Subparsers) -> None:
     evaluate.add_argument("--out", type=Path, default=None, help="also write the summary to this JSON file")
 
 
+def _add_demos(sub: _Subparsers) -> None:
+    demos = _command(
+        sub, "demos", "write a Minari dataset of an analytic controller's episodes (needs the demos extra)", _demos
+    )
+    demos.add_argument("--env", choices=ENV_IDS, required=True, help="the env")
+    demos.add_argument("--controller", default=None, help="the analytic controller; None: the env task's expert")
+    demos.add_argument("--episodes", type=int, default=50, help="number of episodes")
+    demos.add_argument("--seed", type=int, default=0, help="reset seed of the first episode (then +1 each)")
+    demos.add_argument("--env-kwargs", default=None, metavar="YAML", help="env arguments as a YAML mapping")
+    demos.add_argument(
+        "--noise", type=float, default=0.0, help="standard deviation of Gaussian noise on the executed actions"
+    )
+    demos.add_argument(
+        "--dataset-id",
+        default=None,
+        help="rn_gym/<task>/<name>-v<N>; None: rn_gym/<task>/<controller>[-noise<sigma>]-v0",
+    )
+
+
 def _add_tools(sub: _Subparsers) -> None:
     render = _command(sub, "render", "picture of the robot at a configuration (offscreen)", _render)
     render.add_argument(
@@ -351,6 +439,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_studies(sub)
     _add_train(sub)
     _add_evaluate(sub)
+    _add_demos(sub)
     _add_tools(sub)
     return parser
 

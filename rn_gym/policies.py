@@ -94,7 +94,8 @@ class ControllerPolicy:
         ``ValueError`` unless the controller serves the layout's task."""
         check_controller_task(name, layout.task)
         model = SpaceRobotModel(robot)
-        return cls(lambda: make_controller(name, model, layout.task, layout.duration, **options), layout)
+        options = {"duration": layout.duration, **options}
+        return cls(lambda: make_controller(name, model, layout.task, **options), layout)
 
     @classmethod
     def for_env(cls, name: str, env: Any, **options: Any) -> ControllerPolicy:
@@ -134,3 +135,25 @@ class ControllerPolicy:
         qdot = controller.command(inp.at_midpoint(self.layout.control_dt))
         action = qdot[list(self.layout.actuated_joints)] / self._velocity_limit_actuated
         return np.clip(action, -1.0, 1.0).astype(np.float32)
+
+
+class RandomPolicy:
+    """Seeded uniform random actions of ``action_space``, with SB3's ``predict``: the floor a
+    benchmark's scores are read against."""
+
+    def __init__(self, action_space: Any, seed: int) -> None:
+        self.action_space = action_space
+        self.action_space.seed(seed)
+
+    def predict(
+        self,
+        observation: np.ndarray,
+        state: Any = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = True,
+    ) -> tuple[np.ndarray, Any]:
+        """One random action per observation (a batch of ``(n_envs, n)`` gets ``n_envs``)."""
+        obs = np.asarray(observation)
+        if obs.ndim == 2:
+            return np.stack([self.action_space.sample() for _ in obs]), state
+        return self.action_space.sample(), state

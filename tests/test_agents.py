@@ -125,3 +125,17 @@ def test_evaluate_command_scores_an_analytic_controller(tmp_path: Path) -> None:
 def test_evaluate_command_needs_exactly_one_policy() -> None:
     with pytest.raises(SystemExit):
         main(["evaluate", "--env", "rn_gym/Deploy-v1"])
+
+
+def test_runs_started_in_the_same_second_get_their_own_folders(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from rn_gym.agents import run_folder
+
+    monkeypatch.setattr(run_folder.time, "strftime", lambda _: "20261214-080000")
+    config = load_config("ppo", "rn_gym/Deploy-v1")
+    folders = [run_folder.new_run_dir(tmp_path, config, 0) for _ in range(3)]
+    assert [f.name for f in folders] == [
+        "Deploy-v1_ppo_seed0_20261214-080000",
+        "Deploy-v1_ppo_seed0_20261214-080000-2",
+        "Deploy-v1_ppo_seed0_20261214-080000-3",
+    ]
+    assert all(f.is_dir() and not any(f.iterdir()) for f in folders)

@@ -109,6 +109,7 @@ def test_every_flag_of_every_subcommand_has_help_and_shows_its_default() -> None
         "model-error",
         "train",
         "evaluate",
+        "demos",
         "render",
         "curves",
         "bench",

@@ -14,13 +14,11 @@ import torch
 import yaml
 from stable_baselines3 import PPO
 
+from rn_gym.agents.dataset import DATASET, Dataset, collect_episode
 from rn_gym.agents.imitation import (
-    DATASET,
-    Dataset,
     Normalization,
     actor_mean,
     bc_loss,
-    collect_episode,
     fit_actor,
     fold_normalization,
     load_imitation_config,
@@ -104,8 +102,11 @@ def test_the_expert_is_asked_at_every_step_of_a_learner_rollout() -> None:
                 return np.zeros(env.action_space.shape, np.float32), state
 
         rng = np.random.default_rng(0)
-        observations, labels = collect_episode(env, expert, Still(), 0.0, 0.0, rng, seed=5)
+        record = collect_episode(env, expert, Still(), 0.0, 0.0, rng, seed=5)
+        observations, labels = record.labelled()
         replay = [expert.predict(obs)[0] for obs in observations]  # a fresh episode: the same labels
+    assert len(record.observations) == len(record.expert_actions) == len(record.actions) + 1
+    assert not np.any(record.actions)  # the learner acted throughout
     assert len(observations) == len(labels) >= 1
     assert np.allclose(labels, replay) and np.any(labels != 0)
 

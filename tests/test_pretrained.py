@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import subprocess
 import sys
+import sysconfig
 import zipfile
 from pathlib import Path
 
@@ -46,42 +47,35 @@ def test_an_unknown_shipped_agent_is_one_line(capsys: pytest.CaptureFixture[str]
     assert "no shipped agent 'walker'" in capsys.readouterr().err
 
 
-def test_a_built_wheel_carries_the_shipped_agents_and_loads_them(tmp_path: Path) -> None:
-    """Package data is easy to lose: build the wheel, unpack it, load every agent from there."""
-    subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "pip",
-            "wheel",
-            "--no-deps",
-            "--no-build-isolation",
-            "-q",
-            "-w",
-            str(tmp_path),
-            str(ROOT),
-        ],
-        check=True,
-    )
+def test_a_wheel_installed_in_a_fresh_venv_carries_the_shipped_agents(tmp_path: Path) -> None:
+    """Package data is easy to lose: build the wheel, install it alone in a new venv (the
+    dependencies reached through a path file to this environment's site-packages, after the
+    venv's own), load and run every agent from the installed copy."""
+    pip_wheel = [sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q", "-w", str(tmp_path)]
+    subprocess.run([*pip_wheel, str(ROOT)], check=True)
     (wheel,) = tmp_path.glob("rn_gym-*.whl")
     with zipfile.ZipFile(wheel) as archive:
         names = archive.namelist()
-        archive.extractall(tmp_path / "site")
     for name in pretrained_names():
         assert f"rn_gym/agents/pretrained/{name}/model.zip" in names
+    venv = tmp_path / "venv"
+    subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
+    python = venv / "bin" / "python"
+    site = subprocess.run(
+        [python, "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"], capture_output=True, text=True
+    ).stdout.strip()
+    dependencies = sysconfig.get_paths()["purelib"]  # a site dir: its own path files (pinocchio's) apply
+    (Path(site) / "dependencies.pth").write_text(f"import site; site.addsitedir({dependencies!r})\n")
+    subprocess.run([python, "-m", "pip", "install", "--no-deps", "--no-index", "-q", str(wheel)], check=True)
     code = (
         "import rn_gym.agents.pretrained as p; assert p.__file__.startswith(%r), p.__file__; "
-        "print(sorted(p.pretrained_names())); [p.load_pretrained(n) for n in p.pretrained_names()]"
+        "from rn_gym.evaluation.episodes import evaluate; print(sorted(p.pretrained_names())); "
+        "[evaluate(a.model, a.make_env(), 1, seed=1_000_000) for a in map(p.load_pretrained, p.pretrained_names())]"
     )
     out = subprocess.run(
-        [sys.executable, "-c", code % str(tmp_path / "site")],
-        capture_output=True,
-        text=True,
-        check=True,
-        env={"PYTHONPATH": str(tmp_path / "site"), "PATH": ""},
-        cwd=tmp_path,
+        [python, "-c", code % site], capture_output=True, text=True, check=True, env={"PATH": ""}, cwd=tmp_path
     ).stdout
-    assert out.strip() == str(sorted(pretrained_names()))
+    assert str(sorted(pretrained_names())) in out.splitlines()  # beside pybullet's own "argv[0]=" lines
 
 
 def shipped_table(root: Path) -> str:

@@ -1,0 +1,122 @@
+"""Under model error, where does a gain come from? (``rn-gym model-error --compare``)
+
+On the same randomised episodes of each task with a perturbed simulated robot (``model_error``),
+every analytic controller of the task runs twice, on its nominal analytic model:
+
+- **feedforward**, as the paper has it (``joint_velocity`` actions, executed as given);
+- **through the held** ``null_space`` **mode**: the same actions, projected into the reaction null
+  space at every physics substep, with the arm absorbing the measured angular momentum (the
+  base-rate feedback of the mode, not of the controller);
+
+and every shipped agent of the task runs on its own env (its action mode) with the same
+perturbation. Each row gives the success rate and the mean peak base deviation with their 95%
+bootstrap intervals, and the paired difference of peak base deviation from the task's expert
+run feedforward, episode by episode, with its interval: a controller's gain through the held
+mode is the mode's momentum feedback, an agent's gain beyond that row is learning.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import gymnasium as gym
+
+from rn_gym import ENV_IDS
+from rn_gym.agents.pretrained import load_pretrained, pretrained_names
+from rn_gym.baselines import controllers_for, expert_for
+from rn_gym.envs import task_of
+from rn_gym.evaluation.episodes import EVALUATION_SEED, Evaluation, Predictor, evaluate
+from rn_gym.evaluation.statistics import bootstrap_ci, paired_difference
+from rn_gym.policies import ControllerPolicy
+from rn_gym.progress import progress_bar
+
+FEEDFORWARD, HELD = "feedforward", "held null_space mode"
+
+
+def _row(env_id: str, policy: str, how: str, evaluation: Evaluation, expert: Evaluation | None) -> dict[str, Any]:
+    peaks = [e.peak_base_deviation_deg for e in evaluation.episodes]
+    successes = [float(e.success) for e in evaluation.episodes]
+    row: dict[str, Any] = {
+        "env_id": env_id,
+        "policy": policy,
+        "how": how,
+        "success_rate": {"mean": evaluation.success_rate, "ci95": list(bootstrap_ci(successes))},
+        "peak_base_deviation_deg": {"mean": float(sum(peaks) / len(peaks)), "ci95": list(bootstrap_ci(peaks))},
+        "peak_base_deviation_deg_per_episode": peaks,
+    }
+    if expert is not None:
+        row["peak_minus_expert_feedforward_deg"] = paired_difference(
+            peaks, [e.peak_base_deviation_deg for e in expert.episodes]
+        )
+    return row
+
+
+def _policies(env_id: str) -> list[tuple[str, str, dict[str, Any], Any]]:
+    """``(name, how, env kwargs, policy or controller name)`` of every policy of ``env_id``'s task."""
+    entries: list[tuple[str, str, dict[str, Any], Any]] = []
+    for name in controllers_for(task_of(env_id)):
+        entries.append((name, FEEDFORWARD, {"action_mode": "joint_velocity"}, name))
+        entries.append((name, HELD, {"action_mode": "null_space"}, name))
+    for agent in map(load_pretrained, pretrained_names()):
+        if agent.env_id == env_id:
+            mode = agent.env_kwargs.get("action_mode", "joint_velocity")
+            entries.append((f"pretrained:{agent.name}", f"learned ({mode})", agent.env_kwargs, agent.model))
+    return entries
+
+
+def _evaluate(policy: Predictor | str, env: gym.Env, n_episodes: int, seed: int) -> Evaluation:
+    if isinstance(policy, str):
+        policy = ControllerPolicy.for_env(policy, env)
+    return evaluate(policy, env, n_episodes, seed)
+
+
+def compare_under_model_error(
+    model_error: float = 0.2, n_episodes: int = 50, seed: int = EVALUATION_SEED, env_ids: Sequence[str] = tuple(ENV_IDS)
+) -> list[dict[str, Any]]:
+    """The rows of the comparison (see the module's docstring), episodes seeded ``seed ...``."""
+    plan = {env_id: _policies(env_id) for env_id in env_ids}
+    bar = progress_bar(total=sum(map(len, plan.values())), desc="model-error comparison", unit="policy")
+    rows = []
+    for env_id, entries in plan.items():
+        evaluations = []
+        for name, how, env_kwargs, policy in entries:
+            bar.set_postfix_str(f"{env_id} {name} {how}")
+            with gym.make(env_id, **{**env_kwargs, "model_error": model_error}) as env:
+                evaluations.append((name, how, _evaluate(policy, env, n_episodes, seed)))
+            bar.update()
+        reference = (expert_for(task_of(env_id)), FEEDFORWARD)
+        (expert,) = [evaluation for name, how, evaluation in evaluations if (name, how) == reference]
+        rows += [
+            {
+                **_row(env_id, name, how, evaluation, None if (name, how) == reference else expert),
+                "model_error": model_error,
+            }
+            for name, how, evaluation in evaluations
+        ]
+    bar.close()
+    return rows
+
+
+def _interval(entry: dict[str, Any], digits: str = ".3g") -> str:
+    low, high = entry["ci95"]
+    return f"{entry['mean']:{digits}} [{low:{digits}}, {high:{digits}}]"
+
+
+def comparison_table(rows: list[dict[str, Any]]) -> str:
+    """The comparison as a markdown table."""
+    lines = [
+        "| env | policy | run | success [95% CI] | peak base deviation, deg [95% CI] | minus the expert feedforward, "
+        "paired [95% CI] |",
+        "|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        success = r["success_rate"]
+        low, high = success["ci95"]
+        paired = r.get("peak_minus_expert_feedforward_deg")
+        lines.append(
+            f"| {r['env_id']} | `{r['policy']}` | {r['how']} | {success['mean']:.0%} [{low:.0%}, {high:.0%}] | "
+            f"{_interval(r['peak_base_deviation_deg'])} | "
+            f"{'(reference)' if paired is None else _interval(paired)} |"
+        )
+    return "\n".join(lines)
