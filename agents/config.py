@@ -236,21 +236,33 @@ def build_config(algo: str, env_id: str, values: Mapping[str, Any]) -> TrainConf
     return TrainConfig(algo=algo, env_id=env_id, env_kwargs=env_kwargs, algo_kwargs=algo_kwargs, **run)
 
 
+def config_names() -> list[str]:
+    """The hyperparameter files of ``configs/`` (without ``.yaml``)."""
+    folder = resources.files("rn_gym.configs")
+    return sorted(entry.name.removesuffix(".yaml") for entry in folder.iterdir() if entry.name.endswith(".yaml"))
+
+
 def config_values(name: str, env_id: str, overrides: Mapping[str, Any] | None = None) -> dict[str, Any]:
     """The flat values of ``configs/<name>.yaml`` for ``env_id``: its ``default``, then the
     env's entry, then ``overrides`` (the layering of every hyperparameter file)."""
-    table = yaml.safe_load(resources.files("rn_gym.configs").joinpath(f"{name}.yaml").read_text())
+    file = resources.files("rn_gym.configs").joinpath(f"{name}.yaml")
+    if not file.is_file():
+        raise ValueError(f"no configs/{name}.yaml; the configs are {config_names()}")
+    table = yaml.safe_load(file.read_text())
     if env_id not in table:
         known = sorted(k for k in table if k != "default")
         raise ValueError(f"configs/{name}.yaml has no entry for {env_id!r}; known: {known}")
     return {**table["default"], **(table[env_id] or {}), **(overrides or {})}
 
 
-def load_config(algo: str, env_id: str, overrides: dict[str, Any] | None = None) -> TrainConfig:
-    """The hyperparameters of ``algo`` on ``env_id``: default, then the env's entry, then ``overrides``."""
+def load_config(
+    algo: str, env_id: str, overrides: dict[str, Any] | None = None, config: str | None = None
+) -> TrainConfig:
+    """The hyperparameters of ``algo`` on ``env_id`` from ``configs/<config>.yaml`` (default:
+    ``configs/<algo>.yaml``): default, then the env's entry, then ``overrides``."""
     algo_class(algo)  # before its YAML file is looked for
     _refuse_imitation(algo)
-    return build_config(algo, env_id, config_values(algo, env_id, overrides))
+    return build_config(algo, env_id, config_values(config or algo, env_id, overrides))
 
 
 def config_from_record(record: Mapping[str, Any], n_timesteps: int | None = None) -> TrainConfig:

@@ -31,10 +31,21 @@ PANELS = (
 )
 
 
+def _source(init: str) -> str:
+    """How a method names an ``--init`` source: a shipped agent by name, a run by its algorithm."""
+    if init.startswith("pretrained:"):
+        return init
+    path = Path(init)
+    try:
+        return str(read_record(path if path.is_dir() else path.parent)["algo"])
+    except (ValueError, KeyError):
+        return path.name
+
+
 def method_of(record: dict[str, Any]) -> str:
     """The method of a run: algorithm, action mode, and its start when it records one."""
     mode = (record.get("env_kwargs") or {}).get("action_mode", "joint_velocity")
-    start = f" from {record['init']}" if record.get("init") else ""
+    start = f" from {_source(record['init'])}" if record.get("init") else ""
     return f"{record['algo']} ({mode}){start}"
 
 

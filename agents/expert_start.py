@@ -123,19 +123,22 @@ def distill_actor(source: PPO, target: SAC | TD3, env: gym.Env, episodes: int, i
     return loss.item()
 
 
-def start_from(model: BaseAlgorithm, config: TrainConfig, seed: int) -> None:
-    """Start ``model`` from ``config.init``'s policy (see the module's docstring)."""
+def start_from(model: BaseAlgorithm, config: TrainConfig, seed: int) -> int:
+    """Start ``model`` from ``config.init``'s policy (see the module's docstring); returns the env
+    steps the source had spent (its saved ``num_timesteps``: an imitation run's demonstrations and
+    rollouts), which the new run's learning curve starts after."""
     assert config.init is not None
     source = load_source(config.init, config)
     if isinstance(model, PPO):
         copy_ppo_actor(source, model, config.init_log_std)
-        return
-    assert isinstance(model, SAC | TD3)
-    env = make_env(config.env_id, config.env_kwargs)
-    try:
-        distill_actor(source, model, env, config.init_episodes, config.init_log_std, seed)
-    finally:
-        env.close()
+    else:
+        assert isinstance(model, SAC | TD3)
+        env = make_env(config.env_id, config.env_kwargs)
+        try:
+            distill_actor(source, model, env, config.init_episodes, config.init_log_std, seed)
+        finally:
+            env.close()
+    return int(source.num_timesteps)
 
 
 def actor_parameters(model: BaseAlgorithm) -> Iterator[torch.nn.Parameter]:

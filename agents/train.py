@@ -44,6 +44,7 @@ from rn_gym.agents.run_folder import (
 from rn_gym.progress import progress_bar
 
 EVAL_SEED_OFFSET = 10_000  # the evaluation env's seeds stay clear of the training envs'
+INIT_ENV_STEPS = "init_env_steps"  # config.yaml: env steps the --init source had spent
 
 
 class ProgressBar(BaseCallback):
@@ -155,8 +156,10 @@ def _save(model: BaseAlgorithm, run_dir: Path, name: str) -> Path:
 def _callbacks(
     run_dir: Path, config: TrainConfig, eval_env: VecEnv, curve_env: gym.Env, verbose: int
 ) -> list[BaseCallback]:
-    """Evaluation, learning curve, checkpoints (with the replay buffer), progress bar and task
-    metrics; SB3 counts callback periods in calls, each of which is ``n_envs`` steps."""
+    """Evaluation, learning curve (its env steps counting an ``--init`` source's), checkpoints
+    (with the replay buffer), progress bar, task metrics and the critic's warm-up; SB3 counts
+    callback periods in calls, each of which is ``n_envs`` steps."""
+    steps_before = int(read_record(run_dir).get(INIT_ENV_STEPS, 0))
 
     def calls(steps: int) -> int:
         return max(steps // config.n_envs, 1)
@@ -176,7 +179,7 @@ def _callbacks(
         ProgressBar(config.n_timesteps),
         TaskMetrics(),
         *([CriticWarmup(config.critic_warmup_steps)] if config.critic_warmup_steps else []),
-        *([CurveCallback(run_dir / CURVE, curve_env, config.curve_freq)] if config.curve_freq else []),
+        *([CurveCallback(run_dir / CURVE, curve_env, config.curve_freq, steps_before)] if config.curve_freq else []),
     ]
 
 
@@ -227,19 +230,21 @@ def _learn(model: BaseAlgorithm, run_dir: Path, config: TrainConfig, seed: int) 
         curve_env.close()
 
 
-def _start(model: BaseAlgorithm, config: TrainConfig, seed: int) -> None:
+def _start(model: BaseAlgorithm, config: TrainConfig, seed: int) -> dict[str, int]:
     """An expert start (:mod:`rn_gym.agents.expert_start`): the ``init`` policy, the ``demos``
-    in the replay buffer; before the run folder exists, so a refused source leaves none."""
-    if config.init is None and config.demos is None:
-        return
+    in the replay buffer; before the run folder exists, so a refused source leaves none. Returns
+    what the run records of it: the env steps spent before it (the source's, ``init_env_steps``),
+    which its learning curve counts."""
+    spent = {}
     if config.init is not None:
-        start_from(model, config, seed)
+        spent[INIT_ENV_STEPS] = start_from(model, config, seed)
     if config.demos is not None:
         env = gym.make(config.env_id, **config.env_kwargs)
         try:
             preload_demos(model, config.demos, env)
         finally:
             env.close()
+    return spent
 
 
 def train(
@@ -249,9 +254,9 @@ def train(
     ``root``; returns the folder. ``command`` (default: this process's ``sys.argv``) goes to its
     ``command.txt``, as each resume's does."""
     model = _new_model(config, seed, verbose)
-    _start(model, config, seed)
+    spent = _start(model, config, seed)
     run_dir = new_run_dir(root, config, seed)
-    write_record(run_dir, {**config.as_dict(), "seed": seed, "versions": _versions()})
+    write_record(run_dir, {**config.as_dict(), **spent, "seed": seed, "versions": _versions()})
     append_command(run_dir, command)
     _learn(model, run_dir, config, seed)
     return run_dir

@@ -83,7 +83,7 @@ def _train(args: argparse.Namespace) -> None:
             overrides["init"] = check_init_source(args.init)
         if args.demos is not None:
             overrides["demos"] = args.demos
-        config = load_config(args.algo, args.env, overrides)
+        config = load_config(args.algo, args.env, overrides, args.config)
         run_dir = train(config, args.seed, args.runs, args.verbose, args.command_line)
     print(f"run saved in {run_dir}")
 
@@ -92,8 +92,8 @@ def _train_imitation(args: argparse.Namespace, overrides: dict[str, Any]) -> Pat
     """A new imitation run from ``configs/<algo>.yaml``, ``-params``, ``--expert`` and ``--dataset``."""
     from rn_gym.agents.imitation import load_imitation_config, train_imitation
 
-    if args.init is not None or args.demos is not None:
-        raise ValueError(f"--init and --demos start an RL run (ppo, sac, td3), not {args.algo}")
+    if args.init is not None or args.demos is not None or args.config is not None:
+        raise ValueError(f"--init, --demos and --config go with an RL run (ppo, sac, td3), not {args.algo}")
     if args.timesteps is not None:
         raise ValueError(
             f"--timesteps does not apply to {args.algo}: its length is set by n_demos (and n_rounds, "
@@ -340,6 +340,14 @@ def _add_train(sub: _Subparsers) -> None:
         action=_ConfigFlag,
         help="with an imitation method: expert-labelled episodes to start from (a Minari dataset id "
         "rn_gym/<task>/<name>-v<N> from rn-gym demos, a dataset.npz, or an imitation run folder holding one)",
+    )
+    train.add_argument(
+        "--config",
+        default=None,
+        metavar="NAME",
+        action=_ConfigFlag,
+        help="with ppo, sac or td3: hyperparameters from configs/NAME.yaml (e.g. ppo_finetune, ppo_residual); "
+        "None: configs/<algo>.yaml",
     )
     train.add_argument(
         "--init",

@@ -9,9 +9,12 @@ import gymnasium as gym
 import numpy as np
 import pytest
 import torch
+import yaml
 from stable_baselines3 import PPO, SAC, TD3
 
 from rn_gym.agents.config import load_config
+from rn_gym.agents.curve import read_curve
+from rn_gym.agents.curves import method_of
 from rn_gym.agents.expert_start import actor_parameters, copy_ppo_actor, distill_actor, preload_demos
 from rn_gym.agents.train import train
 from rn_gym.cli import main
@@ -101,6 +104,7 @@ def test_the_critic_warms_up_while_the_actor_holds_still(bc_run: Path, tmp_path:
         "n_steps": 128,
         "batch_size": 64,
         "eval_freq": 256,
+        "curve_freq": 256,
         "n_eval_episodes": 1,
         "policy_kwargs": {"net_arch": [16]},
         "env_kwargs": {"max_base_deviation_deg": 0.02},
@@ -114,6 +118,11 @@ def test_the_critic_warms_up_while_the_actor_holds_still(bc_run: Path, tmp_path:
         elif name.startswith(("mlp_extractor.value_net", "value_net")):
             assert not torch.equal(value, source_actor[name]), name
     assert all(p.requires_grad for p in actor_parameters(final))  # a reloaded model learns again
+    spent = yaml.safe_load((run / "config.yaml").read_text())["init_env_steps"]
+    assert spent == source.num_timesteps > 0  # the clone's demonstration steps
+    points = read_curve(run / "curve.jsonl")
+    assert [p["env_steps"] for p in points] == [spent, spent + 256]  # before the first update, then at the end
+    assert method_of(yaml.safe_load((run / "config.yaml").read_text())) == "ppo (joint_velocity) from bc"
 
 
 def test_demos_fill_the_replay_buffer_and_a_truncation_is_not_terminal(
@@ -147,9 +156,10 @@ def test_demos_fill_the_replay_buffer_and_a_truncation_is_not_terminal(
         ),
         (["--algo", "ppo", "--init", "{tmp}/nowhere"], "does not exist"),
         (["--algo", "ppo", "--demos", "rn_gym/deploy/x-v0"], "PPO has none"),
-        (["--algo", "bc", "--init", "{bc}"], "--init and --demos start an RL run"),
+        (["--algo", "bc", "--init", "{bc}"], "--init, --demos and --config go with an RL run"),
         (["--algo", "ppo", "-params", "init_log_std:5"], "init_log_std must be"),
         (["--algo", "sac", "--demos", "rn_gym/deploy/none-v0"], "no dataset rn_gym/deploy/none-v0"),
+        (["--algo", "ppo", "--config", "nowhere"], "no configs/nowhere.yaml; the configs are"),
     ],
 )
 def test_a_bad_start_is_one_line_and_leaves_no_folder(
@@ -166,3 +176,11 @@ def test_a_bad_start_is_one_line_and_leaves_no_folder(
     code, err = run_cli(["train", "--runs", str(tmp_path / "runs"), *argv], capsys)
     assert code == 2 and message in err and len(err.strip().splitlines()) == 1, err
     assert not (tmp_path / "runs").exists()
+
+
+@pytest.mark.parametrize("env_id", ["rn_gym/Inspect-v1", DEPLOY, "rn_gym/PTP-v1"])
+def test_the_fine_tune_and_residual_configs_resolve_on_every_env(env_id: str) -> None:
+    finetune = load_config("ppo", env_id, config="ppo_finetune")
+    assert finetune.critic_warmup_steps > 0 and finetune.algo_kwargs["policy_kwargs"] == {"net_arch": [256, 256]}
+    residual = load_config("ppo", env_id, config="ppo_residual")
+    assert residual.env_kwargs["action_mode"] == "residual" and residual.init is None
