@@ -154,6 +154,40 @@ def _record(
     uniform = RandomPolicy(env.action_space, seed)
     random = [collect_episode(env, expert, uniform, 0.0, 0.0, rng, s) for s in ref_seeds]
     noisy = f" with Gaussian noise of standard deviation {noise:g} on the executed actions" if noise else ""
+    return write_records(
+        dataset_id,
+        records,
+        env,
+        algorithm_name=f"{controller} (rn-gym {__version__} analytic controller){noisy}",
+        description=(
+            f"{episodes} episodes of the analytic controller {controller} on "
+            f"{env.spec.id if env.spec else env}, reset seeds {seed} to {seed + episodes - 1}{noisy}; "
+            f"infos['{EXPERT_ACTION}'] holds the controller's own action at each observation. "
+            f"Written by rn-gym {__version__}."
+        ),
+        ref_scores=(_mean_return(random), _mean_return(clean)),
+    )
+
+
+def write_records(
+    dataset_id: str,
+    records: list[EpisodeRecord],
+    env: gym.Env,
+    algorithm_name: str,
+    description: str,
+    ref_scores: tuple[float, float] | None = None,
+) -> MinariDataset:
+    """Minari dataset ``dataset_id`` of ``records`` (episodes of ``env``), with ``ref_scores``
+    (``ref_min_score``, ``ref_max_score``, each the mean of :data:`REF_EPISODES` returns) when given."""
+    scores = (
+        {}
+        if ref_scores is None
+        else {
+            "ref_min_score": ref_scores[0],
+            "ref_max_score": ref_scores[1],
+            "num_episodes_average_score": min(len(records), REF_EPISODES),
+        }
+    )
     with warnings.catch_warnings():  # Minari's advice to give an author email and a code permalink
         warnings.simplefilter("ignore", UserWarning)
         return _minari().create_dataset_from_buffers(
@@ -161,18 +195,11 @@ def _record(
             buffer=[_buffer(record, i) for i, record in enumerate(records)],
             env=env,
             eval_env=env,
-            algorithm_name=f"{controller} (rn-gym {__version__} analytic controller){noisy}",
+            algorithm_name=algorithm_name,
             author="rn-gym",
-            ref_min_score=_mean_return(random),
-            ref_max_score=_mean_return(clean),
-            num_episodes_average_score=len(ref_seeds),
             requirements=[f"rn-gym=={__version__}"],
-            description=(
-                f"{episodes} episodes of the analytic controller {controller} on "
-                f"{env.spec.id if env.spec else env}, reset seeds {seed} to {seed + episodes - 1}{noisy}; "
-                f"infos['{EXPERT_ACTION}'] holds the controller's own action at each observation. "
-                f"Written by rn-gym {__version__}."
-            ),
+            description=description,
+            **scores,
         )
 
 

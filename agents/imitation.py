@@ -54,11 +54,12 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.policies import ActorCriticPolicy
 from stable_baselines3.common.torch_layers import FlattenExtractor
 
+from rn_gym import __version__
 from rn_gym.agents.algos import IMITATION
 from rn_gym.agents.config import check_env_kwargs, config_values, make_env
 from rn_gym.agents.curve import append_point, curve_point
-from rn_gym.agents.dataset import DATASET, Dataset, collect_episode
-from rn_gym.agents.demos import check_dataset_source, load_dataset
+from rn_gym.agents.dataset import DATASET, Dataset, EpisodeRecord, collect_episode
+from rn_gym.agents.demos import EXPERT_ACTION, check_dataset_source, load_dataset, write_records
 from rn_gym.agents.run_folder import BEST_MODEL, CURVE, append_command, model_file, new_run_dir, write_record
 from rn_gym.agents.train import _versions
 from rn_gym.baselines import check_controller_task, expert_for
@@ -69,6 +70,9 @@ from rn_gym.progress import progress_bar
 
 if TYPE_CHECKING:
     from rn_gym.agents.config import TrainConfig
+
+MINARI_ID = "minari_dataset.txt"
+"""The run folder's note of the Minari dataset id of its episodes."""
 
 DEMO_KEYS = (
     "env_kwargs",
@@ -423,11 +427,13 @@ class _Imitation:
         self.data = Dataset() if config.dataset is None else load_dataset(config.dataset, env)
         self.counts = Counts(len(self.data), len(self.data))  # a given dataset's steps count as spent
         self.best: tuple[float, float] | None = None
+        self.records: list[EpisodeRecord] = []  # the run's own episodes, for its Minari dataset
 
     def collect(self, episodes: int, round_index: int, learner: Predictor | None, beta: float, noise: float) -> None:
         for _ in range(episodes):
             record = collect_episode(self.env, self.expert, learner, beta, noise, self.rng, self.next_seed)
             self.next_seed = None
+            self.records.append(record)
             obs, labels = record.labelled()
             self.data.add(obs, labels, round_index)
             self.counts.env_steps += len(obs)
@@ -498,6 +504,36 @@ def _imitate(run: _Imitation, curve_env: gym.Env, verbose: int) -> None:
     finally:
         bar.close()
     run.model.save(model_file(run.run_dir, "final"))
+    _write_minari(run)
+
+
+def _write_minari(run: _Imitation) -> None:
+    """The run's own episodes (what each executed, the expert's labels in ``infos``) as the
+    Minari dataset ``rn_gym/<task>/<run folder>-v0``, its id in ``MINARI_ID``; skipped, with a
+    note, without Minari, and for a run that collected nothing itself."""
+    if not run.records:
+        return
+    try:
+        import minari  # noqa: F401
+    except ImportError:
+        print(
+            f'{run.config.algo}: the aggregate stays in {DATASET} (pip install "rn-gym[demos]" for Minari)',
+            file=sys.stderr,
+        )
+        return
+    dataset_id = f"rn_gym/{task_of(run.config.env_id)}/{run.run_dir.name}-v0"
+    write_records(
+        dataset_id,
+        run.records,
+        run.env,
+        algorithm_name=f"{run.config.algo} of {run.config.expert} (rn-gym {__version__})",
+        description=(
+            f"The episodes of the {run.config.algo} run {run.run_dir.name}: demonstrations, then the mixture "
+            f"policy's rollouts; actions as executed, infos['{EXPERT_ACTION}'] the expert's label at each "
+            f"observation. Written by rn-gym {__version__}."
+        ),
+    )
+    (run.run_dir / MINARI_ID).write_text(dataset_id + "\n")
 
 
 def train_imitation(

@@ -25,3 +25,11 @@ def sim_240() -> Iterator[FreeFloatingSimulator]:
 @pytest.fixture
 def rng() -> np.random.Generator:
     return np.random.default_rng(20261213)
+
+
+@pytest.fixture(autouse=True, scope="session")
+def minari_datasets_path(tmp_path_factory: pytest.TempPathFactory) -> Iterator[None]:
+    """Minari datasets the tests write go to a temporary folder, never to the user's own."""
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setenv("MINARI_DATASETS_PATH", str(tmp_path_factory.mktemp("minari")))
+        yield

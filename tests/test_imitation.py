@@ -65,6 +65,21 @@ def test_a_dagger_run_folder_records_its_configuration_curve_and_data(dagger_run
         assert np.all(np.abs(data["actions"]) <= 1.0)
 
 
+def test_the_run_s_episodes_are_kept_as_a_minari_dataset(dagger_run: Path) -> None:
+    minari = pytest.importorskip("minari")
+    dataset_id = (dagger_run / "minari_dataset.txt").read_text().strip()
+    assert dataset_id == f"rn_gym/deploy/{dagger_run.name}-v0"
+    dataset = minari.load_dataset(dataset_id)
+    episodes = list(dataset.iterate_episodes())
+    assert len(episodes) == 2  # the demonstration and the round's rollout
+    with np.load(dagger_run / DATASET) as data:
+        np.testing.assert_array_equal(np.concatenate([e.observations[:-1] for e in episodes]), data["observations"])
+        np.testing.assert_array_equal(
+            np.concatenate([e.infos["expert_action"][:-1] for e in episodes]), data["actions"]
+        )
+    assert dataset.spec.env_spec.kwargs == {"max_base_deviation_deg": 0.02}
+
+
 def test_the_final_model_is_a_stock_ppo_zip_scored_by_evaluate(
     dagger_run: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
