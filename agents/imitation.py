@@ -82,6 +82,7 @@ DEMO_KEYS = (
     "policy_kwargs",
     "log_std",
     "learning_rate",
+    "final_learning_rate",
     "batch_size",
     "epochs",
     "max_grad_steps",
@@ -94,7 +95,7 @@ DEMO_KEYS = (
 
 ROUND_KEYS = ("n_rounds", "episodes_per_round", "beta0", "decay")
 
-OPTIONAL_KEYS = ("expert", "expert_options", "dataset")
+OPTIONAL_KEYS = ("expert", "expert_options", "dataset", "final_learning_rate")
 """Keys a configuration may leave out (the task's expert with its defaults; no dataset)."""
 
 
@@ -114,6 +115,7 @@ def _number(low: float, high: float = math.inf, open_low: bool = False) -> tuple
 
 _RULES: dict[str, tuple[str, Callable[[Any], bool]]] = {
     "learning_rate": _number(0.0, open_low=True),
+    "final_learning_rate": ("null or a number > 0", lambda v: v is None or _number(0.0, open_low=True)[1](v)),
     "batch_size": _integer(1),
     "epochs": _integer(1),
     "max_grad_steps": _integer(1),
@@ -154,6 +156,7 @@ class ImitationConfig:
     beta0: float = 0.0
     decay: float = 0.0
     dataset: str | None = None
+    final_learning_rate: float | None = None
     expert_options: dict[str, Any] = field(default_factory=dict)
     env_kwargs: dict[str, Any] = field(default_factory=dict)
     policy_kwargs: dict[str, Any] = field(default_factory=dict)
@@ -184,7 +187,7 @@ def _check_keys(algo: str, values: Mapping[str, Any]) -> None:
     if missing:
         raise ValueError(f"configs/{algo}.yaml gives no {', '.join(missing)}")
     for key in keys:
-        if key in _RULES and not _RULES[key][1](values[key]):
+        if key in _RULES and key in values and not _RULES[key][1](values[key]):
             raise ValueError(f"{key} must be {_RULES[key][0]}, got {values[key]!r}")
 
 
@@ -302,14 +305,18 @@ def fit_actor(
     batch_size: int,
     max_grad_steps: int,
     rng: np.random.Generator,
+    final_learning_rate: float | None = None,
 ) -> list[float]:
     """``epochs`` passes over the data in shuffled minibatches, at most ``max_grad_steps``
     gradient steps in all; the mean loss of each pass. Only the actor's parameters receive
-    gradients (the value net and ``log_std`` are left as they are)."""
+    gradients (the value net and ``log_std`` are left as they are). With ``final_learning_rate``
+    the optimizer's rate falls on a cosine from its own to that one over the fit's steps."""
     obs = torch.as_tensor(observations, device=policy.device)
     target = torch.as_tensor(actions, device=policy.device)
     losses: list[float] = []
     steps = 0
+    total = min(max_grad_steps, epochs * math.ceil(len(obs) / batch_size))
+    schedule = None if final_learning_rate is None else _cosine(optimizer, final_learning_rate, total)
     policy.set_training_mode(True)
     for _ in range(epochs):
         order = torch.as_tensor(rng.permutation(len(obs)), device=policy.device)
@@ -322,12 +329,24 @@ def fit_actor(
             optimizer.zero_grad()
             loss.backward()
             optimizer.step()
+            if schedule is not None:
+                schedule.step()
             steps += 1
             batch_losses.append(loss.item())
         if batch_losses:
             losses.append(float(np.mean(batch_losses)))
     policy.set_training_mode(False)
+    if schedule is not None:
+        for group in optimizer.param_groups:  # the next fit starts from the optimizer's own rate again
+            group["lr"] = group["initial_lr"]
     return losses
+
+
+def _cosine(optimizer: torch.optim.Optimizer, final: float, steps: int) -> torch.optim.lr_scheduler.LRScheduler:
+    for group in optimizer.param_groups:
+        group.setdefault("initial_lr", group["lr"])
+        group["lr"] = group["initial_lr"]
+    return torch.optim.lr_scheduler.CosineAnnealingLR(optimizer, T_max=max(steps, 1), eta_min=final)
 
 
 @dataclass(frozen=True)
@@ -461,6 +480,7 @@ class _Imitation:
             config.batch_size,
             config.max_grad_steps,
             self.rng,
+            config.final_learning_rate,
         )
         fold_normalization(self.trainee, self.model.policy, self.normalization)
         self.model.num_timesteps = self.counts.env_steps

@@ -13,6 +13,7 @@ default:
   policy_kwargs: {net_arch: [256, 256]}
   log_std: -3.0
   learning_rate: 1.0e-3
+  final_learning_rate: null  # a number: each fit's rate falls on a cosine from learning_rate to it
   batch_size: 256
   epochs: 20
   max_grad_steps: 4000

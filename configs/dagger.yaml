@@ -16,6 +16,7 @@ default:
   policy_kwargs: {net_arch: [256, 256]}
   log_std: -3.0
   learning_rate: 1.0e-3
+  final_learning_rate: null  # a number: each fit's rate falls on a cosine from learning_rate to it
   batch_size: 256
   epochs: 20
   max_grad_steps: 2000
@@ -38,8 +39,13 @@ rn_gym/Deploy-v1:
 # behind it is truncated short of the goal: the expert plans to arrive 5 s early instead (the
 # same path, so the same base reaction). Once there, its feedback holds the goal 4x harder than
 # along the path: a clone's regression error then leaves a quarter of the offset from the goal.
-# The clone needs many rounds of its own states near the goal (45% after 8 rounds, 85% after 12)
+# The clone needs many rounds of its own states near the goal (45% of the validation episodes
+# after 8 rounds, 85-90% after 20), and a fit precise enough there (more gradient steps, the rate
+# decayed within each fit)
 rn_gym/PTP-v1:
   normalize: true
   expert_options: {duration: 25.0, settle_gain: 8.0}
-  n_rounds: 20
+  n_rounds: 24
+  epochs: 40
+  max_grad_steps: 8000
+  final_learning_rate: 1.0e-4

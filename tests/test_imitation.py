@@ -4,6 +4,7 @@ stock SB3 policies, on tiny budgets."""
 from __future__ import annotations
 
 import copy
+import itertools
 import json
 from pathlib import Path
 
@@ -186,3 +187,22 @@ def test_the_normalization_folds_into_a_stock_policy_that_reads_raw_observations
         fitted = actor_mean(trainee, torch.as_tensor(normalization(observations)))
         folded = actor_mean(model.policy, torch.as_tensor(observations))
     assert torch.allclose(fitted, folded, atol=1e-5)
+
+
+def test_a_decayed_fit_ends_at_the_final_rate_and_the_next_starts_from_the_first() -> None:
+    from rn_gym.agents.imitation import _cosine
+
+    with gym.make(DEPLOY) as env:
+        model = PPO("MlpPolicy", env, policy_kwargs={"net_arch": [8]}, seed=0, device="cpu")
+        obs = np.zeros((64, *env.observation_space.shape), np.float32)
+        actions = np.zeros((64, *env.action_space.shape), np.float32)
+    optimizer = torch.optim.Adam(model.policy.parameters(), lr=1e-2)
+    schedule = _cosine(optimizer, 1e-4, 10)
+    rates = []
+    for _ in range(10):
+        optimizer.step()
+        schedule.step()
+        rates.append(optimizer.param_groups[0]["lr"])
+    assert rates[-1] == pytest.approx(1e-4) and all(a > b for a, b in itertools.pairwise(rates))
+    fit_actor(model.policy, optimizer, obs, actions, 2, 16, 8, np.random.default_rng(0), final_learning_rate=1e-4)
+    assert optimizer.param_groups[0]["lr"] == pytest.approx(1e-2)
