@@ -128,6 +128,10 @@ def _evaluate(args: argparse.Namespace) -> None:
     from rn_gym.agents.config import parse_env_kwargs
     from rn_gym.agents.evaluate import evaluate_policy_on
 
+    if args.policy is not None:
+        _evaluate_side_by_side(args, parse_env_kwargs(args.env_kwargs))
+        return
+
     policy, name, env_id, env_kwargs = _policy_and_env(args, parse_env_kwargs(args.env_kwargs))
     result = evaluate_policy_on(policy, env_id, args.episodes, args.seed, args.scenario, env_kwargs, progress=True)
     summary = {
@@ -165,6 +169,19 @@ def _demos(args: argparse.Namespace) -> None:
         f"wrote Minari dataset {metadata['dataset_id']}: {dataset.total_episodes} episodes, {dataset.total_steps} "
         f"steps, ref_min_score {metadata['ref_min_score']:.1f}, ref_max_score {metadata['ref_max_score']:.1f}"
     )
+
+
+def _evaluate_side_by_side(args: argparse.Namespace, env_kwargs: dict[str, Any]) -> None:
+    from rn_gym.agents.side_by_side import evaluate_side_by_side, table, write_side_by_side
+
+    if args.env is None:
+        raise ValueError("--policy needs --env: every policy is scored on the same episodes of that env")
+    results = evaluate_side_by_side(
+        args.env, args.policy, args.episodes, args.seed, args.scenario, env_kwargs, progress=True
+    )
+    out = args.out or Path("out/evaluate")
+    print(table(write_side_by_side(results, out, args.env)))
+    print(f"wrote {out / 'metrics.json'}, {out / 'metrics.csv'} and the first episode's figure")
 
 
 def _render(args: argparse.Namespace) -> None:
@@ -377,6 +394,13 @@ def _add_evaluate(sub: _Subparsers) -> None:
         "pretrained:<name> (inspect, deploy, ptp, ...)",
     )
     policy.add_argument("--controller", help="an analytic controller of rn_gym.baselines.CONTROLLERS")
+    policy.add_argument(
+        "--policy",
+        action="append",
+        metavar="SPEC",
+        help="repeatable: policies scored side by side on the same episodes, with 95%% bootstrap intervals "
+        "(controller:<name>, zero, random, pretrained:<name>, a run folder or a model zip; needs --env)",
+    )
     evaluate.add_argument(
         "--env",
         choices=ENV_IDS,
@@ -394,7 +418,12 @@ def _add_evaluate(sub: _Subparsers) -> None:
     evaluate.add_argument(
         "--scenario", choices=["random", "paper"], default="random", help="random start states, or the paper's case"
     )
-    evaluate.add_argument("--out", type=Path, default=None, help="also write the summary to this JSON file")
+    evaluate.add_argument(
+        "--out",
+        type=Path,
+        default=None,
+        help="also write the summary to this JSON file; with --policy, the output folder (None: out/evaluate)",
+    )
 
 
 def _add_demos(sub: _Subparsers) -> None:

@@ -157,3 +157,20 @@ class RandomPolicy:
         if obs.ndim == 2:
             return np.stack([self.action_space.sample() for _ in obs]), state
         return self.action_space.sample(), state
+
+
+class ZeroPolicy:
+    """Zero actions (the arm held still, in any action mode), with SB3's ``predict``."""
+
+    def __init__(self, action_space: Any) -> None:
+        self.shape = action_space.shape
+
+    def predict(
+        self,
+        observation: np.ndarray,
+        state: Any = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = True,
+    ) -> tuple[np.ndarray, Any]:
+        obs = np.asarray(observation)
+        return np.zeros((*obs.shape[:-1], *self.shape), np.float32), state

@@ -11,6 +11,7 @@ _T = TypeVar("_T")
 
 
 def progress_bar(iterable: Iterable[_T] | None = None, **kwargs: Any) -> tqdm:
-    """A tqdm bar on stderr, switched off when stderr is not a terminal (``disable=None``), so
-    redirected output is not flooded with carriage-return updates."""
-    return tqdm(iterable, disable=None, dynamic_ncols=True, **kwargs)
+    """A tqdm bar on stderr, switched off when stderr is not a terminal (``disable=None``, the
+    default; ``disable=True`` switches it off always), so redirected output is not flooded with
+    carriage-return updates."""
+    return tqdm(iterable, **{"disable": None, "dynamic_ncols": True, **kwargs})

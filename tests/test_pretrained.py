@@ -84,8 +84,9 @@ def shipped_table(root: Path) -> str:
     import json
 
     rows = [
-        "| policy | env | action mode | episodes | success | collision | peak base deviation (deg, mean) |",
-        "|---|---|---|---|---|---|---|",
+        "| policy | env | action mode | model_error | episodes | success | collision "
+        "| peak base deviation (deg, mean) |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     files = [(f"`pretrained:{name}`", pretrained_path(name).parent / "evaluation.json") for name in pretrained_names()]
     files += [
@@ -96,7 +97,8 @@ def shipped_table(root: Path) -> str:
         summary = json.loads(path.read_text())
         mode = summary["env_kwargs"].get("action_mode", "joint_velocity")
         rows.append(
-            f"| {label} | {summary['env_id']} | {mode} | {summary['episodes']} from {summary['first_seed']} | "
+            f"| {label} | {summary['env_id']} | {mode} | {summary['env_kwargs'].get('model_error', 0)} | "
+            f"{summary['episodes']} from {summary['first_seed']} | "
             f"{summary['success_rate']:.0%} | {summary['collision_rate']:.0%} | "
             f"{summary['mean_peak_base_deviation_deg']:.2g} |"
         )

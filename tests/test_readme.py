@@ -91,3 +91,11 @@ def test_readme_shows_the_saved_benchmark_outputs() -> None:
     files are the record, the README shows them as they are)."""
     check_block("bench-model", saved_output("bench_model"))
     check_block("bench-env", saved_output("bench_env"))
+
+
+def test_readme_shows_the_model_error_comparison() -> None:
+    """The table of ``rn-gym model-error --compare``, written from its committed JSON."""
+    from rn_gym.agents.model_error_comparison import comparison_table
+
+    rows = json.loads((ROOT / "docs/results/model_error_comparison/model_error_comparison.json").read_text())
+    check_block("model-error-comparison", comparison_table(rows))

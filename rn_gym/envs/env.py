@@ -219,6 +219,14 @@ class SpaceRobotEnv(gym.Env[np.ndarray, np.ndarray]):
         info = self._info(state, reading, collision, terms)
         return self._observe(state, reading), reward, terminated, bool(time_up and not terminated), info
 
+    @property
+    def robot_state(self) -> RobotState:
+        """The simulated robot's state after the last reset or step (what the observation and
+        ``info`` were made from): for evaluators that need more than the observation."""
+        if self._state is None:
+            raise RuntimeError("call reset() before reading robot_state")
+        return self._state
+
     def render(self) -> np.ndarray | None:  # rgb_array only
         if self.render_mode != "rgb_array":
             return None

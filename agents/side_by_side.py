@@ -1,0 +1,121 @@
+"""Policies scored side by side on identical episodes (``rn-gym evaluate --policy A --policy B ...``).
+
+Every policy meets the same episodes: episode ``i`` is reset with ``seed + i`` on an env made
+with the same episode-defining kwargs, so starts, goals and perturbed robots are the same (each
+trajectory records its reset observation and a digest of the simulated robot); each policy adds
+only its own action kwargs (:mod:`rn_gym.agents.policy_spec`). Per policy, every metric of
+:data:`~rn_gym.evaluation.trajectory.METRICS` is a mean over the episodes with its 95% bootstrap
+interval. :func:`write_side_by_side` writes ``metrics.json`` (``{SPEC: {metric: {"mean": m,
+"ci95": [lo, hi]}}}``), ``metrics.csv`` and ``episode_<seed>.png``: base deviation and task error
+against time for every policy on the first episode (the paper's Figs. 6, 7 and 10 drawn for any
+policies).
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from rn_gym.agents.config import make_env
+from rn_gym.agents.policy_spec import resolve_policy
+from rn_gym.evaluation.trajectory import METRICS, Trajectory, metrics_with_intervals, record_trajectory
+from rn_gym.progress import progress_bar
+
+
+def evaluate_side_by_side(
+    env_id: str,
+    specs: Sequence[str],
+    n_episodes: int,
+    seed: int,
+    scenario: str = "random",
+    env_kwargs: dict[str, Any] | None = None,
+    progress: bool = False,
+) -> dict[str, list[Trajectory]]:
+    """The trajectories of each policy of ``specs`` on the same ``n_episodes`` episodes."""
+    if len(set(specs)) != len(specs):
+        raise ValueError(f"a policy is named twice in {list(specs)}")
+    if isinstance(n_episodes, bool) or not isinstance(n_episodes, int) or n_episodes < 1:
+        raise ValueError(f"n_episodes must be a positive integer, got {n_episodes!r}")
+    policies = [resolve_policy(spec, env_id, seed) for spec in specs]  # every spec checked first
+    bar = progress_bar(
+        total=len(policies) * n_episodes, desc="evaluate", unit="episode", disable=None if progress else True
+    )
+    results = {}
+    for policy in policies:
+        env = make_env(env_id, {**(env_kwargs or {}), **policy.action_kwargs})
+        try:
+            predictor = policy.build(env)
+            bar.set_postfix_str(policy.name)
+            results[policy.name] = []
+            for i in range(n_episodes):
+                results[policy.name].append(record_trajectory(predictor, env, seed + i, {"scenario": scenario}))
+                bar.update()
+        finally:
+            env.close()
+    bar.close()
+    return results
+
+
+def side_by_side_metrics(results: dict[str, list[Trajectory]]) -> dict[str, dict[str, dict[str, Any]]]:
+    """``{policy: {metric: {"mean": m, "ci95": [lo, hi]}}}``."""
+    return {name: metrics_with_intervals(trajectories) for name, trajectories in results.items()}
+
+
+def table(metrics: dict[str, dict[str, dict[str, Any]]]) -> str:
+    """The main metrics as a plain table, one row per policy."""
+    shown = ("success_rate", "peak_base_deviation_deg", "rms_base_deviation_deg", "final_task_error", "episode_length")
+    lines = ["policy | " + " | ".join(shown)]
+    for name, values in metrics.items():
+        cells = [
+            f"{values[key]['mean']:.4g} [{values[key]['ci95'][0]:.4g}, {values[key]['ci95'][1]:.4g}]" for key in shown
+        ]
+        lines.append(f"{name} | " + " | ".join(cells))
+    return "\n".join(lines)
+
+
+def _interval(entry: dict[str, Any]) -> str:
+    low, high = entry["ci95"]
+    return f"{entry['mean']:.4g} [{low:.4g}, {high:.4g}]"
+
+
+def write_side_by_side(results: dict[str, list[Trajectory]], out: Path, env_id: str) -> dict[str, Any]:
+    """``metrics.json``, ``metrics.csv`` and the first episode's figure in ``out``; the metrics."""
+    metrics = side_by_side_metrics(results)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "metrics.json").write_text(json.dumps(metrics, indent=2))
+    with (out / "metrics.csv").open("w", newline="") as file:
+        writer = csv.writer(file)
+        writer.writerow(["policy", "metric", "mean", "ci95_low", "ci95_high"])
+        for name, values in metrics.items():
+            for key, _ in METRICS:
+                writer.writerow([name, key, values[key]["mean"], *values[key]["ci95"]])
+    _plot_first_episode(results, out, env_id)
+    return metrics
+
+
+def _plot_first_episode(results: dict[str, list[Trajectory]], out: Path, env_id: str) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from rn_gym.evaluation.figures import save_figures
+
+    fig, (attitude, error) = plt.subplots(1, 2, figsize=(11, 3.8))
+    first = next(iter(results.values()))[0]
+    for name, trajectories in results.items():
+        trajectory = trajectories[0]
+        deviation = np.linalg.norm(trajectory.base_deviation_deg_xyz, axis=1)
+        attitude.plot(trajectory.t, np.maximum(deviation, 1e-9), label=name)
+        error.plot(trajectory.t, trajectory.task_error, label=name)
+    attitude.axhline(0.05, color="k", ls=":", lw=1, label="0.05 deg")
+    attitude.set(xlabel="t (s)", ylabel="base deviation (deg)", yscale="log")
+    error.set(xlabel="t (s)", ylabel=first.error_key)
+    attitude.legend(fontsize=7)
+    fig.suptitle(f"{env_id}, episode seeded {first.seed}: every policy on the same episode")
+    save_figures({fig: out / f"episode_{first.seed}.png"}, dpi=110)

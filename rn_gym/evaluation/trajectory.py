@@ -1,0 +1,136 @@
+"""One episode recorded step by step, and the benchmark's metrics over such episodes.
+
+:func:`record_trajectory` runs a policy like :func:`~rn_gym.evaluation.episodes.run_policy_episode`
+and keeps, at the reset and after every step, the time, the base deviation (rotation vector on
+the initial base axes, deg), the task error (the env's ``error_key``), the joint angles and the
+measured joint rates (from the env's :attr:`~rn_gym.envs.env.SpaceRobotEnv.robot_state`).
+:func:`episode_metrics` reduces one trajectory to the numbers of :data:`METRICS`;
+:func:`metrics_with_intervals` gives each one's mean over episodes with its 95% bootstrap interval.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from dataclasses import dataclass
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from rn_gym.envs.task import ATTITUDE_TOLERANCE_DEG
+from rn_gym.evaluation.episodes import Predictor, task_error_key
+from rn_gym.evaluation.statistics import bootstrap_ci
+
+METRICS = (
+    ("success_rate", "success"),
+    ("final_task_error", "final task error (the env's error_key)"),
+    ("peak_base_deviation_deg", "peak base deviation (deg)"),
+    ("peak_base_deviation_deg_x", "peak base deviation about x (deg)"),
+    ("peak_base_deviation_deg_y", "peak base deviation about y (deg)"),
+    ("peak_base_deviation_deg_z", "peak base deviation about z (deg)"),
+    ("rms_base_deviation_deg", "RMS base deviation over the steps (deg)"),
+    ("rms_base_deviation_deg_x", "RMS base deviation about x (deg)"),
+    ("rms_base_deviation_deg_y", "RMS base deviation about y (deg)"),
+    ("rms_base_deviation_deg_z", "RMS base deviation about z (deg)"),
+    ("fraction_within_tolerance", "fraction of steps within 0.05 deg"),
+    ("collision_rate", "collision"),
+    ("episode_length", "episode length (steps)"),
+    ("joint_path_length_rad", "joint path length, sum of |dq| (rad)"),
+    ("control_effort", "control effort, sum of |qdot|^2 dt (rad^2/s)"),
+)
+"""The metrics of an episode, each with its description; lower is better except success."""
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """One episode: ``n`` steps, arrays of ``n + 1`` rows (the reset's first)."""
+
+    seed: int
+    t: np.ndarray
+    base_deviation_deg_xyz: np.ndarray
+    task_error: np.ndarray
+    q: np.ndarray
+    qdot: np.ndarray
+    success: bool
+    collision: bool
+    error_key: str
+    reset_observation: np.ndarray
+    robot_digest: str  # sha256 of the simulated robot's parameters (perturbed under model_error)
+
+    @property
+    def length(self) -> int:
+        return len(self.t) - 1
+
+
+def record_trajectory(
+    policy: Predictor, env: gym.Env, seed: int, options: dict[str, Any] | None = None, deterministic: bool = True
+) -> Trajectory:
+    """Reset ``env`` with ``seed`` and ``options``, run ``policy`` to the episode's end, record it."""
+    error_key = task_error_key(env)
+    obs, info = env.reset(seed=seed, options=options)
+    reset_observation, digest = obs.copy(), robot_digest(env)
+    rows = [_row(env, info, error_key)]
+    done = False
+    while not done:
+        action, _ = policy.predict(obs, deterministic=deterministic)
+        obs, _, terminated, truncated, info = env.step(action)
+        rows.append(_row(env, info, error_key))
+        done = terminated or truncated
+    t, deviation, error, q, qdot = (np.array(column) for column in zip(*rows, strict=True))
+    return Trajectory(
+        seed,
+        t,
+        deviation,
+        error,
+        q,
+        qdot,
+        bool(info["is_success"]),
+        bool(info["collision"]),
+        error_key,
+        reset_observation,
+        digest,
+    )
+
+
+def robot_digest(env: gym.Env) -> str:
+    """A digest of the robot ``env`` simulates this episode (its parameters, perturbed or not)."""
+    params = env.unwrapped.sim.params.to_dict()  # type: ignore[attr-defined]
+    return hashlib.sha256(json.dumps(params, sort_keys=True).encode()).hexdigest()
+
+
+def _row(env: gym.Env, info: dict[str, Any], error_key: str) -> tuple[Any, ...]:
+    state = env.unwrapped.robot_state  # type: ignore[attr-defined]
+    return state.t, np.asarray(info["base_deviation_deg_xyz"]), info[error_key], state.q.copy(), state.qdot.copy()
+
+
+def episode_metrics(trajectory: Trajectory) -> dict[str, float]:
+    """The numbers of :data:`METRICS` for one episode (over its steps, the reset excluded)."""
+    deviation = np.abs(trajectory.base_deviation_deg_xyz[1:])
+    total = np.linalg.norm(trajectory.base_deviation_deg_xyz[1:], axis=1)
+    dt = np.diff(trajectory.t)
+    metrics = {
+        "success_rate": float(trajectory.success),
+        "final_task_error": float(trajectory.task_error[-1]),
+        "peak_base_deviation_deg": float(total.max()),
+        "rms_base_deviation_deg": float(np.sqrt(np.mean(total**2))),
+        "fraction_within_tolerance": float(np.mean(total <= ATTITUDE_TOLERANCE_DEG)),
+        "collision_rate": float(trajectory.collision),
+        "episode_length": float(trajectory.length),
+        "joint_path_length_rad": float(np.abs(np.diff(trajectory.q, axis=0)).sum()),
+        "control_effort": float(np.sum(np.sum(trajectory.qdot[1:] ** 2, axis=1) * dt)),
+    }
+    for axis, name in enumerate("xyz"):
+        metrics[f"peak_base_deviation_deg_{name}"] = float(deviation[:, axis].max())
+        metrics[f"rms_base_deviation_deg_{name}"] = float(np.sqrt(np.mean(deviation[:, axis] ** 2)))
+    return {key: metrics[key] for key, _ in METRICS}
+
+
+def metrics_with_intervals(trajectories: list[Trajectory]) -> dict[str, dict[str, Any]]:
+    """Each metric's mean over the episodes with its 95% bootstrap interval (10,000 resamples, seeded)."""
+    per_episode = [episode_metrics(trajectory) for trajectory in trajectories]
+    result = {}
+    for key, _ in METRICS:
+        values = [metrics[key] for metrics in per_episode]
+        result[key] = {"mean": float(np.mean(values)), "ci95": list(bootstrap_ci(values))}
+    return result
