@@ -45,7 +45,7 @@ def evaluate_side_by_side(
     bar = progress_bar(
         total=len(policies) * n_episodes, desc="evaluate", unit="episode", disable=None if progress else True
     )
-    results = {}
+    results: dict[str, list[Trajectory]] = {}
     for policy in policies:
         env = make_env(env_id, {**(env_kwargs or {}), **policy.action_kwargs})
         try:
