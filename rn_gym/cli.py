@@ -1,4 +1,5 @@
-"""The `rn-gym` command: analyze, reproduce, model-error, train, evaluate, demos, render, curves, bench.
+"""The `rn-gym` command: analyze, reproduce, model-error, train, evaluate, demos, enjoy, render, curves,
+bench.
 
 A user's mistake (a bad value, a misspelt hyperparameter, a missing run folder, a model or a
 controller of another env) ends the command with one line ``rn-gym <command>: error: <message>``
@@ -182,6 +183,25 @@ def _evaluate_side_by_side(args: argparse.Namespace, env_kwargs: dict[str, Any])
     out = args.out or Path("out/evaluate")
     print(table(write_side_by_side(results, out, args.env)))
     print(f"wrote {out / 'metrics.json'}, {out / 'metrics.csv'} and the first episode's figure")
+
+
+def _enjoy(args: argparse.Namespace) -> None:
+    from rn_gym.agents.config import parse_env_kwargs
+    from rn_gym.agents.enjoy import record_video
+
+    frames = record_video(
+        args.env,
+        args.policy,
+        args.video,
+        args.episodes,
+        args.seed,
+        args.camera,
+        parse_env_kwargs(args.env_kwargs),
+        args.frame_skip,
+        (args.width, args.height),
+        progress=True,
+    )
+    print(f"wrote {args.video}: {frames} frames rendered, every {args.frame_skip} kept")
 
 
 def _render(args: argparse.Namespace) -> None:
@@ -445,6 +465,26 @@ def _add_demos(sub: _Subparsers) -> None:
     )
 
 
+def _add_enjoy(sub: _Subparsers) -> None:
+    enjoy = _command(sub, "enjoy", "render a policy's episodes to a GIF or MP4, base deviation drawn beside", _enjoy)
+    enjoy.add_argument("--env", choices=ENV_IDS, required=True, help="the env")
+    enjoy.add_argument(
+        "--policy",
+        required=True,
+        help="controller:<name>, zero, random, pretrained:<name>, a run folder or a model zip",
+    )
+    enjoy.add_argument(
+        "--video", type=Path, required=True, help="output file, .gif or .mp4 (MP4 needs the video extra)"
+    )
+    enjoy.add_argument("--episodes", type=int, default=1, help="number of episodes")
+    enjoy.add_argument("--seed", type=int, default=EVALUATION_SEED, help="seed of the first episode")
+    enjoy.add_argument("--camera", choices=["external", "hand", "both"], default="external", help="the camera")
+    enjoy.add_argument("--env-kwargs", default=None, metavar="YAML", help="env arguments as a YAML mapping")
+    enjoy.add_argument("--frame-skip", type=int, default=2, help="keep every k-th frame (the last always)")
+    enjoy.add_argument("--width", type=int, default=320, help="picture width (pixels)")
+    enjoy.add_argument("--height", type=int, default=240, help="picture height (pixels)")
+
+
 def _add_tools(sub: _Subparsers) -> None:
     render = _command(sub, "render", "picture of the robot at a configuration (offscreen)", _render)
     render.add_argument(
@@ -477,6 +517,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_train(sub)
     _add_evaluate(sub)
     _add_demos(sub)
+    _add_enjoy(sub)
     _add_tools(sub)
     return parser
 

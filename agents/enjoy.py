@@ -1,0 +1,148 @@
+"""Watch a policy (``rn-gym enjoy --env ID --policy SPEC --video FILE.gif|FILE.mp4``).
+
+Episodes are rendered offscreen (pybullet's TinyRenderer, no display needed) from the external
+camera, the hand camera or both side by side, at the reset and after every step; beside the
+picture a panel shows the time, the base deviation (deg, with the 0.05 deg tolerance), the task
+error, and their histories so far. Every ``frame_skip``-th frame is kept (the last of each
+episode always), so a GIF stays small. GIFs are written by imageio; MP4 needs imageio-ffmpeg
+(``pip install "rn-gym[video]"``). Gymnasium's ``RecordVideo`` would need moviepy, record one
+camera and draw no overlay.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from rn_gym.agents.config import make_env
+from rn_gym.agents.policy_spec import resolve_policy
+from rn_gym.envs.task import ATTITUDE_TOLERANCE_DEG
+from rn_gym.evaluation.episodes import task_error_key
+from rn_gym.progress import progress_bar
+
+CAMERAS = ("external", "hand", "both")
+PANEL_WIDTH = 220  # pixels of the text and history panel
+PANEL_HEIGHT = 200  # at least: a smaller picture is padded to it
+FRAME_SECONDS = 0.05  # shown per kept frame, before frame skipping: real time at 20 Hz
+
+
+def _check_video(path: Path) -> str:
+    suffix = path.suffix.lower()
+    if suffix not in (".gif", ".mp4"):
+        raise ValueError(f"--video must end in .gif or .mp4, got {path}")
+    if suffix == ".mp4":
+        try:
+            import imageio_ffmpeg  # noqa: F401
+        except ImportError as exc:
+            raise ValueError('MP4 needs imageio-ffmpeg: pip install "rn-gym[video]", or write a .gif') from exc
+    return suffix
+
+
+def _picture(env: Any, camera: str, width: int, height: int) -> np.ndarray:
+    sim = env.unwrapped.sim
+    if camera == "both":
+        return np.concatenate([sim.render(width, height, "external"), sim.render(width, height, "hand")], axis=1)
+    return sim.render(width, height, camera)
+
+
+def _history(draw: Any, top: int, box_height: int, series: np.ndarray, low: float, high: float, color: Any) -> None:
+    """``series`` as a line in the box at ``top``, scaled from ``low`` to ``high``."""
+    draw.rectangle((8, top, PANEL_WIDTH - 8, top + box_height), outline=(160, 160, 160))
+    xs = np.linspace(10, PANEL_WIDTH - 10, max(len(series), 2))[: len(series)]
+    ys = top + box_height - (series - low) / max(high - low, 1e-9) * box_height
+    draw.line(list(zip(xs.tolist(), ys.tolist(), strict=True)), fill=color, width=2)
+
+
+def _panel(height: int, t: float, deviation: list[float], error: list[float], error_key: str) -> np.ndarray:
+    """The text and the histories (base deviation on a log scale from 1e-8 deg, with the
+    tolerance marked; the task error), drawn with Pillow (matplotlib's dependency)."""
+    from PIL import Image, ImageDraw
+
+    image = Image.new("RGB", (PANEL_WIDTH, height), (255, 255, 255))
+    draw = ImageDraw.Draw(image)
+    within = deviation[-1] <= ATTITUDE_TOLERANCE_DEG
+    draw.text((8, 6), f"t = {t:5.2f} s", fill=(0, 0, 0))
+    draw.text((8, 22), f"base deviation {deviation[-1]:.2e} deg", fill=(0, 120, 0) if within else (200, 0, 0))
+    draw.text((8, 38), f"{error_key} {error[-1]:.3g}", fill=(0, 0, 160))
+    box = (height - 80) // 2
+    log_deviation = np.log10(np.maximum(deviation, 1e-8))
+    high = max(0.0, float(log_deviation.max()))
+    _history(draw, 60, box, log_deviation, -8.0, high, (200, 0, 0))
+    tolerance = 60 + box - (np.log10(ATTITUDE_TOLERANCE_DEG) + 8.0) / (high + 8.0) * box
+    draw.line([(8, tolerance), (PANEL_WIDTH - 8, tolerance)], fill=(120, 120, 120))
+    errors = np.asarray(error, dtype=float)
+    _history(draw, 70 + box, box, errors, min(0.0, float(errors.min())), float(errors.max()), (0, 0, 160))
+    return np.asarray(image)
+
+
+def _kept(frames: list[np.ndarray], frame_skip: int) -> list[np.ndarray]:
+    """Every ``frame_skip``-th frame, and the last."""
+    return frames[::frame_skip] + ([frames[-1]] if (len(frames) - 1) % frame_skip else [])
+
+
+def record_video(
+    env_id: str,
+    spec: str,
+    video: Path,
+    episodes: int = 1,
+    seed: int = 1_000_000,
+    camera: str = "external",
+    env_kwargs: dict[str, Any] | None = None,
+    frame_skip: int = 1,
+    size: tuple[int, int] = (320, 240),
+    progress: bool = False,
+) -> int:
+    """Render ``episodes`` episodes of policy ``spec`` into ``video``; returns the frames
+    rendered before skipping (the reset's and one per step, per episode)."""
+    suffix = _check_video(video)
+    if camera not in CAMERAS:
+        raise ValueError(f"camera must be one of {CAMERAS}, got {camera!r}")
+    if isinstance(frame_skip, bool) or not isinstance(frame_skip, int) or frame_skip < 1:
+        raise ValueError(f"frame_skip must be a positive integer, got {frame_skip!r}")
+    policy = resolve_policy(spec, env_id, seed)
+    env = make_env(env_id, {**(env_kwargs or {}), **policy.action_kwargs})
+    frames: list[np.ndarray] = []
+    rendered = 0
+    try:
+        predictor = policy.build(env)
+        for episode in progress_bar(range(episodes), desc="enjoy", unit="episode", disable=None if progress else True):
+            episode_frames = _episode_frames(env, predictor, seed + episode, camera, size)
+            rendered += len(episode_frames)
+            frames += _kept(episode_frames, frame_skip)
+    finally:
+        env.close()
+    _write(video, suffix, frames, FRAME_SECONDS * frame_skip)
+    return rendered
+
+
+def _episode_frames(env: Any, predictor: Any, seed: int, camera: str, size: tuple[int, int]) -> list[np.ndarray]:
+    """The frames of one episode: at the reset and after every step."""
+    error_key = task_error_key(env)
+    obs, info = env.reset(seed=seed)
+    deviation, error, frames = [info["base_deviation_deg"]], [info[error_key]], []
+    done = False
+    while True:
+        picture = _picture(env, camera, *size)
+        height = max(picture.shape[0], PANEL_HEIGHT)
+        picture = np.pad(picture, ((0, height - picture.shape[0]), (0, 0), (0, 0)), constant_values=255)
+        panel = _panel(height, env.unwrapped.robot_state.t, deviation, error, error_key)
+        frames.append(np.concatenate([picture, panel], axis=1))
+        if done:
+            return frames
+        action, _ = predictor.predict(obs, deterministic=True)
+        obs, _, terminated, truncated, info = env.step(action)
+        deviation.append(info["base_deviation_deg"])
+        error.append(info[error_key])
+        done = terminated or truncated
+
+
+def _write(video: Path, suffix: str, frames: list[Any], seconds: float) -> None:
+    import imageio.v2 as imageio
+
+    video.parent.mkdir(parents=True, exist_ok=True)
+    if suffix == ".gif":
+        imageio.mimsave(video, frames, duration=1000.0 * seconds, loop=0)  # Pillow's GIF takes ms
+    else:
+        imageio.mimsave(video, frames, fps=1.0 / seconds)
