@@ -110,6 +110,7 @@ def test_every_flag_of_every_subcommand_has_help_and_shows_its_default() -> None
         "train",
         "evaluate",
         "demos",
+        "enjoy",
         "render",
         "curves",
         "bench",
