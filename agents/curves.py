@@ -1,13 +1,13 @@
 """`rn-gym curves RUN... --out DIR`: learning curves of run folders, by method, mean and spread
 over seeds.
 
-A run's method is its algorithm and action mode (and where it started from, when a run records
-``init``); runs of one env and method are its seeds. Each run's ``curve.jsonl`` points (the same
-fixed validation episodes at every point, see :mod:`rn_gym.agents.curve`) are put on a common
-grid of env steps (each run's curve held at its last point beyond its end, none before its
-first), and the grid's mean, minimum and maximum over seeds are written to ``DIR/curves.json``
-and drawn, per env, in ``DIR/<env>_curves.png``: success rate and peak base deviation against
-env steps.
+A run's method is its algorithm and action mode (with its ``model_error``, and where it started
+from, when a run records them); runs of one env and method are its seeds. Each run's
+``curve.jsonl`` points (the same fixed validation episodes at every point, see
+:mod:`rn_gym.agents.curve`) are put on a common grid of env steps (each run's curve held at its
+last point beyond its end, none before its first), and the grid's mean, minimum and maximum over
+seeds are written to ``DIR/curves.json`` and drawn, per env, in ``DIR/<env>_curves.png``: success
+rate and peak base deviation against env steps.
 """
 
 from __future__ import annotations
@@ -43,10 +43,13 @@ def _source(init: str) -> str:
 
 
 def method_of(record: dict[str, Any]) -> str:
-    """The method of a run: algorithm, action mode, and its start when it records one."""
-    mode = (record.get("env_kwargs") or {}).get("action_mode", "joint_velocity")
+    """The method of a run: algorithm, action mode (and model error), and its start when it
+    records one."""
+    env_kwargs = record.get("env_kwargs") or {}
+    mode = env_kwargs.get("action_mode", "joint_velocity")
+    error = f", model_error {env_kwargs['model_error']:g}" if env_kwargs.get("model_error") else ""
     start = f" from {_source(record['init'])}" if record.get("init") else ""
-    return f"{record['algo']} ({mode}){start}"
+    return f"{record['algo']} ({mode}{error}){start}"
 
 
 def load_runs(run_dirs: list[Path]) -> dict[tuple[str, str], list[tuple[int, list[dict[str, Any]]]]]:
