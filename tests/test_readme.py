@@ -99,3 +99,21 @@ def test_readme_shows_the_model_error_comparison() -> None:
 
     rows = json.loads((ROOT / "docs/results/model_error_comparison/model_error_comparison.json").read_text())
     check_block("model-error-comparison", comparison_table(rows))
+
+
+def test_readme_shows_ptp_through_the_held_mode() -> None:
+    """The table of PTP through the held null_space mode, from the committed evaluations."""
+    lines = [
+        "| policy through the held mode | episodes | success | final worst-joint error (deg, mean) "
+        "| peak base deviation (deg, mean) | collision |",
+        "|---|---|---|---|---|---|",
+    ]
+    for path in sorted((ROOT / "docs/results/ptp_null_space").glob("*.json"), reverse=True):
+        summary = json.loads(path.read_text())
+        assert summary["env_id"] == "rn_gym/PTP-v1" and summary["env_kwargs"] == {"action_mode": "null_space"}
+        lines.append(
+            f"| `{summary['policy']}` | {summary['episodes']} from {summary['first_seed']} | "
+            f"{summary['success_rate']:.0%} | {summary['mean_final_joint_error_deg']:.3g} | "
+            f"{summary['mean_peak_base_deviation_deg']:.2g} | {summary['collision_rate']:.0%} |"
+        )
+    check_block("ptp-null-space", "\n".join(lines))
