@@ -10,9 +10,10 @@ every analytic controller of the task runs twice, on its nominal analytic model:
 
 and every shipped agent of the task runs on its own env (its action mode) with the same
 perturbation. Each row gives the success rate and the mean peak base deviation with their 95%
-bootstrap intervals, and the paired difference of peak base deviation from the task's expert
-run feedforward, episode by episode, with its interval: a controller's gain through the held
-mode is the mode's momentum feedback, an agent's gain beyond that row is learning.
+bootstrap intervals, and the paired differences of peak base deviation, episode by episode, from
+the task's expert run feedforward and (for the agents) run through the held mode, with their
+intervals: a controller's gain through the held mode is the mode's momentum feedback, an agent's
+difference from the expert through the held mode is what learning adds.
 """
 
 from __future__ import annotations
@@ -31,13 +32,13 @@ from rn_gym.evaluation.statistics import bootstrap_ci, paired_difference
 from rn_gym.policies import ControllerPolicy
 from rn_gym.progress import progress_bar
 
-FEEDFORWARD, HELD = "feedforward", "held null_space mode"
+FEEDFORWARD, HELD, LEARNED = "feedforward", "held null_space mode", "learned"
 
 
-def _row(env_id: str, policy: str, how: str, evaluation: Evaluation, expert: Evaluation | None) -> dict[str, Any]:
+def _row(env_id: str, policy: str, how: str, evaluation: Evaluation) -> dict[str, Any]:
     peaks = [e.peak_base_deviation_deg for e in evaluation.episodes]
     successes = [float(e.success) for e in evaluation.episodes]
-    row: dict[str, Any] = {
+    return {
         "env_id": env_id,
         "policy": policy,
         "how": how,
@@ -45,11 +46,27 @@ def _row(env_id: str, policy: str, how: str, evaluation: Evaluation, expert: Eva
         "peak_base_deviation_deg": {"mean": float(sum(peaks) / len(peaks)), "ci95": list(bootstrap_ci(peaks))},
         "peak_base_deviation_deg_per_episode": peaks,
     }
-    if expert is not None:
-        row["peak_minus_expert_feedforward_deg"] = paired_difference(
-            peaks, [e.peak_base_deviation_deg for e in expert.episodes]
-        )
-    return row
+
+
+def add_paired_differences(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """``rows`` of one env with the paired differences of peak base deviation from the task's
+    expert: from it run feedforward (every row but its own), and for the learned rows from it
+    run through the held mode too (what learning adds beyond the mode's feedback)."""
+    expert = expert_for(task_of(rows[0]["env_id"]))
+    runs = {(row["policy"], row["how"]): row["peak_base_deviation_deg_per_episode"] for row in rows}
+    result = []
+    for row in rows:
+        row = dict(row)
+        if (row["policy"], row["how"]) != (expert, FEEDFORWARD):
+            row["peak_minus_expert_feedforward_deg"] = paired_difference(
+                row["peak_base_deviation_deg_per_episode"], runs[expert, FEEDFORWARD]
+            )
+        if row["how"].startswith(LEARNED):
+            row["peak_minus_expert_held_deg"] = paired_difference(
+                row["peak_base_deviation_deg_per_episode"], runs[expert, HELD]
+            )
+        result.append(row)
+    return result
 
 
 def _policies(env_id: str) -> list[tuple[str, str, dict[str, Any], Any]]:
@@ -61,7 +78,7 @@ def _policies(env_id: str) -> list[tuple[str, str, dict[str, Any], Any]]:
     for agent in map(load_pretrained, pretrained_names()):
         if agent.env_id == env_id:
             mode = agent.env_kwargs.get("action_mode", "joint_velocity")
-            entries.append((f"pretrained:{agent.name}", f"learned ({mode})", agent.env_kwargs, agent.model))
+            entries.append((f"pretrained:{agent.name}", f"{LEARNED} ({mode})", agent.env_kwargs, agent.model))
     return entries
 
 
@@ -85,15 +102,10 @@ def compare_under_model_error(
             with gym.make(env_id, **{**env_kwargs, "model_error": model_error}) as env:
                 evaluations.append((name, how, _evaluate(policy, env, n_episodes, seed)))
             bar.update()
-        reference = (expert_for(task_of(env_id)), FEEDFORWARD)
-        (expert,) = [evaluation for name, how, evaluation in evaluations if (name, how) == reference]
-        rows += [
-            {
-                **_row(env_id, name, how, evaluation, None if (name, how) == reference else expert),
-                "model_error": model_error,
-            }
-            for name, how, evaluation in evaluations
+        env_rows = [
+            {**_row(env_id, name, how, evaluation), "model_error": model_error} for name, how, evaluation in evaluations
         ]
+        rows += add_paired_differences(env_rows)
     bar.close()
     return rows
 
@@ -107,16 +119,17 @@ def comparison_table(rows: list[dict[str, Any]]) -> str:
     """The comparison as a markdown table."""
     lines = [
         "| env | policy | run | success [95% CI] | peak base deviation, deg [95% CI] | minus the expert feedforward, "
-        "paired [95% CI] |",
-        "|---|---|---|---|---|---|",
+        "paired [95% CI] | minus the expert through the held mode, paired [95% CI] |",
+        "|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         success = r["success_rate"]
         low, high = success["ci95"]
-        paired = r.get("peak_minus_expert_feedforward_deg")
+        feedforward, held = r.get("peak_minus_expert_feedforward_deg"), r.get("peak_minus_expert_held_deg")
         lines.append(
             f"| {r['env_id']} | `{r['policy']}` | {r['how']} | {success['mean']:.0%} [{low:.0%}, {high:.0%}] | "
             f"{_interval(r['peak_base_deviation_deg'])} | "
-            f"{'(reference)' if paired is None else _interval(paired)} |"
+            f"{'(reference)' if feedforward is None else _interval(feedforward)} | "
+            f"{'-' if held is None else _interval(held)} |"
         )
     return "\n".join(lines)

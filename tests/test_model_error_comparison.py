@@ -31,6 +31,10 @@ def test_the_paired_difference_is_taken_episode_by_episode_against_the_expert_fe
         assert difference["mean"] == pytest.approx(np.mean(row["peak_base_deviation_deg_per_episode"] - reference))
         low, high = difference["ci95"]
         assert low <= difference["mean"] <= high
+    learned = rows[2]["peak_minus_expert_held_deg"]
+    held_peaks = np.array(rows[1]["peak_base_deviation_deg_per_episode"])
+    assert learned["mean"] == pytest.approx(np.mean(rows[2]["peak_base_deviation_deg_per_episode"] - held_peaks))
+    assert "peak_minus_expert_held_deg" not in rows[1]  # only the agents get the second comparison
     held = rows[1]["peak_base_deviation_deg"]["mean"]
     assert held < 0.2 * expert["peak_base_deviation_deg"]["mean"]  # the mode's momentum feedback
 
