@@ -117,3 +117,11 @@ def test_readme_shows_ptp_through_the_held_mode() -> None:
             f"{summary['mean_peak_base_deviation_deg']:.2g} | {summary['collision_rate']:.0%} |"
         )
     check_block("ptp-null-space", "\n".join(lines))
+
+
+def test_the_readme_videos_exist_and_stay_small() -> None:
+    """Every GIF the README shows is committed and at most 2 MB, one per task."""
+    shown = re.findall(r"!\[\w+\]\((docs/results/videos/[\w-]+\.gif)\)", (ROOT / "README.md").read_text())
+    assert sorted(Path(path).stem for path in shown) == ["deploy", "inspect", "ptp"]
+    for path in shown:
+        assert 10_000 < (ROOT / path).stat().st_size <= 2_000_000, path
