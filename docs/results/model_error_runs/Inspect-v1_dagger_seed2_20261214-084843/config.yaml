@@ -5,25 +5,26 @@ env_kwargs:
   model_error: 0.2
 expert: rns_inspection
 expert_options: {}
-dataset: null
+dataset: /work/main/runs/Inspect-v1_dagger_seed1_20261214-081921/dataset.npz
 policy_kwargs:
   net_arch:
   - 256
   - 256
 log_std: -3.0
 learning_rate: 0.001
+final_learning_rate: 0.0001
 batch_size: 256
-epochs: 20
-max_grad_steps: 2000
-n_demos: 10
+epochs: 40
+max_grad_steps: 8000
+n_demos: 0
 demo_noise: 0.1
 normalize: false
 torch_threads: 1
-n_rounds: 14
-episodes_per_round: 10
+n_rounds: 16
+episodes_per_round: 20
 beta0: 0.5
 decay: 0.5
-seed: 0
+seed: 2
 versions:
   rn-gym: 0.1.0
   stable-baselines3: 2.9.2
