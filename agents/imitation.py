@@ -17,7 +17,11 @@ and keep their state along it.
 
 With ``normalize`` the actor is fitted on standardized observations (:class:`Normalization`,
 fixed from the run's first data) and the standardization is folded into the saved policy's first
-layers (:func:`fold_normalization`), so the saved policy still reads raw observations.
+layers (:func:`fold_normalization`), so the saved policy still reads raw observations. With
+``final_learning_rate`` each fit's rate falls on a cosine from ``learning_rate`` to it.
+``expert_options`` go to the expert's constructor (PTP's expert plans to arrive early and holds
+the goal harder: ``{duration: 25.0, settle_gain: 8.0}``). ``dataset`` starts the aggregate from
+expert-labelled data: a Minari dataset id of ``rn-gym demos``, a ``dataset.npz`` or a run folder.
 
 A run folder as ``rn-gym train`` writes it (:mod:`rn_gym.agents.run_folder`): ``config.yaml`` (the
 method, env, expert, hyperparameters, seed and versions), ``command.txt``, ``curve.jsonl`` (one
@@ -26,7 +30,9 @@ demonstrations and rollouts, and ``expert_queries``), ``best_model.zip`` (the ro
 validation score: success rate, then the lower peak base deviation), ``final_model.zip``
 (``interrupted_model.zip`` after a Ctrl-C) and ``dataset.npz``, the aggregate (compressed:
 ``observations``, the expert's ``actions``, ``episode_starts``, the ``rounds`` that collected
-them), rewritten after every round. The models are stock SB3 zips (``PPO.load(path)``) with the
+them), rewritten after every round; at the end, with Minari installed, the run's own episodes
+(executed actions, the expert's labels in ``infos``) also become the Minari dataset
+``rn_gym/<task>/<run folder>-v0``, its id in ``minari_dataset.txt``. The models are stock SB3 zips (``PPO.load(path)``) with the
 policy's ``log_std`` at ``log_std``, low, so that a PPO fine-tune starts with little exploration
 noise; ``rn-gym evaluate --model RUN`` scores them like any run.
 
