@@ -32,9 +32,10 @@ validation score: success rate, then the lower peak base deviation), ``final_mod
 ``observations``, the expert's ``actions``, ``episode_starts``, the ``rounds`` that collected
 them), rewritten after every round; at the end, with Minari installed, the run's own episodes
 (executed actions, the expert's labels in ``infos``) also become the Minari dataset
-``rn_gym/<task>/<run folder>-v0``, its id in ``minari_dataset.txt``. The models are stock SB3 zips (``PPO.load(path)``) with the
-policy's ``log_std`` at ``log_std``, low, so that a PPO fine-tune starts with little exploration
-noise; ``rn-gym evaluate --model RUN`` scores them like any run.
+``rn_gym/<task>/<run folder>-v0``, its id in ``minari_dataset.txt``. The models are stock SB3
+zips (``PPO.load(path)``) with the policy's ``log_std`` at ``log_std``, low, so that a PPO
+fine-tune starts with little exploration noise; ``rn-gym evaluate --model RUN`` scores them like
+any run.
 
 Hyperparameters come from ``configs/<method>.yaml`` keyed by env id over a ``default``, with
 ``-params key:value`` overrides on top (the conventions of :mod:`rn_gym.agents.config`); every key
