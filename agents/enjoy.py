@@ -4,7 +4,7 @@ Episodes are rendered offscreen (pybullet's TinyRenderer, no display needed) fro
 camera, the hand camera or both side by side, at the reset and after every step; beside the
 picture a panel shows the time, the base deviation (deg, with the 0.05 deg tolerance), the task
 error, and their histories so far. Every ``frame_skip``-th frame is kept (the last of each
-episode always), so a GIF stays small. GIFs are written by imageio; MP4 needs imageio-ffmpeg
+episode always), so a GIF stays small. GIFs are written by imageio (a core dependency); MP4 needs imageio-ffmpeg
 (``pip install "rn-gym[video]"``). Gymnasium's ``RecordVideo`` would need moviepy, record one
 camera and draw no overlay.
 """

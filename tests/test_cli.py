@@ -59,7 +59,10 @@ def run_cli(argv: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, s
 
 
 def interrupt_at(monkeypatch: pytest.MonkeyPatch, steps: int) -> None:
-    """Send this process a real SIGINT (a Ctrl-C) once training reaches ``steps``."""
+    """Send this process a real SIGINT (a Ctrl-C) once training reaches ``steps``. Python's own
+    handler is installed for the test: a process started in the background by a non-interactive
+    shell inherits SIGINT ignored, and a Ctrl-C would then never arrive."""
+    signal.signal(signal.SIGINT, signal.default_int_handler)  # Python's default: left in place after
 
     def on_step(self: train_module.ProgressBar) -> bool:
         if self.num_timesteps >= steps:
