@@ -24,6 +24,8 @@ from typing import TYPE_CHECKING, Any
 import gymnasium as gym
 import yaml
 
+from rn_gym.validation import check_integer
+
 if TYPE_CHECKING:
     from stable_baselines3.common.base_class import BaseAlgorithm
 
@@ -153,9 +155,7 @@ def make_env(env_id: str, env_kwargs: Mapping[str, Any]) -> gym.Env:
 def _check_counts(run: Mapping[str, Any]) -> None:
     """Every count of the trainer a positive integer (``True`` is not a count)."""
     for key in _COUNTS:
-        value = run.get(key)
-        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-            raise ValueError(f"{key} must be a positive integer, got {value!r}")
+        check_integer(run.get(key), key)
     curve_freq = run.get("curve_freq", 0)
     if isinstance(curve_freq, bool) or not isinstance(curve_freq, int) or curve_freq < 0:
         raise ValueError(f"curve_freq must be an integer >= 0 (0: no learning curve), got {curve_freq!r}")
@@ -171,9 +171,7 @@ def _check_start(cls: type[BaseAlgorithm], run: Mapping[str, Any]) -> None:
     if isinstance(log_std, bool) or not isinstance(log_std, int | float) or not -20.0 <= log_std <= 2.0:
         raise ValueError(f"init_log_std must be a number in [-20, 2], got {log_std!r}")
     for key, low in (("init_episodes", 1), ("critic_warmup_steps", 0)):
-        value = run.get(key, low)
-        if isinstance(value, bool) or not isinstance(value, int) or value < low:
-            raise ValueError(f"{key} must be an integer >= {low}, got {value!r}")
+        check_integer(run.get(key, low), key, low)
     if run.get("demos") is not None and "replay_buffer_class" not in inspect.signature(cls.__init__).parameters:
         raise ValueError(f"--demos fills a replay buffer: {cls.__name__} has none (use sac or td3)")
 

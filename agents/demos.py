@@ -34,6 +34,7 @@ from rn_gym.baselines import check_controller_task, expert_for
 from rn_gym.envs import task_of
 from rn_gym.policies import ControllerPolicy, RandomPolicy
 from rn_gym.progress import progress_bar
+from rn_gym.validation import check_integer
 
 if TYPE_CHECKING:
     from minari import MinariDataset
@@ -118,10 +119,8 @@ def record_demos(
     progress: bool = False,
 ) -> MinariDataset:
     """Write the Minari dataset of ``controller`` (default: the task's expert) on ``env_id``."""
-    if isinstance(episodes, bool) or not isinstance(episodes, int) or episodes < 1:
-        raise ValueError(f"episodes must be a positive integer, got {episodes!r}")
-    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
+    check_integer(episodes, "episodes")
+    check_integer(seed, "seed", low=0)
     if not np.isfinite(noise) or noise < 0:
         raise ValueError(f"noise must be a standard deviation >= 0, got {noise!r}")
     controller = controller or expert_for(task_of(env_id))

@@ -21,6 +21,7 @@ from rn_gym.agents.policy_spec import resolve_policy
 from rn_gym.envs.task import ATTITUDE_TOLERANCE_DEG
 from rn_gym.evaluation.episodes import task_error_key
 from rn_gym.progress import progress_bar
+from rn_gym.validation import check_integer
 
 CAMERAS = ("external", "hand", "both")
 PANEL_WIDTH = 220  # pixels of the text and history panel
@@ -99,8 +100,7 @@ def record_video(
     suffix = _check_video(video)
     if camera not in CAMERAS:
         raise ValueError(f"camera must be one of {CAMERAS}, got {camera!r}")
-    if isinstance(frame_skip, bool) or not isinstance(frame_skip, int) or frame_skip < 1:
-        raise ValueError(f"frame_skip must be a positive integer, got {frame_skip!r}")
+    check_integer(frame_skip, "frame_skip")
     policy = resolve_policy(spec, env_id, seed)
     env = make_env(env_id, {**(env_kwargs or {}), **policy.action_kwargs})
     frames: list[np.ndarray] = []

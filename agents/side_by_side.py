@@ -25,6 +25,7 @@ from rn_gym.agents.config import make_env
 from rn_gym.agents.policy_spec import resolve_policy
 from rn_gym.evaluation.trajectory import METRICS, Trajectory, metrics_with_intervals, record_trajectory
 from rn_gym.progress import progress_bar
+from rn_gym.validation import check_integer
 
 
 def evaluate_side_by_side(
@@ -39,8 +40,7 @@ def evaluate_side_by_side(
     """The trajectories of each policy of ``specs`` on the same ``n_episodes`` episodes."""
     if len(set(specs)) != len(specs):
         raise ValueError(f"a policy is named twice in {list(specs)}")
-    if isinstance(n_episodes, bool) or not isinstance(n_episodes, int) or n_episodes < 1:
-        raise ValueError(f"n_episodes must be a positive integer, got {n_episodes!r}")
+    check_integer(n_episodes, "n_episodes")
     policies = [resolve_policy(spec, env_id, seed) for spec in specs]  # every spec checked first
     bar = progress_bar(
         total=len(policies) * n_episodes, desc="evaluate", unit="episode", disable=None if progress else True

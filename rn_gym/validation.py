@@ -37,6 +37,14 @@ def check_positive(value: object, name: str) -> float:
     return number
 
 
+def check_integer(value: object, name: str, low: int = 1) -> int:
+    """``value`` when it is an integer >= ``low`` (a count, a seed; ``True`` is not one)."""
+    if isinstance(value, bool) or not isinstance(value, int) or value < low:
+        bound = "a positive integer" if low == 1 else f"an integer >= {low}"
+        raise ValueError(f"{name} must be {bound}, got {value!r}")
+    return value
+
+
 def check_nonnegative(value: object, name: str) -> float:
     """``value`` as a float when it is a finite number >= 0 (a weight, a relative error)."""
     number = _finite_number(value, name)

@@ -16,6 +16,7 @@ import numpy as np
 
 from rn_gym.envs.env import SpaceRobotEnv
 from rn_gym.progress import progress_bar
+from rn_gym.validation import check_integer
 
 EVALUATION_SEED = 1_000_000
 """First seed of held-out evaluation (test) episodes: far from the seeds agents train on."""
@@ -132,8 +133,7 @@ def evaluate(
 ) -> Evaluation:
     """``n_episodes`` episodes of ``policy`` on ``env``, episode ``i`` seeded ``seed + i``
     (with a progress bar over the episodes when ``progress``)."""
-    if isinstance(n_episodes, bool) or not isinstance(n_episodes, int) or n_episodes < 1:
-        raise ValueError(f"n_episodes must be a positive integer, got {n_episodes!r}")
+    check_integer(n_episodes, "n_episodes")
     seeds: Iterable[int] = range(seed, seed + n_episodes)
     if progress:
         seeds = progress_bar(seeds, desc="evaluate", unit="episode")
