@@ -137,40 +137,43 @@ class ControllerPolicy:
         return np.clip(action, -1.0, 1.0).astype(np.float32)
 
 
-class RandomPolicy:
-    """Seeded uniform random actions of ``action_space``, with SB3's ``predict``: the floor a
-    benchmark's scores are read against."""
+class _ActionPerObservation:
+    """A policy that ignores what it observes: one :meth:`action` per observation, with SB3's
+    ``predict`` (a batch of ``(n_envs, n)`` observations gets ``n_envs`` actions)."""
+
+    def action(self) -> np.ndarray:
+        raise NotImplementedError
+
+    def predict(
+        self,
+        observation: np.ndarray,
+        state: Any = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = True,
+    ) -> tuple[np.ndarray, Any]:
+        obs = np.asarray(observation)
+        if obs.ndim == 2:
+            return np.stack([self.action() for _ in obs]), state
+        return self.action(), state
+
+
+class RandomPolicy(_ActionPerObservation):
+    """Seeded uniform random actions of ``action_space``: the floor a benchmark's scores are read
+    against."""
 
     def __init__(self, action_space: Any, seed: int) -> None:
         self.action_space = action_space
         self.action_space.seed(seed)
 
-    def predict(
-        self,
-        observation: np.ndarray,
-        state: Any = None,
-        episode_start: np.ndarray | None = None,
-        deterministic: bool = True,
-    ) -> tuple[np.ndarray, Any]:
-        """One random action per observation (a batch of ``(n_envs, n)`` gets ``n_envs``)."""
-        obs = np.asarray(observation)
-        if obs.ndim == 2:
-            return np.stack([self.action_space.sample() for _ in obs]), state
-        return self.action_space.sample(), state
+    def action(self) -> np.ndarray:
+        return self.action_space.sample()
 
 
-class ZeroPolicy:
-    """Zero actions (the arm held still, in any action mode), with SB3's ``predict``."""
+class ZeroPolicy(_ActionPerObservation):
+    """Zero actions (the arm held still, in any action mode)."""
 
     def __init__(self, action_space: Any) -> None:
         self.shape = action_space.shape
 
-    def predict(
-        self,
-        observation: np.ndarray,
-        state: Any = None,
-        episode_start: np.ndarray | None = None,
-        deterministic: bool = True,
-    ) -> tuple[np.ndarray, Any]:
-        obs = np.asarray(observation)
-        return np.zeros((*obs.shape[:-1], *self.shape), np.float32), state
+    def action(self) -> np.ndarray:
+        return np.zeros(self.shape, np.float32)
