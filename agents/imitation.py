@@ -219,26 +219,22 @@ def _check_expert(expert: object, env_id: str) -> str:
     return expert
 
 
-def _check_expert_options(value: object, expert: str, env_id: str) -> dict[str, Any]:
-    """The expert's constructor options (e.g. ``{duration: 27.0}`` for a path tracker that plans
-    to arrive early); ``ValueError`` unless the expert accepts them."""
+def _check_expert_options(value: object) -> dict[str, Any]:
+    """The expert's constructor options as a dict (e.g. ``{duration: 27.0}`` for a path tracker
+    that plans to arrive early); whether the expert accepts them is checked on the run's env."""
     if value is None:
         return {}
     if not isinstance(value, Mapping) or not all(isinstance(key, str) for key in value):
         raise ValueError(f"expert_options must be a mapping such as {{duration: 27.0}}, got {value!r}")
-    env = make_env(env_id, {})
-    try:
-        ControllerPolicy.for_env(expert, env, **value).make_controller()
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"expert {expert} refused expert_options {dict(value)}: {exc}") from exc
-    finally:
-        env.close()
     return dict(value)
 
 
-def _check_env(env_id: str, env_kwargs: dict[str, Any], dataset: str | None) -> None:
-    """The env accepts ``env_kwargs``, its actions are joint rates the expert can give, and a
-    dataset to start from fits its spaces."""
+def _check_env(
+    env_id: str, env_kwargs: dict[str, Any], dataset: str | None, expert: str, expert_options: dict[str, Any]
+) -> None:
+    """The env accepts ``env_kwargs``, its actions are joint rates the expert can give, the
+    expert accepts ``expert_options``, and a dataset to start from fits the env's spaces (one
+    env made for all of it)."""
     if env_kwargs.get("action_mode") == "residual":
         raise ValueError(
             "imitation needs the expert's actions to be the env's: use action_mode joint_velocity or "
@@ -246,6 +242,10 @@ def _check_env(env_id: str, env_kwargs: dict[str, Any], dataset: str | None) -> 
         )
     env = make_env(env_id, env_kwargs)
     try:
+        try:
+            ControllerPolicy.for_env(expert, env, **expert_options).make_controller()
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"expert {expert} refused expert_options {expert_options}: {exc}") from exc
         if dataset is not None:
             load_dataset(dataset, env)
     finally:
@@ -261,13 +261,13 @@ def build_imitation_config(algo: str, env_id: str, values: Mapping[str, Any]) ->
     env_kwargs = check_env_kwargs(values.pop("env_kwargs", None), "env_kwargs")
     policy_kwargs = _check_policy_kwargs(values.pop("policy_kwargs", None))
     expert = _check_expert(values.pop("expert", None), env_id)
-    expert_options = _check_expert_options(values.pop("expert_options", None), expert, env_id)
+    expert_options = _check_expert_options(values.pop("expert_options", None))
     dataset = values.pop("dataset", None)
     if dataset is not None:
         dataset = check_dataset_source(str(dataset))
     if values["n_demos"] == 0 and dataset is None:
         raise ValueError("n_demos is 0 and no --dataset is given: there is nothing to imitate")
-    _check_env(env_id, env_kwargs, dataset)
+    _check_env(env_id, env_kwargs, dataset, expert, expert_options)
     return ImitationConfig(
         algo=algo,
         env_id=env_id,

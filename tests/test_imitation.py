@@ -152,6 +152,10 @@ def test_a_dataset_round_trips_and_starts_a_bc_run(dagger_run: Path, tmp_path: P
         (["--algo", "bc", "-params", "n_demos:0"], "nothing to imitate"),
         (["--algo", "bc", "-params", "env_kwargs:{action_mode: residual}"], "residual"),
         (["--algo", "bc", "--dataset", "{tmp}/nowhere.npz"], "nowhere.npz"),
+        (
+            ["--algo", "dagger", "--env", "rn_gym/PTP-v1", "-params", "expert_options:{speed: 2}"],
+            "refused expert_options",
+        ),
     ],
 )
 def test_a_mistake_is_one_line_and_leaves_no_folder(
