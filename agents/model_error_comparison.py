@@ -24,7 +24,7 @@ from typing import Any
 import gymnasium as gym
 
 from rn_gym import ENV_IDS
-from rn_gym.agents.pretrained import load_pretrained, pretrained_names
+from rn_gym.agents.pretrained import PretrainedAgent, load_pretrained, pretrained_names
 from rn_gym.baselines import controllers_for, expert_for
 from rn_gym.envs import task_of
 from rn_gym.evaluation.episodes import EVALUATION_SEED, Evaluation, Predictor, evaluate
@@ -69,13 +69,14 @@ def add_paired_differences(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
     return result
 
 
-def _policies(env_id: str) -> list[tuple[str, str, dict[str, Any], Any]]:
-    """``(name, how, env kwargs, policy or controller name)`` of every policy of ``env_id``'s task."""
+def _policies(env_id: str, agents: list[PretrainedAgent]) -> list[tuple[str, str, dict[str, Any], Any]]:
+    """``(name, how, env kwargs, policy or controller name)`` of every policy of ``env_id``'s
+    task: its controllers both ways, and those of the shipped ``agents`` that act on ``env_id``."""
     entries: list[tuple[str, str, dict[str, Any], Any]] = []
     for name in controllers_for(task_of(env_id)):
         entries.append((name, FEEDFORWARD, {"action_mode": "joint_velocity"}, name))
         entries.append((name, HELD, {"action_mode": "null_space"}, name))
-    for agent in map(load_pretrained, pretrained_names()):
+    for agent in agents:
         if agent.env_id == env_id:
             mode = agent.env_kwargs.get("action_mode", "joint_velocity")
             entries.append((f"pretrained:{agent.name}", f"{LEARNED} ({mode})", agent.env_kwargs, agent.model))
@@ -92,7 +93,8 @@ def compare_under_model_error(
     model_error: float = 0.2, n_episodes: int = 50, seed: int = EVALUATION_SEED, env_ids: Sequence[str] = tuple(ENV_IDS)
 ) -> list[dict[str, Any]]:
     """The rows of the comparison (see the module's docstring), episodes seeded ``seed ...``."""
-    plan = {env_id: _policies(env_id) for env_id in env_ids}
+    agents = [load_pretrained(name) for name in pretrained_names()]  # each loaded once
+    plan = {env_id: _policies(env_id, agents) for env_id in env_ids}
     bar = progress_bar(total=sum(map(len, plan.values())), desc="model-error comparison", unit="policy")
     rows = []
     for env_id, entries in plan.items():
