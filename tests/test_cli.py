@@ -58,6 +58,11 @@ def run_cli(argv: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, s
     return code, capsys.readouterr().err
 
 
+def assert_refused(code: int, err: str, message: str) -> None:
+    """A refusal: exit status 2 and one line on stderr naming the problem (``message`` in it)."""
+    assert code == 2 and message in err and len(err.strip().splitlines()) == 1, err
+
+
 def interrupt_at(monkeypatch: pytest.MonkeyPatch, steps: int) -> None:
     """Send this process a real SIGINT (a Ctrl-C) once training reaches ``steps``. Python's own
     handler is installed for the test: a process started in the background by a non-interactive

@@ -10,7 +10,7 @@ import pytest
 
 from rn_gym.agents.demos import EXPERT_ACTION, default_dataset_id, record_demos
 from rn_gym.cli import main
-from tests.test_cli import folder_state, run_cli
+from tests.test_cli import assert_refused, folder_state, run_cli
 
 minari = pytest.importorskip("minari")
 
@@ -120,7 +120,7 @@ def test_bad_datasets_are_refused_in_one_line_and_nothing_is_written(
 ) -> None:
     before = folder_state(minari_root)
     code, err = run_cli([*argv, "--runs", str(tmp_path)] if argv[0] == "train" else argv, capsys)
-    assert code == 2 and message in err and len(err.strip().splitlines()) == 1, err
+    assert_refused(code, err, message)
     assert folder_state(minari_root) == before and not any(tmp_path.iterdir())
 
 

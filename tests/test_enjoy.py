@@ -10,7 +10,7 @@ import pytest
 from PIL import Image
 
 from rn_gym.agents.enjoy import record_video
-from tests.test_cli import run_cli
+from tests.test_cli import assert_refused, run_cli
 
 DEPLOY = "rn_gym/Deploy-v1"
 SHORT = {"max_base_deviation_deg": 0.02}  # random actions end the episode within a few steps
@@ -64,7 +64,7 @@ def test_bad_requests_are_refused_in_one_line(
     argv = [a.replace("{tmp}", str(tmp_path)) for a in argv]
     base = ["enjoy", "--env", DEPLOY] + ([] if "--policy" in argv else ["--policy", "zero"])
     code, err = run_cli([*base, *argv], capsys)
-    assert code == 2 and message in err and len(err.strip().splitlines()) == 1, err
+    assert_refused(code, err, message)
     assert not any(tmp_path.iterdir())
 
 

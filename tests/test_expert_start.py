@@ -18,7 +18,7 @@ from rn_gym.agents.curves import method_of
 from rn_gym.agents.expert_start import actor_parameters, copy_ppo_actor, distill_actor, preload_demos
 from rn_gym.agents.train import train
 from rn_gym.cli import main
-from tests.test_cli import run_cli
+from tests.test_cli import assert_refused, run_cli
 
 DEPLOY = "rn_gym/Deploy-v1"
 SHORT = "env_kwargs:{max_base_deviation_deg: 0.02}"
@@ -174,7 +174,7 @@ def test_a_bad_start_is_one_line_and_leaves_no_folder(
     monkeypatch.setenv("MINARI_DATASETS_PATH", str(tmp_path / "minari"))
     argv = [a.replace("{bc}", str(bc_run)).replace("{tmp}", str(tmp_path)) for a in argv]
     code, err = run_cli(["train", "--runs", str(tmp_path / "runs"), *argv], capsys)
-    assert code == 2 and message in err and len(err.strip().splitlines()) == 1, err
+    assert_refused(code, err, message)
     assert not (tmp_path / "runs").exists()
 
 

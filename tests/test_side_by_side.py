@@ -12,7 +12,7 @@ import pytest
 
 from rn_gym.agents.side_by_side import evaluate_side_by_side, side_by_side_metrics, write_side_by_side
 from rn_gym.evaluation.trajectory import METRICS, episode_metrics
-from tests.test_cli import run_cli
+from tests.test_cli import assert_refused, run_cli
 
 DEPLOY = "rn_gym/Deploy-v1"
 SPECS = ["controller:rns_deploy", "random", "pretrained:deploy"]
@@ -74,5 +74,5 @@ def test_bad_policies_are_refused_in_one_line_before_any_episode(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], argv: list[str], message: str
 ) -> None:
     code, err = run_cli(["evaluate", *argv, "--out", str(tmp_path / "out")], capsys)
-    assert code == 2 and message in err and len(err.strip().splitlines()) == 1, err
+    assert_refused(code, err, message)
     assert not (tmp_path / "out").exists()
