@@ -142,6 +142,13 @@ def parse_env_kwargs(text: str | None) -> dict[str, Any]:
     return check_env_kwargs(None if text is None else _yaml(text, "--env-kwargs"), "--env-kwargs")
 
 
+def action_mode_of(env_kwargs: Mapping[str, Any]) -> str:
+    """The action mode env arguments ask for (the envs' default when they name none)."""
+    from rn_gym.envs.env import DEFAULT_ACTION_MODE
+
+    return str(env_kwargs.get("action_mode", DEFAULT_ACTION_MODE))
+
+
 def make_env(env_id: str, env_kwargs: Mapping[str, Any]) -> gym.Env:
     """``gym.make(env_id, **env_kwargs)``, with a refusal of the id or of an argument as one
     ``ValueError`` naming both (Gymnasium raises its own errors for an unknown id and

@@ -19,7 +19,9 @@ from typing import Any
 
 import numpy as np
 
+from rn_gym.agents.config import action_mode_of
 from rn_gym.agents.curve import read_curve
+from rn_gym.agents.pretrained import PREFIX
 from rn_gym.agents.run_folder import CURVE, read_record
 
 GRID_POINTS = 50
@@ -33,7 +35,7 @@ PANELS = (
 
 def _source(init: str) -> str:
     """How a method names an ``--init`` source: a shipped agent by name, a run by its algorithm."""
-    if init.startswith("pretrained:"):
+    if init.startswith(PREFIX):
         return init
     path = Path(init)
     try:
@@ -46,7 +48,7 @@ def method_of(record: dict[str, Any]) -> str:
     """The method of a run: algorithm, action mode (and model error), and its start when it
     records one."""
     env_kwargs = record.get("env_kwargs") or {}
-    mode = env_kwargs.get("action_mode", "joint_velocity")
+    mode = action_mode_of(env_kwargs)
     error = f", model_error {env_kwargs['model_error']:g}" if env_kwargs.get("model_error") else ""
     start = f" from {_source(record['init'])}" if record.get("init") else ""
     return f"{record['algo']} ({mode}{error}){start}"

@@ -26,7 +26,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 from pathlib import Path
-from typing import Any, cast
+from typing import cast
 
 import gymnasium as gym
 import numpy as np
@@ -36,10 +36,10 @@ from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 
-from rn_gym.agents.config import TrainConfig, make_env
+from rn_gym.agents.config import TrainConfig, action_mode_of, make_env
 from rn_gym.agents.dataset import collect_episode
 from rn_gym.agents.evaluate import load_agent
-from rn_gym.agents.pretrained import resolve_model
+from rn_gym.agents.pretrained import PREFIX, resolve_model
 
 DISTILL_EPOCHS = 30
 """Passes over the source's episodes when fitting a squashed actor (SAC, TD3)."""
@@ -51,16 +51,12 @@ PPO_ACTOR = ("mlp_extractor.policy_net.", "action_net.")
 ``mlp_extractor.value_net``)."""
 
 
-def _action_mode(env_kwargs: dict[str, Any]) -> str:
-    return str(env_kwargs.get("action_mode", "joint_velocity"))
-
-
 def load_source(source: str, config: TrainConfig) -> PPO:
     """The model ``--init`` names, checked to act on ``config``'s env in its action mode."""
     agent = load_agent(resolve_model(source))
     if agent.env_id != config.env_id:
         raise ValueError(f"--init {source} acts on {agent.env_id}, but this run trains on {config.env_id}")
-    theirs, ours = _action_mode(agent.env_kwargs), _action_mode(config.env_kwargs)
+    theirs, ours = action_mode_of(agent.env_kwargs), action_mode_of(config.env_kwargs)
     if theirs != ours:
         raise ValueError(f"--init {source} acts in action_mode {theirs}, but this run's env is in {ours}")
     model = agent.model
@@ -207,4 +203,4 @@ def check_init_source(source: str) -> str:
     path = resolve_model(source)
     if not path.exists():
         raise ValueError(f"--init {source} does not exist: give a run folder, a model zip or pretrained:<name>")
-    return source if source.startswith("pretrained:") else str(Path(source).resolve())
+    return source if source.startswith(PREFIX) else str(Path(source).resolve())

@@ -24,6 +24,7 @@ from typing import Any
 import gymnasium as gym
 
 from rn_gym import ENV_IDS
+from rn_gym.agents.config import action_mode_of
 from rn_gym.agents.pretrained import PretrainedAgent, load_pretrained, pretrained_names
 from rn_gym.baselines import controllers_for, expert_for
 from rn_gym.envs import task_of
@@ -78,7 +79,7 @@ def _policies(env_id: str, agents: list[PretrainedAgent]) -> list[tuple[str, str
         entries.append((name, HELD, {"action_mode": "null_space"}, name))
     for agent in agents:
         if agent.env_id == env_id:
-            mode = agent.env_kwargs.get("action_mode", "joint_velocity")
+            mode = action_mode_of(agent.env_kwargs)
             entries.append((f"pretrained:{agent.name}", f"{LEARNED} ({mode})", agent.env_kwargs, agent.model))
     return entries
 

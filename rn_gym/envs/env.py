@@ -32,6 +32,7 @@ from rn_gym.physics.simulator import FreeFloatingSimulator, JointRateCommand
 from rn_gym.validation import check_nonnegative, check_positive, check_vector
 
 ACTION_MODES = ("joint_velocity", "null_space", "residual")
+DEFAULT_ACTION_MODE = ACTION_MODES[0]
 CAMERAS = ("external", "hand")
 
 ARGUMENTS_TABLE = """\
@@ -116,7 +117,7 @@ class SpaceRobotEnv(gym.Env[np.ndarray, np.ndarray]):
         physics_hz: float = 240.0,
         control_hz: float = 20.0,
         model_error: float = 0.0,
-        action_mode: str = "joint_velocity",
+        action_mode: str = DEFAULT_ACTION_MODE,
         task_weight: float = 1.0,
         attitude_weight: float = 0.1,
         action_weight: float = 0.01,
