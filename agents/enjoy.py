@@ -78,11 +78,6 @@ def _panel(height: int, t: float, deviation: list[float], error: list[float], er
     return np.asarray(image)
 
 
-def _kept(frames: list[np.ndarray], frame_skip: int) -> list[np.ndarray]:
-    """Every ``frame_skip``-th frame, and the last."""
-    return frames[::frame_skip] + ([frames[-1]] if (len(frames) - 1) % frame_skip else [])
-
-
 def record_video(
     env_id: str,
     spec: str,
@@ -95,8 +90,8 @@ def record_video(
     size: tuple[int, int] = (320, 240),
     progress: bool = False,
 ) -> int:
-    """Render ``episodes`` episodes of policy ``spec`` into ``video``; returns the frames
-    rendered before skipping (the reset's and one per step, per episode)."""
+    """Render ``episodes`` episodes of policy ``spec`` into ``video``; returns the frames an
+    episode has before skipping (the reset's and one per step, per episode)."""
     suffix = _check_video(video)
     if camera not in CAMERAS:
         raise ValueError(f"camera must be one of {CAMERAS}, got {camera!r}")
@@ -104,38 +99,49 @@ def record_video(
     policy = resolve_policy(spec, env_id, seed)
     env = make_env(env_id, {**(env_kwargs or {}), **policy.action_kwargs})
     frames: list[np.ndarray] = []
-    rendered = 0
+    instants = 0
     try:
         predictor = policy.build(env)
         for episode in progress_bar(range(episodes), desc="enjoy", unit="episode", disable=None if progress else True):
-            episode_frames = _episode_frames(env, predictor, seed + episode, camera, size)
-            rendered += len(episode_frames)
-            frames += _kept(episode_frames, frame_skip)
+            kept, steps = _episode_frames(env, predictor, seed + episode, camera, size, frame_skip)
+            frames += kept
+            instants += steps + 1
     finally:
         env.close()
     _write(video, suffix, frames, FRAME_SECONDS * frame_skip)
-    return rendered
+    return instants
 
 
-def _episode_frames(env: Any, predictor: Any, seed: int, camera: str, size: tuple[int, int]) -> list[np.ndarray]:
-    """The frames of one episode: at the reset and after every step."""
+def _episode_frames(
+    env: Any, predictor: Any, seed: int, camera: str, size: tuple[int, int], frame_skip: int
+) -> tuple[list[np.ndarray], int]:
+    """The kept frames of one episode (of the reset's and one after every step, every
+    ``frame_skip``-th and the last; only those are rendered) and its number of steps."""
     error_key = task_error_key(env)
     obs, info = env.reset(seed=seed)
     deviation, error, frames = [info["base_deviation_deg"]], [info[error_key]], []
-    done = False
+    done, step = False, 0
     while True:
-        picture = _picture(env, camera, *size)
-        height = max(picture.shape[0], PANEL_HEIGHT)
-        picture = np.pad(picture, ((0, height - picture.shape[0]), (0, 0), (0, 0)), constant_values=255)
-        panel = _panel(height, env.unwrapped.robot_state.t, deviation, error, error_key)
-        frames.append(np.concatenate([picture, panel], axis=1))
+        if done or step % frame_skip == 0:
+            frames.append(_frame(env, camera, size, deviation, error, error_key))
         if done:
-            return frames
+            return frames, step
+        step += 1
         action, _ = predictor.predict(obs, deterministic=True)
         obs, _, terminated, truncated, info = env.step(action)
         deviation.append(info["base_deviation_deg"])
         error.append(info[error_key])
         done = terminated or truncated
+
+
+def _frame(
+    env: Any, camera: str, size: tuple[int, int], deviation: list[float], error: list[float], error_key: str
+) -> np.ndarray:
+    """The picture, padded to the panel's height, and the panel beside it."""
+    picture = _picture(env, camera, *size)
+    height = max(picture.shape[0], PANEL_HEIGHT)
+    picture = np.pad(picture, ((0, height - picture.shape[0]), (0, 0), (0, 0)), constant_values=255)
+    return np.concatenate([picture, _panel(height, env.unwrapped.robot_state.t, deviation, error, error_key)], axis=1)
 
 
 def _write(video: Path, suffix: str, frames: list[Any], seconds: float) -> None:
