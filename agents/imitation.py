@@ -564,17 +564,22 @@ def _write_minari(run: _Imitation) -> None:
 
 
 def train_imitation(
-    config: ImitationConfig, seed: int, root: Path = Path("runs"), verbose: int = 0, command: str | None = None
+    config: ImitationConfig,
+    seed: int,
+    root: Path = Path("runs"),
+    verbose: int = 0,
+    command: str | None = None,
+    name: str | None = None,
 ) -> Path:
-    """Run ``config.algo`` on ``config.env_id`` with ``seed`` in a new run folder under ``root``;
-    returns the folder. ``command`` (default: this process's ``sys.argv``) goes to its
+    """Run ``config.algo`` on ``config.env_id`` with ``seed`` in a new run folder under ``root``
+    (named ``name`` when given); returns the folder. ``command`` (default: this process's ``sys.argv``) goes to its
     ``command.txt``. ``verbose`` >= 1 reports each round on stderr."""
     torch.set_num_threads(config.torch_threads)
     env = make_env(config.env_id, config.env_kwargs)
     curve_env = make_env(config.env_id, config.env_kwargs)
     try:
         model = _new_model(config, env, seed)
-        run_dir = new_run_dir(root, cast("TrainConfig", config), seed)  # it reads env_id and algo
+        run_dir = new_run_dir(root, cast("TrainConfig", config), seed, name)  # it reads env_id and algo
         write_record(run_dir, {**config.as_dict(), "seed": seed, "versions": _versions()})
         append_command(run_dir, command)
         _imitate(_Imitation(config, seed, env, model, run_dir), curve_env, verbose)

@@ -48,12 +48,16 @@ def model_file(run_dir: Path, name: str) -> Path:
     return run_dir / f"{name}_model.zip"
 
 
-def new_run_dir(root: Path, config: TrainConfig, seed: int) -> Path:
-    """A fresh run folder under ``root``, named by env, algorithm, seed and start time (with
-    ``-2``, ``-3``, ... when a run of the same name started in the same second)."""
-    name = config.env_id.split("/")[-1]
-    base = root / f"{name}_{config.algo}_seed{seed}_{time.strftime('%Y%m%d-%H%M%S')}"
+def new_run_dir(root: Path, config: TrainConfig, seed: int, name: str | None = None) -> Path:
+    """A fresh run folder under ``root``: ``name`` when given (``FileExistsError`` if it exists),
+    else named by env, algorithm, seed and start time (with ``-2``, ``-3``, ... when a run of the
+    same name started in the same second)."""
     root.mkdir(parents=True, exist_ok=True)
+    if name is not None:
+        (root / name).mkdir()
+        return root / name
+    env_name = config.env_id.split("/")[-1]
+    base = root / f"{env_name}_{config.algo}_seed{seed}_{time.strftime('%Y%m%d-%H%M%S')}"
     for suffix in itertools.count(1):
         run_dir = base if suffix == 1 else base.with_name(f"{base.name}-{suffix}")
         try:

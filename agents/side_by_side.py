@@ -36,12 +36,16 @@ def evaluate_side_by_side(
     scenario: str = "random",
     env_kwargs: dict[str, Any] | None = None,
     progress: bool = False,
+    policy_seed: int | None = None,
 ) -> dict[str, list[Trajectory]]:
-    """The trajectories of each policy of ``specs`` on the same ``n_episodes`` episodes."""
+    """The trajectories of each policy of ``specs`` on the same ``n_episodes`` episodes (the
+    ``random`` policy's actions seeded with ``policy_seed``, default ``seed``)."""
     if len(set(specs)) != len(specs):
         raise ValueError(f"a policy is named twice in {list(specs)}")
     check_integer(n_episodes, "n_episodes")
-    policies = [resolve_policy(spec, env_id, seed) for spec in specs]  # every spec checked first
+    policies = [
+        resolve_policy(spec, env_id, seed if policy_seed is None else policy_seed) for spec in specs
+    ]  # every spec checked first
     bar = progress_bar(
         total=len(policies) * n_episodes, desc="evaluate", unit="episode", disable=None if progress else True
     )

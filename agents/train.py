@@ -248,14 +248,19 @@ def _start(model: BaseAlgorithm, config: TrainConfig, seed: int) -> dict[str, in
 
 
 def train(
-    config: TrainConfig, seed: int, root: Path = Path("runs"), verbose: int = 0, command: str | None = None
+    config: TrainConfig,
+    seed: int,
+    root: Path = Path("runs"),
+    verbose: int = 0,
+    command: str | None = None,
+    name: str | None = None,
 ) -> Path:
     """Train ``config.algo`` on ``config.env_id`` with ``seed`` in a new run folder under
-    ``root``; returns the folder. ``command`` (default: this process's ``sys.argv``) goes to its
-    ``command.txt``, as each resume's does."""
+    ``root`` (named ``name`` when given); returns the folder. ``command`` (default: this
+    process's ``sys.argv``) goes to its ``command.txt``, as each resume's does."""
     model = _new_model(config, seed, verbose)
     spent = _start(model, config, seed)
-    run_dir = new_run_dir(root, config, seed)
+    run_dir = new_run_dir(root, config, seed, name)
     write_record(run_dir, {**config.as_dict(), **spent, "seed": seed, "versions": _versions()})
     append_command(run_dir, command)
     _learn(model, run_dir, config, seed)

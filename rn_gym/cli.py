@@ -1,5 +1,5 @@
 """The `rn-gym` command: analyze, reproduce, model-error, train, evaluate, demos, enjoy, render, curves,
-bench.
+benchmark, bench.
 
 A user's mistake (a bad value, a misspelt hyperparameter, a missing run folder, a model or a
 controller of another env) ends the command with one line ``rn-gym <command>: error: <message>``
@@ -235,6 +235,23 @@ def _curves(args: argparse.Namespace) -> None:
     print(f"wrote {args.out / 'curves.json'} and the figures beside it")
 
 
+def _benchmark(args: argparse.Namespace) -> int:
+    """Run a grid (unless ``--aggregate-only``), then write its aggregates; exit 1 when a run failed."""
+    from rn_gym.agents.benchmark import benchmark
+
+    outcome, paths = benchmark(
+        args.config, args.out, args.runs, args.address, args.max_concurrent, args.command_line, args.aggregate_only
+    )
+    print(
+        f"{len(outcome.finished)} runs finished, {outcome.skipped} already done, {len(outcome.failed)} failed, "
+        f"{len(outcome.blocked)} not run"
+    )
+    for run_id, error in {**outcome.failed, **outcome.blocked}.items():
+        print(f"  {run_id}: {error}")
+    print(f"wrote {', '.join(str(path) for path in paths)}")
+    return 1 if outcome.failed or outcome.blocked else 0
+
+
 def _bench(args: argparse.Namespace) -> None:
     from rn_gym import bench
 
@@ -283,7 +300,7 @@ _Subparsers = Any  # argparse's _SubParsersAction, private in the standard libra
 
 
 def _command(
-    sub: _Subparsers, name: str, summary: str, func: Callable[[argparse.Namespace], None]
+    sub: _Subparsers, name: str, summary: str, func: Callable[[argparse.Namespace], int | None]
 ) -> argparse.ArgumentParser:
     """A subcommand whose ``--help`` shows every flag's default."""
     parser: argparse.ArgumentParser = sub.add_parser(
@@ -501,9 +518,30 @@ def _add_tools(sub: _Subparsers) -> None:
     curves = _command(sub, "curves", "learning curves of run folders, by method, over seeds", _curves)
     curves.add_argument("runs", type=Path, nargs="+", help="run folders trained with -params curve_freq:<steps>")
     curves.add_argument("--out", type=Path, default=Path("out/curves"), help="output folder")
+    _add_benchmark(sub)
     bench = _command(sub, "bench", "micro-benchmarks (figures printed, nothing asserted)", _bench)
     bench.add_argument("what", choices=["model", "env"], help="model: per-call costs; env: env steps/s")
     bench.add_argument("--seconds", type=float, default=3.0, help="time spent on each measurement")
+
+
+def _add_benchmark(sub: _Subparsers) -> None:
+    benchmark = _command(
+        sub, "benchmark", "a grid of envs x methods x seeds on Ray, trained, evaluated and aggregated", _benchmark
+    )
+    benchmark.add_argument("config", help="the grid: a YAML file, or benchmark / benchmark-quick of configs/")
+    benchmark.add_argument(
+        "--out", type=Path, default=None, help="summaries and results; None: runs/benchmark/<grid name>"
+    )
+    benchmark.add_argument("--runs", type=Path, default=None, help="run folders; None: <out>/runs")
+    benchmark.add_argument(
+        "--address", default=None, help="a Ray cluster (auto, host:6379 or ray://host:10001); None: a local Ray"
+    )
+    benchmark.add_argument(
+        "--max-concurrent", type=int, default=None, help="runs at a time, one CPU each; None: this machine's CPUs"
+    )
+    benchmark.add_argument(
+        "--aggregate-only", action="store_true", help="run nothing: aggregate the summaries already in --out"
+    )
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -527,14 +565,14 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     args.command_line = shlex.join(sys.argv if argv is None else ["rn-gym", *argv])
     try:
-        args.func(args)
+        status = args.func(args)
     except KeyboardInterrupt:
         print(f"rn-gym {args.command}: interrupted", file=sys.stderr)
         return 130
     except ValueError as exc:
         print(f"rn-gym {args.command}: error: {' '.join(str(exc).split())}", file=sys.stderr)
         return 2
-    return 0
+    return status or 0
 
 
 if __name__ == "__main__":

@@ -1,0 +1,255 @@
+"""``rn-gym benchmark CONFIG.yaml``: every run of a grid (:mod:`rn_gym.agents.benchmark_grid`) on
+Ray, each trained and evaluated by :func:`~rn_gym.agents.benchmark_run.execute_run` with one CPU,
+then the aggregates (:mod:`rn_gym.agents.benchmark_results`).
+
+Ray is a local one by default (started and stopped by the command, nothing to set up);
+``address`` ``auto`` or ``ray://host:10001`` runs the same grid on a cluster. A run's summary
+``<out>/<run id>.json`` is written by the driver when the run returns, so summaries and results
+are on the driver's disk wherever the runs executed; run folders (``<runs>/<run id>/``) and the
+datasets imitation runs write are on the workers' disk, which must be storage they all share
+when runs start from others.
+
+What is finished is kept: a run with a summary is skipped (run again only when a run still to do
+starts from it and its run folder is gone), an interrupted one goes on (see
+:mod:`~rn_gym.agents.benchmark_run`). Runs start after the runs they start from; a run that
+fails is reported with its error (its traceback in ``<runs>/<run id>.error.txt``), those that
+start from it are not run, and the others go on.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import socket
+import sys
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+from urllib.parse import urlsplit
+
+from rn_gym.agents.benchmark_grid import Grid, RunSpec
+from rn_gym.agents.benchmark_run import execute_run, finished_training
+from rn_gym.progress import progress_bar
+from rn_gym.validation import check_integer
+
+CONNECT_TIMEOUT_S = 10.0
+"""How long a cluster's address may take to answer before the command gives up on it."""
+INVOCATIONS = "invocations.jsonl"
+"""``<out>/invocations.jsonl``: one line per invocation that ran something (start, wall, runs)."""
+
+
+@dataclass
+class Outcome:
+    """What an invocation did: the runs it finished, those that failed (with their error) and
+    those not run because a run they start from failed; ``skipped`` had summaries already."""
+
+    skipped: int = 0
+    finished: list[str] = field(default_factory=list)
+    failed: dict[str, str] = field(default_factory=dict)
+    blocked: dict[str, str] = field(default_factory=dict)
+
+
+def summary_path(out: Path, run_id: str) -> Path:
+    """Where the summary of run ``run_id`` is kept."""
+    return out / f"{run_id}.json"
+
+
+def read_summaries(grid: Grid, out: Path) -> dict[str, dict[str, Any]]:
+    """The summaries in ``out`` of the grid's runs (summaries of other grids or of edited methods
+    are left out)."""
+    return {
+        run.run_id: json.loads(summary_path(out, run.run_id).read_text())
+        for run in grid.runs
+        if summary_path(out, run.run_id).is_file()
+    }
+
+
+def runs_to_do(grid: Grid, out: Path, runs: Path) -> list[RunSpec]:
+    """The grid's runs without a summary, and the finished ones that a run to do starts from but
+    whose run folder is gone; seed by seed (every method's first seed first), in grid order."""
+    done = {run.run_id for run in grid.runs if summary_path(out, run.run_id).is_file()}
+    todo = {run.run_id for run in grid.runs if run.run_id not in done}
+    while True:
+        again = {
+            need
+            for run_id in todo
+            for need in grid.run(run_id).needs
+            if need in done and not finished_training(runs / need)
+        }
+        if again <= todo:
+            break
+        todo |= again
+    order = {run.run_id: index for index, run in enumerate(grid.runs)}
+    return sorted((grid.run(run_id) for run_id in todo), key=lambda run: (run.seed, order[run.run_id]))
+
+
+def check_address(address: str | None) -> None:
+    """``ValueError`` within :data:`CONNECT_TIMEOUT_S` when ``address`` (``host:port`` or
+    ``ray://host:port``) does not answer; ``None`` (a local Ray) and ``auto`` are Ray's to find."""
+    if address in (None, "auto"):
+        return
+    assert address is not None
+    parts = urlsplit(address if "://" in address else f"//{address}")
+    default_port = 10001 if parts.scheme == "ray" else 6379
+    try:
+        port = parts.port or default_port
+    except ValueError as exc:
+        raise ValueError(f"--address {address} is not host:port or ray://host:port") from exc
+    if not parts.hostname:
+        raise ValueError(f"--address {address} is not host:port or ray://host:port")
+    try:
+        socket.create_connection((parts.hostname, port), timeout=CONNECT_TIMEOUT_S).close()
+    except OSError as exc:
+        raise ValueError(f"cannot reach a Ray cluster at {address}: {exc}") from exc
+
+
+def _connect(address: str | None, max_concurrent: int) -> bool:
+    """Connect to Ray (a new local one when ``address`` is None); whether this call started it."""
+    import ray
+
+    if ray.is_initialized():
+        return False
+    options: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False, "logging_level": "error"}
+    try:
+        if address is None:
+            ray.init(num_cpus=max_concurrent, **options)
+        else:
+            ray.init(address=address, **options)
+    except (ConnectionError, RuntimeError, ValueError) as exc:
+        raise ValueError(f"cannot connect to Ray at {address}: {str(exc).splitlines()[0]}") from exc
+    return True
+
+
+def _error(exc: BaseException) -> str:
+    """The one-line error of a failed run (the cause of Ray's wrapper)."""
+    cause = getattr(exc, "cause", None) or exc
+    lines = str(cause).strip().splitlines() or [""]
+    return f"{type(cause).__name__}: {lines[-1] if len(lines) > 3 else ' '.join(lines)}"
+
+
+class _Scheduler:
+    """Submits each run once the runs it starts from are done, at most ``limit`` at a time."""
+
+    def __init__(self, grid: Grid, todo: Sequence[RunSpec], out: Path, runs: Path, limit: int) -> None:
+        import ray
+
+        self.grid, self.out, self.runs, self.limit = grid, out, runs, limit
+        self.waiting = list(todo)
+        pending = {run.run_id for run in todo}
+        self.done = {run.run_id for run in grid.runs if run.run_id not in pending}
+        self.remote = ray.remote(num_cpus=1, max_retries=0)(execute_run)
+        self.in_flight: dict[Any, RunSpec] = {}
+        self.outcome = Outcome(skipped=len(grid.runs) - len(pending))
+
+    def _block(self) -> None:
+        """Runs that start from a failed or blocked run are not run."""
+        for run in list(self.waiting):
+            bad = [need for need in run.needs if need in self.outcome.failed or need in self.outcome.blocked]
+            if bad:
+                self.outcome.blocked[run.run_id] = f"not run: it starts from {bad[0]}, which did not finish"
+                self.waiting.remove(run)
+
+    def submit(self) -> None:
+        self._block()
+        for run in list(self.waiting):
+            if len(self.in_flight) >= self.limit:
+                return
+            if all(need in self.done for need in run.needs):
+                self.waiting.remove(run)
+                ref = self.remote.remote(run, self.grid.evaluation, self.grid.env_kwargs, str(self.runs))
+                self.in_flight[ref] = run
+
+    def collect(self) -> RunSpec:
+        """Wait for a run to return; write its summary or record its failure."""
+        import ray
+
+        (ref,), _ = ray.wait(list(self.in_flight), num_returns=1)
+        run = self.in_flight.pop(ref)
+        try:
+            summary = ray.get(ref)
+        except Exception as exc:  # the run's own error, wrapped by Ray: reported, the grid goes on
+            self.outcome.failed[run.run_id] = _error(exc)
+            (self.runs / f"{run.run_id}.error.txt").write_text(str(exc))
+            return run
+        summary_path(self.out, run.run_id).write_text(json.dumps(summary, indent=1))
+        self.done.add(run.run_id)
+        self.outcome.finished.append(run.run_id)
+        return run
+
+
+def _log_invocation(out: Path, start: float, outcome: Outcome, address: str | None, limit: int) -> None:
+    record = {
+        "started": time.strftime("%Y-%m-%dT%H:%M:%S%z", time.localtime(start)),
+        "wall_s": time.time() - start,
+        "finished": len(outcome.finished),
+        "failed": len(outcome.failed),
+        "address": address or "local",
+        "max_concurrent": limit,
+    }
+    with (out / INVOCATIONS).open("a") as file:
+        file.write(json.dumps(record) + "\n")
+
+
+def run_grid(
+    grid: Grid, out: Path, runs: Path, address: str | None = None, max_concurrent: int | None = None
+) -> Outcome:
+    """Every run of ``grid`` not finished in ``out`` (summaries) and ``runs`` (run folders)."""
+    limit = (os.cpu_count() or 1) if max_concurrent is None else check_integer(max_concurrent, "--max-concurrent")
+    runs = runs.resolve()
+    todo = runs_to_do(grid, out, runs)
+    if not todo:
+        return Outcome(skipped=len(grid.runs))
+    check_address(address)  # before any folder is made
+    start = time.time()
+    started = _connect(address, limit)
+    out.mkdir(parents=True, exist_ok=True)
+    runs.mkdir(parents=True, exist_ok=True)
+    scheduler = _Scheduler(grid, todo, out, runs, limit)
+    bar = progress_bar(total=len(todo), desc="benchmark", unit="run")
+    try:
+        scheduler.submit()
+        while scheduler.in_flight:
+            run = scheduler.collect()
+            bar.set_postfix_str(run.run_id)
+            bar.update()
+            scheduler.submit()
+        scheduler._block()
+    except KeyboardInterrupt:
+        print(
+            f"interrupted: {len(scheduler.outcome.finished)} runs finished this time, their summaries in {out}; "
+            f"run the same command to go on",
+            file=sys.stderr,
+        )
+        raise
+    finally:
+        bar.close()
+        _log_invocation(out, start, scheduler.outcome, address, limit)
+        if started:
+            import ray
+
+            ray.shutdown()
+    return scheduler.outcome
+
+
+def benchmark(
+    config: str,
+    out: Path | None = None,
+    runs: Path | None = None,
+    address: str | None = None,
+    max_concurrent: int | None = None,
+    command: str = "",
+    aggregate_only: bool = False,
+) -> tuple[Outcome, list[Path]]:
+    """``rn-gym benchmark``: the grid ``config`` checked whole, its runs not yet finished run
+    (unless ``aggregate_only``), then its results written in ``out``; the outcome and the paths."""
+    from rn_gym.agents.benchmark_grid import load_grid
+    from rn_gym.agents.benchmark_results import aggregate, write_results
+
+    grid = load_grid(config)
+    out = out or Path("runs/benchmark") / Path(grid.source).stem
+    runs = runs or out / "runs"
+    outcome = Outcome(skipped=len(grid.runs)) if aggregate_only else run_grid(grid, out, runs, address, max_concurrent)
+    results = aggregate(grid, read_summaries(grid, out), out, command)
+    return outcome, write_results(results, out)

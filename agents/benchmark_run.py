@@ -1,0 +1,169 @@
+"""One run of a benchmark grid, start to summary: train (or go on with an interrupted run), then
+evaluate with the side-by-side protocol (:mod:`rn_gym.agents.side_by_side`) on the grid's test
+episodes. :func:`execute_run` is what a Ray worker executes; it needs only the run's spec and the
+folder of the grid's run folders.
+
+A run folder ``<runs>/<run id>/`` is an ordinary ``rn-gym train`` folder. An RL run found there
+without its summary goes on from its latest model (``rn-gym train --resume``), or is only
+evaluated when it had finished training; an imitation run that had not finished starts again
+(imitation runs cannot resume). A run that starts from another (``init``, ``demos``) reads that
+run's folder: on a cluster, the run folders must be on storage every worker reads.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import dataclasses
+import os
+import platform
+import shutil
+import time
+from pathlib import Path
+from typing import Any
+
+from rn_gym.agents.benchmark_grid import Evaluation, RunSpec
+from rn_gym.agents.run_folder import CURVE, latest_model, model_file, read_record, saved_timesteps
+
+DATASETS = "minari"
+"""The folder of the run folders' root that holds the Minari datasets the imitation runs write."""
+LOG = "run.log"
+
+
+def finished_training(run_dir: Path) -> bool:
+    """Whether ``run_dir`` holds a model trained to the end (its ``final_model.zip``)."""
+    return model_file(run_dir, "final").is_file()
+
+
+def _sources(spec: RunSpec, runs: Path) -> Any:
+    """The run's configuration with its ``init`` the run folder it starts from and its ``demos``
+    the Minari dataset that run wrote."""
+    from rn_gym.agents.imitation import MINARI_ID
+
+    changes: dict[str, str] = {}
+    if spec.init is not None:
+        changes["init"] = str(runs / spec.init)
+    if spec.demos is not None:
+        changes["demos"] = (runs / spec.demos / MINARI_ID).read_text().strip()
+    for run_id in spec.needs:
+        if not finished_training(runs / run_id):
+            raise RuntimeError(f"{spec.run_id} starts from {run_id}, whose run folder holds no final model")
+    return dataclasses.replace(spec.config, **changes)
+
+
+def _train(spec: RunSpec, runs: Path) -> Path:
+    """The run's folder with its final model: trained, gone on with, or found finished."""
+    from rn_gym.agents.train import resume, train
+
+    run_dir = runs / spec.run_id
+    command = f"rn-gym benchmark (run {spec.run_id})"
+    if run_dir.exists() and finished_training(run_dir):
+        return run_dir
+    if spec.kind == "rl" and run_dir.exists():
+        try:
+            latest_model(run_dir)
+        except ValueError:
+            shutil.rmtree(run_dir)  # it stopped before its first checkpoint
+        else:
+            return resume(run_dir, command=command)
+    elif run_dir.exists():
+        shutil.rmtree(run_dir)
+    config = _sources(spec, runs)
+    if spec.kind == "rl":
+        return train(config, spec.seed, runs, command=command, name=spec.run_id)
+    from rn_gym.agents.imitation import train_imitation
+
+    return train_imitation(config, spec.seed, runs, command=command, name=spec.run_id)
+
+
+def _env_steps(run_dir: Path) -> int:
+    """The env steps the run spent learning, its ``init`` source's included: its last curve
+    point's, else its final model's timesteps plus the source's."""
+    curve = run_dir / CURVE
+    if curve.is_file() and curve.read_text().strip():
+        import json
+
+        return int(json.loads(curve.read_text().strip().splitlines()[-1])["env_steps"])
+    record = read_record(run_dir)
+    return saved_timesteps(model_file(run_dir, "final")) + int(record.get("init_env_steps", 0))
+
+
+def _curve(run_dir: Path) -> list[dict[str, Any]]:
+    import json
+
+    path = run_dir / CURVE
+    return [json.loads(line) for line in path.read_text().splitlines() if line.strip()] if path.is_file() else []
+
+
+def _evaluate(spec: RunSpec, policy: str, evaluation: Evaluation, env_kwargs: dict[str, Any]) -> dict[str, Any]:
+    from rn_gym.agents.side_by_side import evaluate_side_by_side
+    from rn_gym.evaluation.trajectory import episode_metrics, metrics_with_intervals
+
+    results = evaluate_side_by_side(
+        spec.env_id,
+        [policy],
+        evaluation.episodes,
+        evaluation.seed,
+        evaluation.scenario,
+        env_kwargs,
+        policy_seed=spec.seed,
+    )
+    trajectories = next(iter(results.values()))
+    per_episode = [episode_metrics(trajectory) for trajectory in trajectories]
+    return {
+        "metrics": metrics_with_intervals(trajectories),
+        "episodes": {
+            "seed": [trajectory.seed for trajectory in trajectories],
+            **{key: [episode[key] for episode in per_episode] for key in per_episode[0]},
+        },
+    }
+
+
+def execute_run(spec: RunSpec, evaluation: Evaluation, env_kwargs: dict[str, Any], runs: str) -> dict[str, Any]:
+    """Train and evaluate the run ``spec`` (its folder under ``runs``); its summary: what it is,
+    its metrics over the test episodes (each a mean with its 95% bootstrap interval) and every
+    episode's, its learning curve, env steps, wall and CPU seconds, machine and versions."""
+    import torch
+
+    root = Path(runs)
+    os.environ["MINARI_DATASETS_PATH"] = str(root / DATASETS)  # the datasets live with the run folders
+    torch.set_num_threads(1)
+    wall, cpu = time.perf_counter(), time.process_time()
+    root.mkdir(parents=True, exist_ok=True)
+    with (
+        (root / f"{spec.run_id}.{LOG}").open("a") as log,
+        contextlib.redirect_stdout(log),
+        contextlib.redirect_stderr(log),
+    ):
+        if spec.kind == "policy":
+            assert spec.policy is not None
+            policy, trained = spec.policy, {}
+        else:
+            run_dir = _train(spec, root)
+            policy = str(run_dir)
+            trained = {
+                "env_steps": _env_steps(run_dir),
+                "curve": _curve(run_dir),
+                "versions": read_record(run_dir).get("versions"),
+            }
+        scores = _evaluate(spec, policy, evaluation, env_kwargs)
+    return {
+        "run_id": spec.run_id,
+        "env_id": spec.env_id,
+        "method": spec.method,
+        "seed": spec.seed,
+        "kind": spec.kind,
+        **spec.describe(),
+        "evaluation": dataclasses.asdict(evaluation),
+        "env_kwargs": env_kwargs,
+        **scores,
+        "env_steps": 0,
+        **trained,
+        "wall_s": time.perf_counter() - wall,
+        "cpu_s": time.process_time() - cpu,
+        "machine": {
+            "node": platform.node(),
+            "processor": platform.processor() or platform.machine(),
+            "cpus": os.cpu_count(),
+        },
+        "finished_at": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+    }
