@@ -36,8 +36,9 @@ from rn_gym.validation import check_integer
 
 CONNECT_TIMEOUT_S = 10.0
 """How long a cluster's address may take to answer before the command gives up on it."""
-INVOCATIONS = "invocations.jsonl"
-"""``<out>/invocations.jsonl``: one line per invocation that ran something (start, wall, runs)."""
+INVOCATIONS = "invocations"
+"""``<out>/invocations/<start>.json``: per invocation that ran something, its start, wall and runs,
+rewritten as each run returns (an invocation cut short keeps what it did)."""
 
 
 @dataclass
@@ -180,16 +181,17 @@ class _Scheduler:
 
 
 def _log_invocation(out: Path, start: float, outcome: Outcome, address: str | None, limit: int) -> None:
+    started = time.strftime("%Y%m%dT%H%M%S", time.gmtime(start))
     record = {
-        "started": time.strftime("%Y-%m-%dT%H:%M:%S%z", time.localtime(start)),
+        "started": started,
         "wall_s": time.time() - start,
         "finished": len(outcome.finished),
         "failed": len(outcome.failed),
         "address": address or "local",
         "max_concurrent": limit,
     }
-    with (out / INVOCATIONS).open("a") as file:
-        file.write(json.dumps(record) + "\n")
+    (out / INVOCATIONS).mkdir(exist_ok=True)
+    (out / INVOCATIONS / f"{started}.json").write_text(json.dumps(record) + "\n")
 
 
 def run_grid(
@@ -212,6 +214,7 @@ def run_grid(
         scheduler.submit()
         while scheduler.in_flight:
             run = scheduler.collect()
+            _log_invocation(out, start, scheduler.outcome, address, limit)
             bar.set_postfix_str(run.run_id)
             bar.update()
             scheduler.submit()

@@ -163,10 +163,7 @@ def _commit() -> str | None:
 def _wall_s(out: Path) -> float:
     from rn_gym.agents.benchmark import INVOCATIONS
 
-    path = out / INVOCATIONS
-    if not path.is_file():
-        return 0.0
-    return float(sum(json.loads(line)["wall_s"] for line in path.read_text().splitlines() if line.strip()))
+    return float(sum(json.loads(path.read_text())["wall_s"] for path in (out / INVOCATIONS).glob("*.json")))
 
 
 def aggregate(grid: Grid, summaries: Mapping[str, dict[str, Any]], out: Path, command: str) -> dict[str, Any]:
