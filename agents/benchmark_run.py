@@ -18,6 +18,7 @@ import os
 import platform
 import shutil
 import time
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -116,6 +117,20 @@ def _evaluate(spec: RunSpec, policy: str, evaluation: Evaluation, env_kwargs: di
             **{key: [episode[key] for episode in per_episode] for key in per_episode[0]},
         },
     }
+
+
+@contextlib.contextmanager
+def _datasets_in(folder: Path) -> Iterator[None]:
+    """Minari datasets read and written in ``folder`` (beside the run folders), for the block."""
+    before = os.environ.get("MINARI_DATASETS_PATH")
+    os.environ["MINARI_DATASETS_PATH"] = str(folder)
+    try:
+        yield
+    finally:
+        if before is None:
+            del os.environ["MINARI_DATASETS_PATH"]
+        else:
+            os.environ["MINARI_DATASETS_PATH"] = before
 
 
 def execute_run(spec: RunSpec, evaluation: Evaluation, env_kwargs: dict[str, Any], runs: str) -> dict[str, Any]:

@@ -1,0 +1,122 @@
+"""``rn-gym benchmark`` on a local Ray: a grid runs once, a second invocation runs nothing, a run
+that raises is reported while the others finish, an interrupted run goes on where it stopped, and
+an unreachable cluster is refused within 30 s."""
+
+from __future__ import annotations
+
+import json
+import socket
+import time
+from pathlib import Path
+
+import pytest
+
+from rn_gym.agents import benchmark as benchmark_module
+from rn_gym.agents import train as train_module
+from rn_gym.agents.benchmark import benchmark, summary_path
+from rn_gym.agents.benchmark_grid import load_grid
+from rn_gym.agents.benchmark_run import execute_run
+from rn_gym.agents.run_folder import latest_model, saved_timesteps
+from rn_gym.cli import main
+from tests.test_benchmark_grid import TINY_PPO, write_grid
+from tests.test_cli import assert_refused, run_cli
+
+TWO_RUNS = {
+    "evaluation": {"episodes": 2},
+    "envs": ["rn_gym/Deploy-v1"],
+    "seeds": 1,
+    "methods": {"controllers": {"policy": "controllers"}, "ppo": {"algo": "ppo", "params": TINY_PPO}},
+}
+
+
+def test_a_two_run_grid_runs_on_local_ray_and_a_second_invocation_runs_nothing(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    config, out = write_grid(tmp_path, TWO_RUNS), tmp_path / "out"
+    outcome, paths = benchmark(config, out, max_concurrent=2)
+    grid = load_grid(config)
+    assert sorted(outcome.finished) == sorted(run.run_id for run in grid.runs) and not outcome.failed
+    for run in grid.runs:
+        summary = json.loads(summary_path(out, run.run_id).read_text())
+        assert summary["run_id"] == run.run_id and len(summary["episodes"]["success_rate"]) == 2
+    ppo = next(run for run in grid.runs if run.method == "ppo")
+    assert saved_timesteps(out / "runs" / ppo.run_id / "final_model.zip") == 256
+    results = json.loads((out / "results.json").read_text())
+    assert results["runs"] == {"expected": 2, "finished": 2, "missing": []}
+    assert set(results["envs"]["rn_gym/Deploy-v1"]["methods"]) == {"controller:rns_deploy", "ppo"}
+    assert out / "results.md" in paths
+
+    def no_ray(*args: object) -> None:
+        raise AssertionError("a finished grid started Ray")
+
+    monkeypatch.setattr(benchmark_module, "_connect", no_ray)
+    again, _ = benchmark(config, out, max_concurrent=2)
+    assert again.finished == [] and again.skipped == 2
+
+
+def test_a_failing_run_is_reported_and_the_others_finish(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """PPO refuses a batch of 1 when it is built, in the run: that run fails with its error, the
+    one starting from it is not run, the zero policy's finishes; the command exits 1 naming both."""
+    grid = {
+        "evaluation": {"episodes": 1},
+        "envs": ["rn_gym/Deploy-v1"],
+        "seeds": 1,
+        "methods": {
+            "zero": {"policy": "zero"},
+            "broken": {"algo": "ppo", "params": {**TINY_PPO, "batch_size": 1}},
+            "finetune": {"algo": "ppo", "init": "broken", "params": TINY_PPO},
+        },
+    }
+    config, out = write_grid(tmp_path, grid), tmp_path / "out"
+    runs = {run.method: run.run_id for run in load_grid(config).runs}
+    assert main(["benchmark", config, "--out", str(out), "--max-concurrent", "2"]) == 1
+    report = capsys.readouterr().out
+    assert "1 runs finished, 0 already done, 1 failed, 1 not run" in report
+    assert f"{runs['broken']}: ValueError: PPO refused the configuration" in report
+    assert f"{runs['finetune']}: not run: it starts from {runs['broken']}, which did not finish" in report
+    assert summary_path(out, runs["zero"]).is_file()
+    assert "PPO refused the configuration" in (out / "runs" / f"{runs['broken']}.error.txt").read_text()
+    results = json.loads((out / "results.json").read_text())
+    assert results["runs"]["missing"] == [runs["broken"], runs["finetune"]]
+
+
+def test_an_interrupted_run_goes_on_from_its_latest_model(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """A run stopped half-way (an exception at 128 of its 256 steps) is resumed by the next
+    invocation, not started again: its command.txt has both invocations, its model 256 steps."""
+    grid = load_grid(write_grid(tmp_path, {**TWO_RUNS, "methods": {"ppo": TWO_RUNS["methods"]["ppo"]}}))
+    (run,) = grid.runs
+    runs = tmp_path / "runs"
+    original = train_module.ProgressBar._on_step
+
+    def stop_half_way(self: train_module.ProgressBar) -> bool:
+        if self.num_timesteps >= 128:
+            raise RuntimeError("the machine went away")
+        return original(self)
+
+    monkeypatch.setattr(train_module.ProgressBar, "_on_step", stop_half_way)
+    with pytest.raises(RuntimeError, match="went away"):
+        execute_run(run, grid.evaluation, grid.env_kwargs, str(runs))
+    assert saved_timesteps(latest_model(runs / run.run_id)) == 128
+    monkeypatch.setattr(train_module.ProgressBar, "_on_step", original)
+    summary = execute_run(run, grid.evaluation, grid.env_kwargs, str(runs))
+    assert saved_timesteps(runs / run.run_id / "final_model.zip") == 256
+    assert len((runs / run.run_id / "command.txt").read_text().splitlines()) == 2
+    assert summary["env_steps"] == 256
+
+
+def _closed_port() -> int:
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return int(sock.getsockname()[1])
+
+
+@pytest.mark.parametrize("address", [f"127.0.0.1:{_closed_port()}", "ray://192.0.2.1:10001"])
+def test_an_unreachable_address_fails_within_30_s_touching_nothing(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], address: str
+) -> None:
+    config, out = write_grid(tmp_path, TWO_RUNS), tmp_path / "out"
+    start = time.monotonic()
+    code, err = run_cli(["benchmark", config, "--out", str(out), "--address", address], capsys)
+    assert time.monotonic() - start < 30.0
+    assert_refused(code, err, f"cannot reach a Ray cluster at {address}")
+    assert not out.exists()
