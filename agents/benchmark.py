@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import json
 import os
+import shlex
 import socket
 import sys
 import time
@@ -175,6 +176,7 @@ class _Scheduler:
             (self.runs / f"{run.run_id}.error.txt").write_text(str(exc))
             return run
         summary_path(self.out, run.run_id).write_text(json.dumps(summary, indent=1))
+        (self.runs / f"{run.run_id}.error.txt").unlink(missing_ok=True)  # a failure before, since fixed
         self.done.add(run.run_id)
         self.outcome.finished.append(run.run_id)
         return run
@@ -242,7 +244,6 @@ def benchmark(
     runs: Path | None = None,
     address: str | None = None,
     max_concurrent: int | None = None,
-    command: str = "",
     aggregate_only: bool = False,
 ) -> tuple[Outcome, list[Path]]:
     """``rn-gym benchmark``: the grid ``config`` checked whole, its runs not yet finished run
@@ -253,6 +254,22 @@ def benchmark(
     grid = load_grid(config)
     out = out or Path("runs/benchmark") / Path(grid.source).stem
     runs = runs or out / "runs"
-    outcome = Outcome(skipped=len(grid.runs)) if aggregate_only else run_grid(grid, out, runs, address, max_concurrent)
-    results = aggregate(grid, read_summaries(grid, out), out, command)
+    if aggregate_only:
+        outcome = Outcome(skipped=len(read_summaries(grid, out)))
+    else:
+        outcome = run_grid(grid, out, runs, address, max_concurrent)
+    results = aggregate(grid, read_summaries(grid, out), out, _reproducing_command(config, out, runs))
     return outcome, write_results(results, out)
+
+
+def _shown(path: Path) -> str:
+    """``path`` relative to the working folder when it lies inside it."""
+    try:
+        return str(path.resolve().relative_to(Path.cwd()))
+    except ValueError:
+        return str(path)
+
+
+def _reproducing_command(config: str, out: Path, runs: Path) -> str:
+    """The command that runs the grid into ``out`` again (and skips what it holds)."""
+    return shlex.join(["rn-gym", "benchmark", config, "--out", _shown(out), "--runs", _shown(runs)])

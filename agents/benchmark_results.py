@@ -20,6 +20,7 @@ runs that have one, and says how many.
 from __future__ import annotations
 
 import json
+import os
 import platform
 import subprocess
 import warnings
@@ -174,7 +175,11 @@ def aggregate(grid: Grid, summaries: Mapping[str, dict[str, Any]], out: Path, co
         "config_hash": grid.config_hash,
         "commit": _commit(),
         "command": command,
-        "machine": {"system": platform.platform(), "processor": platform.processor() or platform.machine()},
+        "machine": {
+            "system": platform.platform(),
+            "processor": platform.processor() or platform.machine(),
+            "cpus": os.cpu_count(),
+        },
         "evaluation": grid.evaluation.__dict__,
         "env_kwargs": grid.env_kwargs,
         "runs": {"expected": len(grid.runs), "finished": len(grid.runs) - len(missing), "missing": missing},
@@ -205,12 +210,13 @@ def _row(name: str, row: Mapping[str, Any]) -> str:
 
 def results_table(results: Mapping[str, Any]) -> str:
     """The results as markdown: per env, one row per method (the README's results table)."""
-    runs = results["runs"]
+    runs, machine = results["runs"], results["machine"]
     lines = [
-        f"Grid `{results['grid']}` (config hash `{results['config_hash']}`): {runs['finished']} of "
-        f"{runs['expected']} runs finished, {results['cpu_s'] / 3600:.2f} CPU-hours, "
-        f"{results['wall_s'] / 3600:.2f} h of wall; {results['evaluation']['episodes']} test episodes per run "
-        f"from seed {results['evaluation']['seed']}.",
+        f"Grid `{results['grid']}` (config hash `{results['config_hash']}`): "
+        f"{runs['finished']} of {runs['expected']} runs finished, {results['cpu_s'] / 3600:.2f} CPU-hours, "
+        f"{results['wall_s'] / 3600:.2f} h of wall on {machine['cpus']} CPUs ({machine['system']}); "
+        f"{results['evaluation']['episodes']} test episodes per run from seed {results['evaluation']['seed']}. "
+        f"Command: `{results['command']}`.",
     ]
     for env_id, env in results["envs"].items():
         direction = "higher" if env["higher_is_better"] else "lower"

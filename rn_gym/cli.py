@@ -239,9 +239,7 @@ def _benchmark(args: argparse.Namespace) -> int:
     """Run a grid (unless ``--aggregate-only``), then write its aggregates; exit 1 when a run failed."""
     from rn_gym.agents.benchmark import benchmark
 
-    outcome, paths = benchmark(
-        args.config, args.out, args.runs, args.address, args.max_concurrent, args.command_line, args.aggregate_only
-    )
+    outcome, paths = benchmark(args.config, args.out, args.runs, args.address, args.max_concurrent, args.aggregate_only)
     print(
         f"{len(outcome.finished)} runs finished, {outcome.skipped} already done, {len(outcome.failed)} failed, "
         f"{len(outcome.blocked)} not run"

@@ -120,3 +120,18 @@ def test_an_unreachable_address_fails_within_30_s_touching_nothing(
     assert time.monotonic() - start < 30.0
     assert_refused(code, err, f"cannot reach a Ray cluster at {address}")
     assert not out.exists()
+
+
+@pytest.mark.slow
+def test_the_quick_grid_runs_every_method_end_to_end(tmp_path: Path) -> None:
+    """configs/benchmark-quick.yaml: every run finishes and is aggregated (its wall time is a
+    measurement, stated in the README, not asserted here: the machines are noisy)."""
+    start = time.monotonic()
+    outcome, _ = benchmark("benchmark-quick", tmp_path / "out")
+    grid = load_grid("benchmark-quick")
+    assert not outcome.failed and not outcome.blocked and len(outcome.finished) == len(grid.runs)
+    results = json.loads((tmp_path / "out" / "results.json").read_text())
+    assert results["runs"]["finished"] == len(grid.runs)
+    for env_id in grid.envs:
+        assert set(results["envs"][env_id]["methods"]) == set(grid.methods[env_id])
+    print(f"benchmark-quick: {len(grid.runs)} runs in {time.monotonic() - start:.0f} s")
