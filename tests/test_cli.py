@@ -121,6 +121,7 @@ def test_every_flag_of_every_subcommand_has_help_and_shows_its_default() -> None
         "enjoy",
         "render",
         "curves",
+        "benchmark",
         "bench",
     }
     for name, sub in commands.choices.items():
