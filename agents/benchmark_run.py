@@ -22,6 +22,8 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from rn_gym.agents.benchmark_grid import Evaluation, RunSpec
 from rn_gym.agents.run_folder import CURVE, latest_model, model_file, read_record, saved_timesteps
 
@@ -61,11 +63,12 @@ def _train(spec: RunSpec, runs: Path) -> Path:
         return run_dir
     if spec.kind == "rl" and run_dir.exists():
         try:
-            latest_model(run_dir)
+            started = saved_timesteps(latest_model(run_dir)) > 0
         except ValueError:
-            shutil.rmtree(run_dir)  # it stopped before its first checkpoint
-        else:
+            started = False
+        if started:
             return resume(run_dir, command=command)
+        shutil.rmtree(run_dir)  # it stopped before its first step: start it cleanly
     elif run_dir.exists():
         shutil.rmtree(run_dir)
     config = _sources(spec, runs)
@@ -93,6 +96,22 @@ def _curve(run_dir: Path) -> list[dict[str, Any]]:
 
     path = run_dir / CURVE
     return [json.loads(line) for line in path.read_text().splitlines() if line.strip()] if path.is_file() else []
+
+
+def _evaluations(run_dir: Path) -> dict[str, list[float]]:
+    """SB3's evaluations during training (``evaluations.npz`` of an RL run): per evaluation its
+    timesteps, mean return and success rate; empty for an imitation run (its curve has them)."""
+    path = run_dir / "evaluations.npz"
+    if not path.is_file():
+        return {}
+    with np.load(path) as saved:
+        evaluations = {
+            "timesteps": saved["timesteps"].tolist(),
+            "mean_return": saved["results"].mean(axis=1).tolist(),
+        }
+        if "successes" in saved:
+            evaluations["success_rate"] = saved["successes"].mean(axis=1).tolist()
+    return evaluations
 
 
 def _evaluate(spec: RunSpec, policy: str, evaluation: Evaluation, env_kwargs: dict[str, Any]) -> dict[str, Any]:
@@ -158,6 +177,7 @@ def execute_run(spec: RunSpec, evaluation: Evaluation, env_kwargs: dict[str, Any
             trained = {
                 "env_steps": _env_steps(run_dir),
                 "curve": _curve(run_dir),
+                "evaluations": _evaluations(run_dir),
                 "versions": read_record(run_dir).get("versions"),
             }
         scores = _evaluate(spec, policy, evaluation, env_kwargs)

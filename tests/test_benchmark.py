@@ -41,6 +41,8 @@ def test_a_two_run_grid_runs_on_local_ray_and_a_second_invocation_runs_nothing(
         assert summary["run_id"] == run.run_id and len(summary["episodes"]["success_rate"]) == 2
     ppo = next(run for run in grid.runs if run.method == "ppo")
     assert saved_timesteps(out / "runs" / ppo.run_id / "final_model.zip") == 256
+    evaluations = json.loads(summary_path(out, ppo.run_id).read_text())["evaluations"]
+    assert evaluations["timesteps"] == [256] and len(evaluations["success_rate"]) == 1
     results = json.loads((out / "results.json").read_text())
     assert results["runs"] == {"expected": 2, "finished": 2, "missing": []}
     assert set(results["envs"]["rn_gym/Deploy-v1"]["methods"]) == {"controller:rns_deploy", "ppo"}
