@@ -256,9 +256,11 @@ def _trained_config(
     values = config_values(
         method.get("config") or algo, env_id, {**(method.get("params") or {}), **(override.get("params") or {})}
     )
-    mode = {key: source[key] for source in (method, override) for key in ("action_mode",) if key in source}
     own = check_env_kwargs(values.get("env_kwargs"), f"env_kwargs of method {name}")
-    values["env_kwargs"] = {**own, **env_kwargs, **mode}
+    values["env_kwargs"] = {**own, **env_kwargs}
+    mode = override.get("action_mode", method.get("action_mode"))
+    if mode is not None:
+        values["env_kwargs"]["action_mode"] = mode
     for key, run_id in sources.items():
         values[key] = f"benchmark:{run_id}"
     if algo in IMITATION:
@@ -268,38 +270,51 @@ def _trained_config(
     return build_config(algo, env_id, values)
 
 
+def _policy_runs(name: str, policy: str, seeds: tuple[int, ...], env_id: str, grid: dict[str, Any]) -> list[RunSpec]:
+    """The runs of the fixed-policy method ``name``: one per controller of the env's task for
+    ``controllers``, one per seed for a seeded policy, else one."""
+    if policy == "controllers":
+        return [
+            _spec(env_id, f"controller:{c}", 0, "policy", grid, policy=f"controller:{c}")
+            for c in controllers_for(task_of(env_id))
+        ]
+    if policy.startswith("pretrained:"):
+        from rn_gym.agents.policy_spec import resolve_policy
+
+        resolve_policy(policy, env_id)  # a shipped agent of another env is refused here
+    return [
+        _spec(env_id, name, seed, "policy", grid, policy=policy)
+        for seed in (seeds if policy in SEEDED_POLICIES else (0,))
+    ]
+
+
+def _sources_of(
+    name: str, method: dict[str, Any], env_id: str, seed: int, ids: dict[tuple[str, str, int], str]
+) -> dict[str, str]:
+    """The run ids of the ``init`` and ``demos`` of method ``name``'s run with ``seed``."""
+    sources = {}
+    for key in ("init", "demos"):
+        source = method.get(key)
+        if source is None:
+            continue
+        if (env_id, source, seed) not in ids:
+            raise ValueError(f"method {name} starts from {source}, which has no run on {env_id} with seed {seed}")
+        sources[key] = ids[(env_id, source, seed)]
+    return sources
+
+
 def _runs_of(
     name: str, method: dict[str, Any], env_id: str, grid: dict[str, Any], ids: dict[tuple[str, str, int], str]
 ) -> list[RunSpec]:
-    """The runs of method ``name`` on ``env_id``, one per seed (their ids added to ``ids``)."""
+    """The runs of method ``name`` on ``env_id``, one per seed (``ids`` holds those of the
+    methods before it)."""
     override = (method.get("envs") or {}).get(env_id) or {}
-    seeds_value = override.get("seeds", method.get("seeds", grid.get("seeds", 3)))
-    where = f"method {name}"
+    seeds = _seeds(override.get("seeds", method.get("seeds", grid.get("seeds", 3))), f"method {name}")
     if "policy" in method:
-        policy = method["policy"]
-        seeds = _seeds(seeds_value, where) if policy in SEEDED_POLICIES else (0,)
-        specs = [f"controller:{c}" for c in controllers_for(task_of(env_id))] if policy == "controllers" else [policy]
-        runs = []
-        for spec in specs:
-            if spec.startswith("pretrained:"):
-                from rn_gym.agents.policy_spec import resolve_policy
-
-                resolve_policy(spec, env_id)  # a shipped agent of another env is refused here
-            label = spec if policy == "controllers" else name
-            runs += [_spec(env_id, label, seed, "policy", grid, policy=spec) for seed in seeds]
-        return runs
-    seeds = _seeds(seeds_value, where)
+        return _policy_runs(name, method["policy"], seeds, env_id, grid)
     runs = []
     for seed in seeds:
-        sources = {}
-        for key in ("init", "demos"):
-            source = method.get(key)
-            if source is not None:
-                if (env_id, source, seed) not in ids:
-                    raise ValueError(
-                        f"method {name} starts from {source}, which has no run on {env_id} with seed {seed}"
-                    )
-                sources[key] = ids[(env_id, source, seed)]
+        sources = _sources_of(name, method, env_id, seed, ids)
         try:
             config = _trained_config(name, method, env_id, grid["env_kwargs"], sources)
         except ValueError as exc:
