@@ -238,6 +238,33 @@ def run_grid(
     return scheduler.outcome
 
 
+def _folders(grid: Grid, out: Path | None, runs: Path | None) -> tuple[Path, Path]:
+    """The summaries' folder (default ``runs/benchmark/<grid name>``) and the run folders' (default ``<out>/runs``)."""
+    out = out or Path("runs/benchmark") / Path(grid.source).stem
+    return out, runs or out / "runs"
+
+
+def list_runs(config: str, out: Path | None = None, runs: Path | None = None) -> str:
+    """Each run of the grid ``config``, one a line: ``done`` (its summary in ``out``), ``to do``,
+    or ``again`` (done, but a run to do starts from it and its folder is gone), with the runs it
+    starts from; then the counts."""
+    from rn_gym.agents.benchmark_grid import load_grid
+
+    grid = load_grid(config)
+    out, runs = _folders(grid, out, runs)
+    todo = {run.run_id for run in runs_to_do(grid, out, runs.resolve())}
+    done = {run.run_id for run in grid.runs if summary_path(out, run.run_id).is_file()}
+
+    def status(run_id: str) -> str:
+        return ("again" if run_id in done else "to do") if run_id in todo else "done"
+
+    lines = [
+        f"{status(run.run_id):5}  {run.run_id}" + (f"  (from {', '.join(run.needs)})" if run.needs else "")
+        for run in grid.runs
+    ]
+    return "\n".join([*lines, f"{len(done)} of {len(grid.runs)} runs done, {len(todo)} to run"])
+
+
 def benchmark(
     config: str,
     out: Path | None = None,
@@ -252,8 +279,7 @@ def benchmark(
     from rn_gym.agents.benchmark_results import aggregate, write_results
 
     grid = load_grid(config)
-    out = out or Path("runs/benchmark") / Path(grid.source).stem
-    runs = runs or out / "runs"
+    out, runs = _folders(grid, out, runs)
     if aggregate_only:
         outcome = Outcome(skipped=len(read_summaries(grid, out)))
     else:

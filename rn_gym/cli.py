@@ -237,8 +237,11 @@ def _curves(args: argparse.Namespace) -> None:
 
 def _benchmark(args: argparse.Namespace) -> int:
     """Run a grid (unless ``--aggregate-only``), then write its aggregates; exit 1 when a run failed."""
-    from rn_gym.agents.benchmark import benchmark
+    from rn_gym.agents.benchmark import benchmark, list_runs
 
+    if args.list:
+        print(list_runs(args.config, args.out, args.runs))
+        return 0
     outcome, paths = benchmark(args.config, args.out, args.runs, args.address, args.max_concurrent, args.aggregate_only)
     print(
         f"{len(outcome.finished)} runs finished, {outcome.skipped} already done, {len(outcome.failed)} failed, "
@@ -540,6 +543,7 @@ def _add_benchmark(sub: _Subparsers) -> None:
     benchmark.add_argument(
         "--aggregate-only", action="store_true", help="run nothing: aggregate the summaries already in --out"
     )
+    benchmark.add_argument("--list", action="store_true", help="run nothing: list each run of the grid, done or to do")
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from rn_gym.agents.benchmark import runs_to_do, summary_path
+from rn_gym.agents.benchmark import list_runs, runs_to_do, summary_path
 from rn_gym.agents.benchmark_grid import load_grid
 from rn_gym.baselines import controllers_for
 from tests.test_cli import assert_refused, run_cli
@@ -84,6 +84,9 @@ def test_runs_to_do_skip_summaries_and_rebuild_a_source_whose_folder_is_gone(tmp
             summary_path(out, run.run_id).write_text("{}")
     # the finetune's source has a summary but no run folder: it is run again first
     assert [run.run_id for run in runs_to_do(grid, out, runs)] == [finetune.needs[0], finetune.run_id]
+    listed = list_runs(grid.source, out, runs).splitlines()
+    assert f"again  {finetune.needs[0]}" in listed and f"to do  {finetune.run_id}  (from {finetune.needs[0]})" in listed
+    assert listed[-1] == f"{len(grid.runs) - 1} of {len(grid.runs)} runs done, 2 to run"
     (runs / finetune.needs[0]).mkdir(parents=True)
     (runs / finetune.needs[0] / "final_model.zip").write_bytes(b"")
     assert [run.run_id for run in runs_to_do(grid, out, runs)] == [finetune.run_id]
