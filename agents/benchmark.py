@@ -18,13 +18,16 @@ start from it are not run, and the others go on.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import shlex
+import signal
 import socket
 import sys
+import threading
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -35,6 +38,8 @@ from rn_gym.agents.benchmark_run import execute_run, finished_training
 from rn_gym.progress import progress_bar
 from rn_gym.validation import check_integer
 
+CANCEL_WAIT_S = 30.0
+"""How long a Ctrl-C waits for the runs in flight to save their models."""
 CONNECT_TIMEOUT_S = 10.0
 """How long a cluster's address may take to answer before the command gives up on it."""
 INVOCATIONS = "invocations"
@@ -124,6 +129,13 @@ def _connect(address: str | None, max_concurrent: int) -> bool:
     return True
 
 
+def _cluster_cpus() -> int:
+    """The CPUs of the Ray cluster connected to (this machine's for a local one)."""
+    import ray
+
+    return max(int(ray.cluster_resources().get("CPU", 1)), 1)
+
+
 def _error(exc: BaseException) -> str:
     """The one-line error of a failed run (the cause of Ray's wrapper)."""
     cause = getattr(exc, "cause", None) or exc
@@ -145,16 +157,20 @@ class _Scheduler:
         self.in_flight: dict[Any, RunSpec] = {}
         self.outcome = Outcome(skipped=len(grid.runs) - len(pending))
 
-    def _block(self) -> None:
-        """Runs that start from a failed or blocked run are not run."""
-        for run in list(self.waiting):
-            bad = [need for need in run.needs if need in self.outcome.failed or need in self.outcome.blocked]
-            if bad:
-                self.outcome.blocked[run.run_id] = f"not run: it starts from {bad[0]}, which did not finish"
-                self.waiting.remove(run)
+    def block(self) -> None:
+        """Runs that start from a failed or blocked run are not run (through chains of any length)."""
+        blocked = True
+        while blocked:
+            blocked = False
+            for run in list(self.waiting):
+                bad = [need for need in run.needs if need in self.outcome.failed or need in self.outcome.blocked]
+                if bad:
+                    self.outcome.blocked[run.run_id] = f"not run: it starts from {bad[0]}, which did not finish"
+                    self.waiting.remove(run)
+                    blocked = True
 
     def submit(self) -> None:
-        self._block()
+        self.block()
         for run in list(self.waiting):
             if len(self.in_flight) >= self.limit:
                 return
@@ -162,6 +178,15 @@ class _Scheduler:
                 self.waiting.remove(run)
                 ref = self.remote.remote(run, self.grid.evaluation, self.grid.env_kwargs, str(self.runs))
                 self.in_flight[ref] = run
+
+    def cancel(self) -> None:
+        """Stop the runs in flight as a Ctrl-C would (their training saves its model), waiting a
+        little for them to do so."""
+        import ray
+
+        for ref in self.in_flight:
+            ray.cancel(ref)
+        ray.wait(list(self.in_flight), num_returns=len(self.in_flight), timeout=CANCEL_WAIT_S)
 
     def collect(self) -> RunSpec:
         """Wait for a run to return; write its summary or record its failure."""
@@ -175,7 +200,9 @@ class _Scheduler:
             self.outcome.failed[run.run_id] = _error(exc)
             (self.runs / f"{run.run_id}.error.txt").write_text(str(exc))
             return run
-        summary_path(self.out, run.run_id).write_text(json.dumps(summary, indent=1))
+        partial = summary_path(self.out, run.run_id).with_suffix(".partial")
+        partial.write_text(json.dumps(summary, indent=1))
+        os.replace(partial, summary_path(self.out, run.run_id))  # a summary is whole or absent
         (self.runs / f"{run.run_id}.error.txt").unlink(missing_ok=True)  # a failure before, since fixed
         self.done.add(run.run_id)
         self.outcome.finished.append(run.run_id)
@@ -196,46 +223,86 @@ def _log_invocation(out: Path, start: float, outcome: Outcome, address: str | No
     (out / INVOCATIONS / f"{started}.json").write_text(json.dumps(record) + "\n")
 
 
+def _interrupt(signum: int, frame: object) -> None:
+    raise KeyboardInterrupt(f"signal {signum}")
+
+
+@contextlib.contextmanager
+def _terminate_as_interrupt() -> Iterator[None]:
+    """A SIGTERM (a job scheduler's stop, ``kill``) stops the grid as a Ctrl-C does: the runs in
+    flight save their models first. Only the main thread may set a handler; elsewhere nothing
+    changes."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGTERM, _interrupt)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _drive(scheduler: _Scheduler, log: Callable[[], None]) -> None:
+    """Run the scheduler's runs to the end (``log`` after each returns); on a Ctrl-C, stop those
+    in flight so that they save their models, and say how to go on."""
+    bar = progress_bar(total=len(scheduler.waiting), desc="benchmark", unit="run")
+    try:
+        scheduler.submit()
+        while scheduler.in_flight:
+            run = scheduler.collect()
+            log()
+            bar.set_postfix_str(run.run_id)
+            bar.update()
+            scheduler.submit()
+        scheduler.block()
+    except KeyboardInterrupt:
+        scheduler.cancel()
+        print(
+            f"interrupted: {len(scheduler.outcome.finished)} runs finished this time, their summaries in "
+            f"{scheduler.out}; run the same command to go on",
+            file=sys.stderr,
+        )
+        raise
+    finally:
+        bar.close()
+
+
 def run_grid(
     grid: Grid, out: Path, runs: Path, address: str | None = None, max_concurrent: int | None = None
 ) -> Outcome:
     """Every run of ``grid`` not finished in ``out`` (summaries) and ``runs`` (run folders)."""
-    limit = (os.cpu_count() or 1) if max_concurrent is None else check_integer(max_concurrent, "--max-concurrent")
+    if max_concurrent is not None:
+        check_integer(max_concurrent, "--max-concurrent")
     runs = runs.resolve()
     todo = runs_to_do(grid, out, runs)
     if not todo:
         return Outcome(skipped=len(grid.runs))
     check_address(address)  # before any folder is made
     start = time.time()
-    started = _connect(address, limit)
+    started = _connect(address, max_concurrent or os.cpu_count() or 1)
+    limit = max_concurrent or _cluster_cpus()
     out.mkdir(parents=True, exist_ok=True)
     runs.mkdir(parents=True, exist_ok=True)
     scheduler = _Scheduler(grid, todo, out, runs, limit)
-    bar = progress_bar(total=len(todo), desc="benchmark", unit="run")
     try:
-        scheduler.submit()
-        while scheduler.in_flight:
-            run = scheduler.collect()
-            _log_invocation(out, start, scheduler.outcome, address, limit)
-            bar.set_postfix_str(run.run_id)
-            bar.update()
-            scheduler.submit()
-        scheduler._block()
-    except KeyboardInterrupt:
-        print(
-            f"interrupted: {len(scheduler.outcome.finished)} runs finished this time, their summaries in {out}; "
-            f"run the same command to go on",
-            file=sys.stderr,
-        )
-        raise
+        with _terminate_as_interrupt():
+            _drive(scheduler, lambda: _log_invocation(out, start, scheduler.outcome, address, limit))
     finally:
-        bar.close()
         _log_invocation(out, start, scheduler.outcome, address, limit)
         if started:
             import ray
 
             ray.shutdown()
     return scheduler.outcome
+
+
+def _require_extra(*modules: str) -> None:
+    """``ValueError`` naming the extra to install when one of ``modules`` is missing."""
+    import importlib.util
+
+    missing = [module for module in modules if importlib.util.find_spec(module) is None]
+    if missing:
+        raise ValueError(f"rn-gym benchmark needs {' and '.join(missing)}: pip install 'rn-gym[benchmark]'")
 
 
 def _folders(grid: Grid, out: Path | None, runs: Path | None) -> tuple[Path, Path]:
@@ -278,6 +345,7 @@ def benchmark(
     from rn_gym.agents.benchmark_grid import load_grid
     from rn_gym.agents.benchmark_results import aggregate, write_results
 
+    _require_extra("rliable", *(() if aggregate_only else ("ray",)))
     grid = load_grid(config)
     out, runs = _folders(grid, out, runs)
     if aggregate_only:

@@ -34,6 +34,7 @@ the same grid finds the old ones. Every refusal is a ``ValueError`` naming the p
 from __future__ import annotations
 
 import hashlib
+import importlib.util
 import json
 import re
 from collections.abc import Mapping
@@ -125,20 +126,38 @@ def _digest(data: Any) -> str:
     return hashlib.sha256(json.dumps(data, sort_keys=True, default=str).encode()).hexdigest()[:12]
 
 
+def shipped_grids() -> list[str]:
+    """The grid files of ``configs/`` (those with ``methods``), by name."""
+    folder = resources.files("rn_gym.configs")
+    names = []
+    for entry in folder.iterdir():
+        if entry.name.endswith(".yaml") and "methods" in (yaml.safe_load(entry.read_text()) or {}):
+            names.append(entry.name.removesuffix(".yaml"))
+    return sorted(names)
+
+
 def grid_path(config: str) -> Path:
-    """The grid file ``config`` names: a path, or the name of one in ``configs/`` (``benchmark-quick``)."""
+    """The grid file ``config`` names: a path, or the bare name of a grid of ``configs/``
+    (``benchmark``, ``benchmark-quick``)."""
     path = Path(config)
     if path.is_file():
         return path
-    shipped = resources.files("rn_gym.configs").joinpath(f"{path.stem}.yaml")
-    if path.suffix in ("", ".yaml") and shipped.is_file():
-        return Path(str(shipped))
-    raise ValueError(f"no benchmark grid {config}: give a YAML file or a grid of configs/ such as benchmark-quick")
+    if path.name == config and path.stem in shipped_grids():
+        return Path(str(resources.files("rn_gym.configs").joinpath(f"{path.stem}.yaml")))
+    raise ValueError(f"no benchmark grid {config}: give a YAML file or a grid of configs/, one of {shipped_grids()}")
+
+
+def _mapping(value: object, where: str) -> dict[str, Any]:
+    """``value`` (``None`` for none) as a dict; ``ValueError`` unless a mapping."""
+    if value is None:
+        return {}
+    if not isinstance(value, Mapping):
+        raise ValueError(f"{where} must be a mapping, got {value!r}")
+    return dict(value)
 
 
 def _check_keys(value: object, keys: tuple[str, ...], where: str) -> dict[str, Any]:
-    if not isinstance(value, Mapping):
-        raise ValueError(f"{where} must be a mapping, got {value!r}")
+    value = _mapping(value, where)
     unknown = [key for key in value if key not in keys]
     if unknown:
         raise ValueError(f"unknown key {unknown[0]!r} in {where}; the keys are {list(keys)}")
@@ -214,10 +233,14 @@ def _check_method(name: str, method: dict[str, Any], methods: Mapping[str, Any],
         raise ValueError(
             f"demos of method {name} must name an imitation method {list(IMITATION)}: its runs write datasets"
         )
-    for env_id, override in (method.get("envs") or {}).items():
+    _mapping(method.get("params"), f"params of method {name}")
+    for env_id, override in _mapping(method.get("envs"), f"envs of method {name}").items():
         if env_id not in envs:
             raise ValueError(f"method {name} overrides env {env_id!r}, which is not among the grid's envs {list(envs)}")
-        _check_keys(override, ENV_OVERRIDE_KEYS, f"method {name} on {env_id}")
+        _mapping(
+            _check_keys(override, ENV_OVERRIDE_KEYS, f"method {name} on {env_id}").get("params"),
+            f"params of method {name} on {env_id}",
+        )
 
 
 def _method_order(methods: Mapping[str, dict[str, Any]]) -> list[str]:
@@ -289,24 +312,47 @@ def _policy_runs(name: str, policy: str, seeds: tuple[int, ...], env_id: str, gr
 
 
 def _sources_of(
-    name: str, method: dict[str, Any], env_id: str, seed: int, ids: dict[tuple[str, str, int], str]
-) -> dict[str, str]:
-    """The run ids of the ``init`` and ``demos`` of method ``name``'s run with ``seed``."""
+    name: str, method: dict[str, Any], env_id: str, seed: int, built: dict[tuple[str, str, int], RunSpec]
+) -> dict[str, RunSpec]:
+    """The runs the ``init`` and ``demos`` of method ``name``'s run with ``seed`` name."""
     sources = {}
     for key in ("init", "demos"):
         source = method.get(key)
         if source is None:
             continue
-        if (env_id, source, seed) not in ids:
+        if (env_id, source, seed) not in built:
             raise ValueError(f"method {name} starts from {source}, which has no run on {env_id} with seed {seed}")
-        sources[key] = ids[(env_id, source, seed)]
+        sources[key] = built[(env_id, source, seed)]
     return sources
 
 
+def _check_sources(name: str, config: Any, sources: Mapping[str, RunSpec]) -> None:
+    """What the run would refuse only once its sources had trained: an ``init`` that is no PPO
+    policy or acts in another action mode, ``demos`` recorded on an env made otherwise."""
+    from stable_baselines3 import PPO
+
+    from rn_gym.agents.config import action_mode_of
+
+    init, demos = sources.get("init"), sources.get("demos")
+    if init is not None:
+        if not issubclass(algo_class(init.config.algo), PPO):
+            raise ValueError(
+                f"method {name} starts from {init.method}, a {init.config.algo} run: init needs a PPO, BC or DAgger one"
+            )
+        theirs, ours = action_mode_of(init.config.env_kwargs), action_mode_of(config.env_kwargs)
+        if theirs != ours:
+            raise ValueError(f"method {name} acts in action_mode {ours}, but its init {init.method} acts in {theirs}")
+    if demos is not None and demos.config.env_kwargs != config.env_kwargs:
+        raise ValueError(
+            f"method {name} runs on env_kwargs {config.env_kwargs}, but the demos of {demos.method} were "
+            f"recorded on {demos.config.env_kwargs}"
+        )
+
+
 def _runs_of(
-    name: str, method: dict[str, Any], env_id: str, grid: dict[str, Any], ids: dict[tuple[str, str, int], str]
+    name: str, method: dict[str, Any], env_id: str, grid: dict[str, Any], built: dict[tuple[str, str, int], RunSpec]
 ) -> list[RunSpec]:
-    """The runs of method ``name`` on ``env_id``, one per seed (``ids`` holds those of the
+    """The runs of method ``name`` on ``env_id``, one per seed (``built`` holds those of the
     methods before it)."""
     override = (method.get("envs") or {}).get(env_id) or {}
     seeds = _seeds(override.get("seeds", method.get("seeds", grid.get("seeds", 3))), f"method {name}")
@@ -314,13 +360,15 @@ def _runs_of(
         return _policy_runs(name, method["policy"], seeds, env_id, grid)
     runs = []
     for seed in seeds:
-        sources = _sources_of(name, method, env_id, seed, ids)
+        sources = _sources_of(name, method, env_id, seed, built)
+        ids = {key: run.run_id for key, run in sources.items()}
         try:
-            config = _trained_config(name, method, env_id, grid["env_kwargs"], sources)
+            config = _trained_config(name, method, env_id, grid["env_kwargs"], ids)
+            _check_sources(name, config, sources)
         except ValueError as exc:
             raise ValueError(f"method {name} on {env_id}: {exc}") from exc
         kind = "rl" if isinstance(config, TrainConfig) else "imitation"
-        runs.append(_spec(env_id, name, seed, kind, grid, config=config, **sources))
+        runs.append(_spec(env_id, name, seed, kind, grid, config=config, **ids))
     return runs
 
 
@@ -337,6 +385,15 @@ def _spec(env_id: str, method: str, seed: int, kind: str, grid: dict[str, Any], 
     )
     label = method.removeprefix("controller:")
     return RunSpec(f"{env_id.split('/')[-1]}_{label}_seed{seed}_{digest}", env_id, method, seed, kind, **fields)
+
+
+def _check_unique(runs: list[RunSpec]) -> None:
+    """``ValueError`` when two methods make the same run (``policy: controllers`` twice, say)."""
+    seen: dict[str, str] = {}
+    for run in runs:
+        if run.run_id in seen:
+            raise ValueError(f"run {run.run_id} is made twice, by {seen[run.run_id]} and {run.method}: drop one")
+        seen[run.run_id] = run.method
 
 
 def load_grid(config: str) -> Grid:
@@ -360,12 +417,15 @@ def load_grid(config: str) -> Grid:
     for name, method in methods.items():
         _check_method(str(name), method, methods, envs)
     _seeds(grid.get("seeds", 3), "the grid")
-    ids: dict[tuple[str, str, int], str] = {}
-    built: dict[tuple[str, str], list[RunSpec]] = {}
+    built: dict[tuple[str, str, int], RunSpec] = {}
+    by_method: dict[tuple[str, str], list[RunSpec]] = {}
     for name in _method_order(methods):
         for env_id in envs:
-            built[(env_id, name)] = _runs_of(name, methods[name], env_id, grid, ids)
-            ids.update({(env_id, name, run.seed): run.run_id for run in built[(env_id, name)]})
-    runs = [run for env_id in envs for name in methods for run in built[(env_id, name)]]
+            by_method[(env_id, name)] = _runs_of(name, methods[name], env_id, grid, built)
+            built.update({(env_id, name, run.seed): run for run in by_method[(env_id, name)]})
+    runs = [run for env_id in envs for name in methods for run in by_method[(env_id, name)]]
+    _check_unique(runs)
+    if any(method.get("demos") for method in methods.values()) and importlib.util.find_spec("minari") is None:
+        raise ValueError("demos need Minari: pip install 'rn-gym[benchmark]'")
     listed = {env_id: tuple(dict.fromkeys(run.method for run in runs if run.env_id == env_id)) for env_id in envs}
     return Grid(str(path), grid["evaluation"], grid["env_kwargs"], envs, listed, tuple(runs))

@@ -254,9 +254,15 @@ def _plot_env(env_id: str, env: Mapping[str, Any], path: Path) -> None:
     finite = [score for row in rows.values() for score in row["scores"] if score is not None]
     taus = np.linspace(0, 1, 101) if higher else np.geomspace(max(min(finite), 1e-9), max(finite) * 1.01, 101)
     oriented = {name: _oriented(row["scores"], higher) for name, row in rows.items()}
-    with warnings.catch_warnings():
+    thresholds = taus if higher else -taus
+    with warnings.catch_warnings():  # rliable's create_performance_profile, its bootstrap seeded
         warnings.simplefilter("ignore", FutureWarning)
-        profiles, bands = library.create_performance_profile(oriented, taus if higher else -taus, reps=POI_REPS)
+        profiles, bands = library.get_interval_estimates(
+            oriented,
+            lambda scores: library.score_distributions(scores, thresholds),
+            reps=POI_REPS,
+            random_state=np.random.RandomState(RANDOM_STATE),
+        )
     for name, curve in profiles.items():
         (line,) = profile.plot(taus, curve, label=name)
         profile.fill_between(taus, bands[name][0], bands[name][1], color=line.get_color(), alpha=0.15)

@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 
 from rn_gym.agents.benchmark_grid import Evaluation, RunSpec
+from rn_gym.agents.curve import read_curve
 from rn_gym.agents.run_folder import CURVE, latest_model, model_file, read_record, saved_timesteps
 
 DATASETS = "minari"
@@ -33,7 +34,8 @@ LOG = "run.log"
 
 
 def finished_training(run_dir: Path) -> bool:
-    """Whether ``run_dir`` holds a model trained to the end (its ``final_model.zip``)."""
+    """Whether ``run_dir`` holds a model trained to the end (its ``final_model.zip``; an
+    imitation run writes its dataset before it)."""
     return model_file(run_dir, "final").is_file()
 
 
@@ -42,15 +44,38 @@ def _sources(spec: RunSpec, runs: Path) -> Any:
     the Minari dataset that run wrote."""
     from rn_gym.agents.imitation import MINARI_ID
 
+    for run_id in spec.needs:
+        if not finished_training(runs / run_id):
+            raise RuntimeError(f"{spec.run_id} starts from {run_id}, whose run folder holds no final model")
     changes: dict[str, str] = {}
     if spec.init is not None:
         changes["init"] = str(runs / spec.init)
     if spec.demos is not None:
-        changes["demos"] = (runs / spec.demos / MINARI_ID).read_text().strip()
-    for run_id in spec.needs:
-        if not finished_training(runs / run_id):
-            raise RuntimeError(f"{spec.run_id} starts from {run_id}, whose run folder holds no final model")
+        record = runs / spec.demos / MINARI_ID
+        if not record.is_file():
+            raise RuntimeError(f"{spec.run_id} preloads the dataset of {spec.demos}, which wrote none (no {MINARI_ID})")
+        changes["demos"] = record.read_text().strip()
     return dataclasses.replace(spec.config, **changes)
+
+
+def _trained_steps(run_dir: Path) -> int | None:
+    """The timesteps of the run's latest model; ``None`` when it holds none, ``ValueError`` when
+    a model file there cannot be read (the folder is then left as it is, for its owner to see)."""
+    has_model = any(run_dir.glob("*_model.zip")) or any((run_dir / "checkpoints").glob("*_steps.zip"))
+    return saved_timesteps(latest_model(run_dir)) if has_model else None
+
+
+def _start_clean(spec: RunSpec, run_dir: Path) -> None:
+    """Remove what a run that must start again left: its folder and, for an imitation run, the
+    dataset it may have written (Minari refuses to write an id that exists)."""
+    shutil.rmtree(run_dir)
+    if spec.kind == "imitation":
+        from rn_gym.agents.imitation import run_dataset_id
+
+        with contextlib.suppress(ImportError, FileNotFoundError, ValueError):
+            import minari
+
+            minari.delete_dataset(run_dataset_id(spec.env_id, spec.run_id))
 
 
 def _train(spec: RunSpec, runs: Path) -> Path:
@@ -61,16 +86,13 @@ def _train(spec: RunSpec, runs: Path) -> Path:
     command = f"rn-gym benchmark (run {spec.run_id})"
     if run_dir.exists() and finished_training(run_dir):
         return run_dir
-    if spec.kind == "rl" and run_dir.exists():
-        try:
-            started = saved_timesteps(latest_model(run_dir)) > 0
-        except ValueError:
-            started = False
-        if started:
+    if run_dir.exists():
+        steps = _trained_steps(run_dir) if spec.kind == "rl" else None
+        if steps is not None and steps >= spec.config.n_timesteps:
+            return run_dir  # stopped after its last step (in the final evaluation): nothing to train
+        if steps:
             return resume(run_dir, command=command)
-        shutil.rmtree(run_dir)  # it stopped before its first step: start it cleanly
-    elif run_dir.exists():
-        shutil.rmtree(run_dir)
+        _start_clean(spec, run_dir)  # before its first step, or an imitation run (they cannot resume)
     config = _sources(spec, runs)
     if spec.kind == "rl":
         return train(config, spec.seed, runs, command=command, name=spec.run_id)
@@ -79,23 +101,18 @@ def _train(spec: RunSpec, runs: Path) -> Path:
     return train_imitation(config, spec.seed, runs, command=command, name=spec.run_id)
 
 
+def _curve(run_dir: Path) -> list[dict[str, Any]]:
+    path = run_dir / CURVE
+    return read_curve(path) if path.is_file() else []
+
+
 def _env_steps(run_dir: Path) -> int:
     """The env steps the run spent learning, its ``init`` source's included: its last curve
-    point's, else its final model's timesteps plus the source's."""
-    curve = run_dir / CURVE
-    if curve.is_file() and curve.read_text().strip():
-        import json
-
-        return int(json.loads(curve.read_text().strip().splitlines()[-1])["env_steps"])
-    record = read_record(run_dir)
-    return saved_timesteps(model_file(run_dir, "final")) + int(record.get("init_env_steps", 0))
-
-
-def _curve(run_dir: Path) -> list[dict[str, Any]]:
-    import json
-
-    path = run_dir / CURVE
-    return [json.loads(line) for line in path.read_text().splitlines() if line.strip()] if path.is_file() else []
+    point's, else its latest model's timesteps plus the source's."""
+    curve = _curve(run_dir)
+    if curve:
+        return int(curve[-1]["env_steps"])
+    return saved_timesteps(latest_model(run_dir)) + int(read_record(run_dir).get("init_env_steps", 0))
 
 
 def _evaluations(run_dir: Path) -> dict[str, list[float]]:
@@ -159,11 +176,11 @@ def execute_run(spec: RunSpec, evaluation: Evaluation, env_kwargs: dict[str, Any
     import torch
 
     root = Path(runs)
-    os.environ["MINARI_DATASETS_PATH"] = str(root / DATASETS)  # the datasets live with the run folders
     torch.set_num_threads(1)
     wall, cpu = time.perf_counter(), time.process_time()
     root.mkdir(parents=True, exist_ok=True)
     with (
+        _datasets_in(root / DATASETS),
         (root / f"{spec.run_id}.{LOG}").open("a") as log,
         contextlib.redirect_stdout(log),
         contextlib.redirect_stderr(log),

@@ -530,8 +530,13 @@ def _imitate(run: _Imitation, curve_env: gym.Env, verbose: int) -> None:
         raise
     finally:
         bar.close()
+    _write_minari(run)  # before the final model: a run folder with it is whole
     run.model.save(model_file(run.run_dir, "final"))
-    _write_minari(run)
+
+
+def run_dataset_id(env_id: str, run_name: str) -> str:
+    """The Minari id of the dataset an imitation run named ``run_name`` writes of its episodes."""
+    return f"rn_gym/{task_of(env_id)}/{run_name}-v0"
 
 
 def _write_minari(run: _Imitation) -> None:
@@ -548,7 +553,7 @@ def _write_minari(run: _Imitation) -> None:
             file=sys.stderr,
         )
         return
-    dataset_id = f"rn_gym/{task_of(run.config.env_id)}/{run.run_dir.name}-v0"
+    dataset_id = run_dataset_id(run.config.env_id, run.run_dir.name)
     write_records(
         dataset_id,
         run.records,

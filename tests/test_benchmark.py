@@ -5,7 +5,10 @@ an unreachable cluster is refused within 30 s."""
 from __future__ import annotations
 
 import json
+import os
+import signal
 import socket
+import threading
 import time
 from pathlib import Path
 
@@ -45,7 +48,9 @@ def test_a_two_run_grid_runs_on_local_ray_and_a_second_invocation_runs_nothing(
     assert evaluations["timesteps"] == [256] and len(evaluations["success_rate"]) == 1
     results = json.loads((out / "results.json").read_text())
     assert results["runs"] == {"expected": 2, "finished": 2, "missing": []}
-    assert set(results["envs"]["rn_gym/Deploy-v1"]["methods"]) == {"controller:rns_deploy", "ppo"}
+    rows = results["envs"]["rn_gym/Deploy-v1"]["methods"]
+    assert set(rows) == {"controller:rns_deploy", "ppo"}
+    assert all(row["finished_seeds"] == [0] and "iqm" in row for row in rows.values())
     assert out / "results.md" in paths
 
     def no_ray(*args: object) -> None:
@@ -58,7 +63,8 @@ def test_a_two_run_grid_runs_on_local_ray_and_a_second_invocation_runs_nothing(
 
 def test_a_failing_run_is_reported_and_the_others_finish(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     """PPO refuses a batch of 1 when it is built, in the run: that run fails with its error, the
-    one starting from it is not run, the zero policy's finishes; the command exits 1 naming both."""
+    chain of runs starting from it is not run, the zero policy's finishes; the command exits 1
+    naming them."""
     grid = {
         "evaluation": {"episodes": 1},
         "envs": ["rn_gym/Deploy-v1"],
@@ -66,6 +72,7 @@ def test_a_failing_run_is_reported_and_the_others_finish(tmp_path: Path, capsys:
         "methods": {
             "zero": {"policy": "zero"},
             "broken": {"algo": "ppo", "params": {**TINY_PPO, "batch_size": 1}},
+            "finetune2": {"algo": "ppo", "init": "finetune", "params": TINY_PPO},  # listed first: a chain
             "finetune": {"algo": "ppo", "init": "broken", "params": TINY_PPO},
         },
     }
@@ -73,13 +80,14 @@ def test_a_failing_run_is_reported_and_the_others_finish(tmp_path: Path, capsys:
     runs = {run.method: run.run_id for run in load_grid(config).runs}
     assert main(["benchmark", config, "--out", str(out), "--max-concurrent", "2"]) == 1
     report = capsys.readouterr().out
-    assert "1 runs finished, 0 already done, 1 failed, 1 not run" in report
+    assert "1 runs finished, 0 already done, 1 failed, 2 not run" in report
+    assert f"{runs['finetune2']}: not run: it starts from {runs['finetune']}, which did not finish" in report
     assert f"{runs['broken']}: ValueError: PPO refused the configuration" in report
     assert f"{runs['finetune']}: not run: it starts from {runs['broken']}, which did not finish" in report
     assert summary_path(out, runs["zero"]).is_file()
     assert "PPO refused the configuration" in (out / "runs" / f"{runs['broken']}.error.txt").read_text()
     results = json.loads((out / "results.json").read_text())
-    assert results["runs"]["missing"] == [runs["broken"], runs["finetune"]]
+    assert results["runs"]["missing"] == [runs["broken"], runs["finetune2"], runs["finetune"]]
 
 
 def test_an_interrupted_run_goes_on_from_its_latest_model(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
@@ -137,3 +145,28 @@ def test_the_quick_grid_runs_every_method_end_to_end(tmp_path: Path) -> None:
     for env_id in grid.envs:
         assert set(results["envs"][env_id]["methods"]) == set(grid.methods[env_id])
     print(f"benchmark-quick: {len(grid.runs)} runs in {time.monotonic() - start:.0f} s")
+
+
+def test_a_sigterm_stops_the_grid_and_the_run_in_flight_saves_its_model(tmp_path: Path) -> None:
+    """A job scheduler's stop (SIGTERM to the command) is a Ctrl-C: the run in flight is cancelled,
+    its training saves the interrupted model, and the next invocation has it to go on from."""
+    long_ppo = {**TINY_PPO, "n_timesteps": 200_000, "checkpoint_freq": 1_000_000}
+    config = write_grid(tmp_path, {**TWO_RUNS, "methods": {"ppo": {"algo": "ppo", "params": long_ppo}}})
+    out = tmp_path / "out"
+    (run,) = load_grid(config).runs
+    monitor = out / "runs" / run.run_id / "monitor"
+
+    def stop_once_training() -> None:
+        deadline = time.monotonic() + 120
+        while not monitor.exists() and time.monotonic() < deadline:
+            time.sleep(0.2)
+        time.sleep(2.0)
+        os.kill(os.getpid(), signal.SIGTERM)
+
+    threading.Thread(target=stop_once_training, daemon=True).start()
+    with pytest.raises(KeyboardInterrupt):
+        benchmark(config, out, max_concurrent=1)
+    steps = saved_timesteps(out / "runs" / run.run_id / "interrupted_model.zip")
+    assert 0 < steps < 200_000
+    assert signal.getsignal(signal.SIGTERM) is not benchmark_module._interrupt  # set for the run only
+    assert not summary_path(out, run.run_id).exists()

@@ -23,7 +23,12 @@ GRID = {
         "controllers": {"policy": "controllers"},
         "random": {"policy": "random"},
         "zero": {"policy": "zero", "seeds": 4},
-        "dagger": {"algo": "dagger", "params": {"n_rounds": 1}, "envs": {"rn_gym/Deploy-v1": {"seeds": [0, 7]}}},
+        "dagger": {
+            "algo": "dagger",
+            "action_mode": "null_space",
+            "params": {"n_rounds": 1},
+            "envs": {"rn_gym/Deploy-v1": {"seeds": [0, 7]}},
+        },
         "finetune": {"algo": "ppo", "config": "ppo_finetune", "init": "dagger", "params": TINY_PPO, "seeds": [0]},
     },
 }
@@ -92,6 +97,15 @@ def test_runs_to_do_skip_summaries_and_rebuild_a_source_whose_folder_is_gone(tmp
     assert [run.run_id for run in runs_to_do(grid, out, runs)] == [finetune.run_id]
 
 
+def test_a_grid_is_a_file_or_the_bare_name_of_a_shipped_grid(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert load_grid("benchmark-quick").source.endswith("benchmark-quick.yaml")
+    for name in ("ppo", "no/such/dir/benchmark.yaml", "benchmark-quik"):
+        code, err = run_cli(["benchmark", name, "--out", str(tmp_path / "out")], capsys)
+        assert_refused(code, err, f"no benchmark grid {name}: give a YAML file or a grid of configs/")
+
+
 @pytest.mark.parametrize(
     ("change", "message"),
     [
@@ -113,6 +127,28 @@ def test_runs_to_do_skip_summaries_and_rebuild_a_source_whose_folder_is_gone(tmp
         (lambda g: g["methods"]["dagger"]["params"].update(n_round=1), "unknown hyperparameter 'n_round' for dagger"),
         (lambda g: g["methods"]["dagger"].update(envs={"rn_gym/PTP-v1": {"seeds": 1}}), "not among the grid's envs"),
         (lambda g: g["methods"]["dagger"].update(init="finetune"), "cycle"),
+        (lambda g: g["methods"]["dagger"].update(params="n_rounds: 1"), "params of method dagger must be a mapping"),
+        (lambda g: g["methods"]["dagger"].update(envs=["rn_gym/Deploy-v1"]), "envs of method dagger must be a mapping"),
+        (lambda g: g["methods"].update(again={"policy": "controllers"}), "is made twice"),
+        (
+            lambda g: g["methods"]["dagger"].update(algo="sac", params={"n_timesteps": 300, "learning_starts": 0}),
+            "init needs a PPO",
+        ),
+        (
+            lambda g: g["methods"]["finetune"].update(action_mode="joint_velocity"),
+            "acts in action_mode joint_velocity, but its init dagger acts in null_space",
+        ),
+        (
+            lambda g: g["methods"].update(
+                sac={
+                    "algo": "sac",
+                    "demos": "dagger",
+                    "params": {"n_timesteps": 300, "learning_starts": 0},
+                    "seeds": [0],
+                }
+            ),
+            "but the demos of dagger were recorded on {'action_mode': 'null_space'}",
+        ),
     ],
 )
 def test_a_bad_grid_is_refused_before_any_run(

@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 import pytest
 
+from rn_gym.agents.benchmark import read_summaries
 from rn_gym.agents.benchmark_grid import Grid, load_grid
 from rn_gym.agents.benchmark_results import aggregate, primary_score, results_table, write_results
 from tests.readme_blocks import check_block
@@ -144,3 +145,11 @@ def test_the_readme_results_table_is_the_committed_benchmark() -> None:
     assert results["runs"]["finished"] == len(finished)
     assert set(results["runs"]["missing"]) == {run.run_id for run in grid.runs} - finished
     check_block("benchmark-results", results_table(results))
+
+
+def test_the_committed_results_are_the_aggregate_of_the_committed_summaries() -> None:
+    """results.json is not stale: aggregating the summaries beside it again gives its figures."""
+    results = json.loads((COMMITTED / "results.json").read_text())
+    grid = load_grid("benchmark")
+    again = aggregate(grid, read_summaries(grid, COMMITTED), COMMITTED, results["command"])
+    assert again["envs"] == results["envs"] and again["cpu_s"] == pytest.approx(results["cpu_s"])
