@@ -67,7 +67,15 @@ from rn_gym.agents.config import check_env_kwargs, config_values, make_env
 from rn_gym.agents.curve import append_point, curve_point
 from rn_gym.agents.dataset import DATASET, Dataset, EpisodeRecord, collect_episode
 from rn_gym.agents.demos import EXPERT_ACTION, check_dataset_source, load_dataset, write_records
-from rn_gym.agents.run_folder import BEST_MODEL, CURVE, append_command, model_file, new_run_dir, write_record
+from rn_gym.agents.run_folder import (
+    BEST_MODEL,
+    CURVE,
+    append_command,
+    model_file,
+    new_run_dir,
+    save_model,
+    write_record,
+)
 from rn_gym.agents.train import _versions
 from rn_gym.baselines import check_controller_task, expert_for
 from rn_gym.envs import task_of
@@ -521,7 +529,7 @@ def _imitate(run: _Imitation, curve_env: gym.Env, verbose: int) -> None:
                 _report(config, point)
     except BaseException:
         path = model_file(run.run_dir, "interrupted")
-        run.model.save(path)
+        save_model(run.model, path)
         print(
             f"{config.algo} stopped at {run.counts.env_steps} env steps: the model so far is in {path}, the "
             f"data in {run.run_dir / DATASET} (start a new run from them with --dataset {run.run_dir})",
@@ -531,7 +539,7 @@ def _imitate(run: _Imitation, curve_env: gym.Env, verbose: int) -> None:
     finally:
         bar.close()
     _write_minari(run)  # before the final model: a run folder with it is whole
-    run.model.save(model_file(run.run_dir, "final"))
+    save_model(run.model, model_file(run.run_dir, "final"))
 
 
 def run_dataset_id(env_id: str, run_name: str) -> str:

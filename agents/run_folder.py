@@ -17,22 +17,33 @@ A run folder ``runs/<env>_<algo>_seed<seed>_<time>/`` holds:
   for off-policy algorithms (SAC, TD3);
 - ``final_model.zip`` at the end, ``interrupted_model.zip`` when training stopped early (a Ctrl-C
   or an error), each with ``<name>_replay_buffer.pkl`` for off-policy algorithms.
+
+Models and replay buffers are written whole or not at all (:func:`write_whole`): a crash while
+saving leaves no half file for a resume to trip on, and a Ctrl-C while saving waits for it.
 """
 
 from __future__ import annotations
 
+import contextlib
+import io
 import itertools
 import json
+import os
 import shlex
+import signal
 import sys
+import threading
 import time
 import zipfile
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import yaml
 
 if TYPE_CHECKING:
+    from stable_baselines3.common.base_class import BaseAlgorithm
+
     from rn_gym.agents.config import TrainConfig
 
 CONFIG = "config.yaml"
@@ -46,6 +57,46 @@ CURVE = "curve.jsonl"
 def model_file(run_dir: Path, name: str) -> Path:
     """``<name>_model.zip`` of ``run_dir`` (``final``, ``interrupted``)."""
     return run_dir / f"{name}_model.zip"
+
+
+@contextlib.contextmanager
+def _interrupts_deferred() -> Iterator[None]:
+    """A Ctrl-C (SIGINT, as Ray's cancellation raises it too) received meanwhile is raised at the
+    end, as ``KeyboardInterrupt``, rather than where it arrives; only the main thread handles
+    signals, elsewhere nothing changes."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    received: list[int] = []
+    previous = signal.signal(signal.SIGINT, lambda signum, frame: received.append(signum))
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    if received:
+        raise KeyboardInterrupt("interrupted while saving; the file was written first")
+
+
+def write_whole(path: Path, write: Callable[[io.BytesIO], object]) -> None:
+    """Write to ``path`` what ``write`` puts in a buffer, whole or not at all: the file appears by
+    a rename once written (a crash leaves the old one or none, never part of one), and a Ctrl-C
+    meanwhile waits until it is written."""
+    buffer = io.BytesIO()
+    partial = path.with_name(path.name + ".partial")
+    with _interrupts_deferred():
+        write(buffer)
+        partial.write_bytes(buffer.getvalue())
+        os.replace(partial, path)
+
+
+def save_model(model: BaseAlgorithm, path: Path) -> None:
+    """Save ``model`` to ``path`` with, for an off-policy algorithm, its replay buffer beside it
+    (:func:`replay_buffer_file`); each file whole or not at all (:func:`write_whole`)."""
+    from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
+
+    write_whole(path, model.save)
+    if isinstance(model, OffPolicyAlgorithm):
+        write_whole(replay_buffer_file(path), model.save_replay_buffer)
 
 
 def new_run_dir(root: Path, config: TrainConfig, seed: int, name: str | None = None) -> Path:

@@ -38,6 +38,7 @@ from rn_gym.agents.run_folder import (
     next_segment,
     read_record,
     replay_buffer_file,
+    save_model,
     saved_timesteps,
     write_record,
 )
@@ -147,9 +148,7 @@ def _load_model(config: TrainConfig, model_path: Path, verbose: int) -> BaseAlgo
 def _save(model: BaseAlgorithm, run_dir: Path, name: str) -> Path:
     """Save ``model`` as ``<name>_model.zip`` with, for an off-policy algorithm, its replay buffer."""
     path = model_file(run_dir, name)
-    model.save(path)
-    if isinstance(model, OffPolicyAlgorithm):
-        model.save_replay_buffer(replay_buffer_file(path))
+    save_model(model, path)
     return path
 
 

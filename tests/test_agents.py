@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import io
 import json
+import signal
 from pathlib import Path
 
 import numpy as np
@@ -13,6 +15,7 @@ from tensorboard.backend.event_processing.event_accumulator import EventAccumula
 from rn_gym.agents import train as train_module
 from rn_gym.agents.config import load_config, parse_overrides
 from rn_gym.agents.evaluate import evaluate_policy_on, load_agent
+from rn_gym.agents.run_folder import saved_timesteps, write_whole
 from rn_gym.agents.train import train
 from rn_gym.cli import main
 
@@ -95,6 +98,48 @@ def test_an_interrupted_run_keeps_its_model(tmp_path: Path, monkeypatch: pytest.
     (run_dir,) = tmp_path.iterdir()
     assert (run_dir / "interrupted_model.zip").is_file()
     assert not (run_dir / "final_model.zip").exists()
+
+
+def test_a_second_ctrl_c_while_the_interrupted_model_is_saved_does_not_cut_it(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A Ctrl-C pressed again (or Ray's cancellation repeated) while the model is written is
+    raised once the file is whole: the run keeps a model it can go on from."""
+    from stable_baselines3 import PPO
+
+    def interrupt(self: train_module.ProgressBar) -> bool:
+        if self.num_timesteps >= 64:
+            raise KeyboardInterrupt
+        return True
+
+    save = PPO.save
+
+    def interrupted_save(self: PPO, path: object, *args: object, **kwargs: object) -> None:
+        signal.raise_signal(signal.SIGINT)  # the second Ctrl-C, as the saving starts
+        save(self, path, *args, **kwargs)
+
+    monkeypatch.setattr(train_module.ProgressBar, "_on_step", interrupt)
+    monkeypatch.setattr(PPO, "save", interrupted_save)
+    with pytest.raises(KeyboardInterrupt):
+        train(load_config("ppo", "rn_gym/Deploy-v1", TINY), seed=0, root=tmp_path)
+    (run_dir,) = tmp_path.iterdir()
+    assert saved_timesteps(run_dir / "interrupted_model.zip") >= 64
+    assert not list(run_dir.glob("*.partial"))
+
+
+def test_a_file_written_whole_keeps_the_old_one_when_writing_fails(tmp_path: Path) -> None:
+    path = tmp_path / "final_model.zip"
+    path.write_bytes(b"old")
+
+    def failing(buffer: io.BytesIO) -> None:
+        buffer.write(b"half of a new one")
+        raise OSError("disk full")
+
+    with pytest.raises(OSError, match="disk full"):
+        write_whole(path, failing)
+    assert path.read_bytes() == b"old" and [p.name for p in tmp_path.iterdir()] == ["final_model.zip"]
+    write_whole(path, lambda buffer: buffer.write(b"new"))
+    assert path.read_bytes() == b"new"
 
 
 def test_evaluate_command_scores_an_analytic_controller(tmp_path: Path) -> None:
