@@ -18,16 +18,14 @@ start from it are not run, and the others go on.
 
 from __future__ import annotations
 
-import contextlib
 import json
 import os
 import shlex
 import signal
 import socket
 import sys
-import threading
 import time
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -35,6 +33,7 @@ from urllib.parse import urlsplit
 
 from rn_gym.agents.benchmark_grid import Grid, RunSpec
 from rn_gym.agents.benchmark_run import execute_run, finished_training
+from rn_gym.agents.signals import handled
 from rn_gym.progress import progress_bar
 from rn_gym.validation import check_integer
 
@@ -224,22 +223,9 @@ def _log_invocation(out: Path, start: float, outcome: Outcome, address: str | No
 
 
 def _interrupt(signum: int, frame: object) -> None:
-    raise KeyboardInterrupt(f"signal {signum}")
-
-
-@contextlib.contextmanager
-def _terminate_as_interrupt() -> Iterator[None]:
     """A SIGTERM (a job scheduler's stop, ``kill``) stops the grid as a Ctrl-C does: the runs in
-    flight save their models first. Only the main thread may set a handler; elsewhere nothing
-    changes."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    previous = signal.signal(signal.SIGTERM, _interrupt)
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGTERM, previous)
+    flight are cancelled and save their models first."""
+    raise KeyboardInterrupt(f"signal {signum}")
 
 
 def _drive(scheduler: _Scheduler, log: Callable[[], None]) -> None:
@@ -285,7 +271,7 @@ def run_grid(
     runs.mkdir(parents=True, exist_ok=True)
     scheduler = _Scheduler(grid, todo, out, runs, limit)
     try:
-        with _terminate_as_interrupt():
+        with handled(signal.SIGTERM, _interrupt):  # a job scheduler's stop, `kill`: as a Ctrl-C
             _drive(scheduler, lambda: _log_invocation(out, start, scheduler.outcome, address, limit))
     finally:
         _log_invocation(out, start, scheduler.outcome, address, limit)

@@ -17,6 +17,7 @@ import dataclasses
 import os
 import platform
 import shutil
+import signal
 import time
 from collections.abc import Iterator
 from pathlib import Path
@@ -27,6 +28,7 @@ import numpy as np
 from rn_gym.agents.benchmark_grid import Evaluation, RunSpec
 from rn_gym.agents.curve import read_curve
 from rn_gym.agents.run_folder import CURVE, latest_model, model_file, read_record, saved_timesteps
+from rn_gym.agents.signals import handled
 
 DATASETS = "minari"
 """The folder of the run folders' root that holds the Minari datasets the imitation runs write."""
@@ -179,7 +181,10 @@ def execute_run(spec: RunSpec, evaluation: Evaluation, env_kwargs: dict[str, Any
     torch.set_num_threads(1)
     wall, cpu = time.perf_counter(), time.process_time()
     root.mkdir(parents=True, exist_ok=True)
+    # Ray cancels a run by SIGINT, which a driver started in the background ignores, and its
+    # workers with it: Python's own handler for the run
     with (
+        handled(signal.SIGINT, signal.default_int_handler),
         _datasets_in(root / DATASETS),
         (root / f"{spec.run_id}.{LOG}").open("a") as log,
         contextlib.redirect_stdout(log),

@@ -32,7 +32,6 @@ import os
 import shlex
 import signal
 import sys
-import threading
 import time
 import zipfile
 from collections.abc import Callable, Iterator
@@ -40,6 +39,8 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import yaml
+
+from rn_gym.agents.signals import handled
 
 if TYPE_CHECKING:
     from stable_baselines3.common.base_class import BaseAlgorithm
@@ -63,16 +64,10 @@ def model_file(run_dir: Path, name: str) -> Path:
 def _interrupts_deferred() -> Iterator[None]:
     """A Ctrl-C (SIGINT, as Ray's cancellation raises it too) received meanwhile is raised at the
     end, as ``KeyboardInterrupt``, rather than where it arrives; only the main thread handles
-    signals, elsewhere nothing changes."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
+    signals (:func:`rn_gym.agents.signals.handled`)."""
     received: list[int] = []
-    previous = signal.signal(signal.SIGINT, lambda signum, frame: received.append(signum))
-    try:
+    with handled(signal.SIGINT, lambda signum, frame: received.append(signum)):
         yield
-    finally:
-        signal.signal(signal.SIGINT, previous)
     if received:
         raise KeyboardInterrupt("interrupted while saving; the file was written first")
 

@@ -16,6 +16,7 @@ from rn_gym.agents import train as train_module
 from rn_gym.agents.config import load_config, parse_overrides
 from rn_gym.agents.evaluate import evaluate_policy_on, load_agent
 from rn_gym.agents.run_folder import saved_timesteps, write_whole
+from rn_gym.agents.signals import handled
 from rn_gym.agents.train import train
 from rn_gym.cli import main
 
@@ -120,7 +121,8 @@ def test_a_second_ctrl_c_while_the_interrupted_model_is_saved_does_not_cut_it(
 
     monkeypatch.setattr(train_module.ProgressBar, "_on_step", interrupt)
     monkeypatch.setattr(PPO, "save", interrupted_save)
-    with pytest.raises(KeyboardInterrupt):
+    # Python's own handler: a test run in the background inherits SIGINT ignored
+    with handled(signal.SIGINT, signal.default_int_handler), pytest.raises(KeyboardInterrupt):
         train(load_config("ppo", "rn_gym/Deploy-v1", TINY), seed=0, root=tmp_path)
     (run_dir,) = tmp_path.iterdir()
     assert saved_timesteps(run_dir / "interrupted_model.zip") >= 64
