@@ -33,6 +33,7 @@ from urllib.parse import urlsplit
 
 from rn_gym.agents.benchmark_grid import Grid, RunSpec
 from rn_gym.agents.benchmark_run import execute_run, finished_training
+from rn_gym.agents.run_folder import write_whole
 from rn_gym.agents.signals import handled
 from rn_gym.progress import progress_bar
 from rn_gym.validation import check_integer
@@ -199,9 +200,9 @@ class _Scheduler:
             self.outcome.failed[run.run_id] = _error(exc)
             (self.runs / f"{run.run_id}.error.txt").write_text(str(exc))
             return run
-        partial = summary_path(self.out, run.run_id).with_suffix(".partial")
-        partial.write_text(json.dumps(summary, indent=1))
-        os.replace(partial, summary_path(self.out, run.run_id))  # a summary is whole or absent
+        write_whole(
+            summary_path(self.out, run.run_id), lambda buffer: buffer.write(json.dumps(summary, indent=1).encode())
+        )
         (self.runs / f"{run.run_id}.error.txt").unlink(missing_ok=True)  # a failure before, since fixed
         self.done.add(run.run_id)
         self.outcome.finished.append(run.run_id)

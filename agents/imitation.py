@@ -585,8 +585,8 @@ def train_imitation(
     name: str | None = None,
 ) -> Path:
     """Run ``config.algo`` on ``config.env_id`` with ``seed`` in a new run folder under ``root``
-    (named ``name`` when given); returns the folder. ``command`` (default: this process's ``sys.argv``) goes to its
-    ``command.txt``. ``verbose`` >= 1 reports each round on stderr."""
+    (named ``name`` when given); returns the folder. ``command`` (default: this process's
+    ``sys.argv``) goes to its ``command.txt``. ``verbose`` >= 1 reports each round on stderr."""
     torch.set_num_threads(config.torch_threads)
     env = make_env(config.env_id, config.env_kwargs)
     curve_env = make_env(config.env_id, config.env_kwargs)
