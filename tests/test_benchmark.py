@@ -170,3 +170,13 @@ def test_a_sigterm_stops_the_grid_and_the_run_in_flight_saves_its_model(tmp_path
     assert 0 < steps < 200_000
     assert signal.getsignal(signal.SIGTERM) is not benchmark_module._interrupt  # set for the run only
     assert not summary_path(out, run.run_id).exists()
+
+
+def test_a_run_killed_with_only_its_best_model_starts_again(tmp_path: Path) -> None:
+    """best_model.zip is no model to go on from: a run killed before it saved any other starts
+    cleanly rather than failing on "holds no model"."""
+    from rn_gym.agents.benchmark_run import _trained_steps
+
+    (tmp_path / "checkpoints").mkdir()
+    (tmp_path / "best_model.zip").write_bytes(b"evaluated, not resumable")
+    assert _trained_steps(tmp_path) is None
