@@ -230,14 +230,22 @@ def _interrupt(signum: int, frame: object) -> None:
 
 
 def _drive(scheduler: _Scheduler, log: Callable[[], None]) -> None:
-    """Run the scheduler's runs to the end (``log`` after each returns); on a Ctrl-C, stop those
-    in flight so that they save their models, and say how to go on."""
-    bar = progress_bar(total=len(scheduler.waiting), desc="benchmark", unit="run")
+    """Run the scheduler's runs to the end (``log`` after each returns, and a line on stderr, kept
+    in a log where the bar is off); on a Ctrl-C, stop those in flight so that they save their
+    models, and say how to go on."""
+    total, outcome = len(scheduler.waiting), scheduler.outcome
+    bar = progress_bar(total=total, desc="benchmark", unit="run")
+    bar.write(
+        f"{total} runs to run, {outcome.skipped} done already, at most {scheduler.limit} at a time", file=sys.stderr
+    )
     try:
         scheduler.submit()
         while scheduler.in_flight:
             run = scheduler.collect()
             log()
+            returned = len(outcome.finished) + len(outcome.failed)
+            status = f"failed: {outcome.failed[run.run_id]}" if run.run_id in outcome.failed else "finished"
+            bar.write(f"{time.strftime('%H:%M:%S')} {returned}/{total} {run.run_id} {status}", file=sys.stderr)
             bar.set_postfix_str(run.run_id)
             bar.update()
             scheduler.submit()

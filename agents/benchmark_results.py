@@ -154,8 +154,17 @@ def _env_results(grid: Grid, summaries: Mapping[str, dict[str, Any]], env_id: st
 
 
 def _commit() -> str | None:
+    """The git commit of the rn-gym code that aggregates (not of the working folder's repository);
+    ``None`` outside a git checkout."""
     try:
-        result = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True, check=True, timeout=10)
+        result = subprocess.run(
+            ["git", "rev-parse", "HEAD"],
+            capture_output=True,
+            text=True,
+            check=True,
+            timeout=10,
+            cwd=Path(__file__).resolve().parent,
+        )
     except (OSError, subprocess.SubprocessError):
         return None
     return result.stdout.strip()

@@ -79,8 +79,12 @@ def test_a_failing_run_is_reported_and_the_others_finish(tmp_path: Path, capsys:
     config, out = write_grid(tmp_path, grid), tmp_path / "out"
     runs = {run.method: run.run_id for run in load_grid(config).runs}
     assert main(["benchmark", config, "--out", str(out), "--max-concurrent", "2"]) == 1
-    report = capsys.readouterr().out
+    captured = capsys.readouterr()
+    report = captured.out
     assert "1 runs finished, 0 already done, 1 failed, 2 not run" in report
+    assert "4 runs to run, 0 done already, at most 2 at a time" in captured.err  # a line per run, kept in a log
+    assert f"{runs['zero']} finished" in captured.err
+    assert f"{runs['broken']} failed: ValueError: PPO refused the configuration" in captured.err
     assert f"{runs['finetune2']}: not run: it starts from {runs['finetune']}, which did not finish" in report
     assert f"{runs['broken']}: ValueError: PPO refused the configuration" in report
     assert f"{runs['finetune']}: not run: it starts from {runs['broken']}, which did not finish" in report

@@ -5,6 +5,7 @@ score; and the README's results table against the committed ``results.json``."""
 from __future__ import annotations
 
 import json
+import subprocess
 from pathlib import Path
 from typing import Any
 
@@ -122,6 +123,19 @@ def test_probability_of_improvement_over_the_best_controller(results: dict[str, 
     assert ptp["methods"]["failing"]["probability_of_improvement"]["mean"] == 0.0
     assert "iqm" not in ptp["methods"]["failing"]
     assert ptp["methods"]["controller:joint_interpolation"]["probability_of_improvement"]["mean"] == 0.0
+
+
+def test_the_results_record_the_commit_of_the_code_wherever_the_command_runs(
+    grid_and_summaries: tuple[Grid, dict[str, dict[str, Any]]], tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The commit is rn-gym's, not that of the repository (or none) the command runs in."""
+    repository = Path(__file__).resolve().parents[1]
+    head = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True, cwd=repository)
+    if head.returncode != 0:
+        pytest.skip("rn-gym is not a git checkout here")
+    subprocess.run(["git", "init", "-q", str(tmp_path)], check=True)
+    monkeypatch.chdir(tmp_path)  # a repository without commits: `git rev-parse HEAD` fails in it
+    assert aggregate(*grid_and_summaries, tmp_path, "rn-gym benchmark")["commit"] == head.stdout.strip()
 
 
 def test_results_are_written_with_figures(results: dict[str, Any], tmp_path: Path) -> None:
