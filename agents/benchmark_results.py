@@ -19,12 +19,13 @@ runs that have one, and says how many.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import platform
 import subprocess
 import warnings
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -45,7 +46,7 @@ POI_REPS = 1_000
 """Bootstrap replications of the probability of improvement (each runs a Mann-Whitney U test)
 and of the performance profiles' bands."""
 RANDOM_STATE = 0
-"""Seed of every bootstrap: the aggregates are the same at every rerun."""
+"""Seed of every bootstrap (:func:`_seeded_bootstrap`): the aggregates are the same at every rerun."""
 RESULTS = "results.json"
 
 
@@ -67,6 +68,19 @@ def _oriented(scores: list[float | None], higher_better: bool) -> np.ndarray:
     return np.asarray(values, dtype=float)[:, None]
 
 
+@contextlib.contextmanager
+def _seeded_bootstrap() -> Iterator[None]:
+    """NumPy's global generator seeded with :data:`RANDOM_STATE` for one rliable bootstrap, its
+    state restored after: rliable's stratified bootstraps draw their resamples from
+    ``np.random.choice``, not from the ``random_state`` they are given (rliable 1.2.0)."""
+    state = np.random.get_state()
+    np.random.seed(RANDOM_STATE)
+    try:
+        yield
+    finally:
+        np.random.set_state(state)
+
+
 def _bootstrap(func: Callable[..., float], arrays: list[np.ndarray], reps: int) -> dict[str, Any]:
     """``func`` of the (runs, 1) ``arrays`` with its 95% stratified-bootstrap interval
     (rliable's ``get_interval_estimates``); every array of one run resamples to itself, so its
@@ -76,7 +90,7 @@ def _bootstrap(func: Callable[..., float], arrays: list[np.ndarray], reps: int) 
     point = float(func(*arrays))
     if all(len(array) == 1 for array in arrays):
         return {"mean": point, "ci95": [point, point]}
-    with warnings.catch_warnings():  # rliable hands arch a RandomState, which arch deprecates
+    with _seeded_bootstrap(), warnings.catch_warnings():  # rliable hands arch a RandomState, which arch deprecates
         warnings.simplefilter("ignore", FutureWarning)
         _, intervals = library.get_interval_estimates(
             {"m": arrays if len(arrays) > 1 else arrays[0]},
@@ -264,7 +278,7 @@ def _plot_env(env_id: str, env: Mapping[str, Any], path: Path) -> None:
     taus = np.linspace(0, 1, 101) if higher else np.geomspace(max(min(finite), 1e-9), max(finite) * 1.01, 101)
     oriented = {name: _oriented(row["scores"], higher) for name, row in rows.items()}
     thresholds = taus if higher else -taus
-    with warnings.catch_warnings():  # rliable's create_performance_profile, its bootstrap seeded
+    with _seeded_bootstrap(), warnings.catch_warnings():  # rliable's create_performance_profile
         warnings.simplefilter("ignore", FutureWarning)
         profiles, bands = library.get_interval_estimates(
             oriented,

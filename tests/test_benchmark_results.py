@@ -125,6 +125,20 @@ def test_probability_of_improvement_over_the_best_controller(results: dict[str, 
     assert ptp["methods"]["controller:joint_interpolation"]["probability_of_improvement"]["mean"] == 0.0
 
 
+def test_the_intervals_are_the_same_whatever_numpy_s_global_generator_holds(
+    grid_and_summaries: tuple[Grid, dict[str, dict[str, Any]]], tmp_path: Path
+) -> None:
+    """rliable draws its resamples from NumPy's global generator: the aggregates seed it, so a
+    rerun gives the same intervals, and leave it as they found it."""
+    envs = []
+    for seed in (1, 2):
+        np.random.seed(seed)
+        before = np.random.get_state()[1].copy()
+        envs.append(aggregate(*grid_and_summaries, tmp_path, "rn-gym benchmark")["envs"])
+        assert np.array_equal(np.random.get_state()[1], before)
+    assert envs[0] == envs[1]
+
+
 def test_the_results_record_the_commit_of_the_code_wherever_the_command_runs(
     grid_and_summaries: tuple[Grid, dict[str, dict[str, Any]]], tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
