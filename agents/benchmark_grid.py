@@ -51,6 +51,7 @@ from rn_gym.baselines import controllers_for
 from rn_gym.envs import task_of
 from rn_gym.evaluation.episodes import EVALUATION_SEED
 from rn_gym.validation import check_integer
+from rn_gym.yaml_text import load_yaml
 
 GRID_KEYS = ("evaluation", "env_kwargs", "envs", "seeds", "methods")
 EVALUATION_KEYS = ("episodes", "seed", "scenario")
@@ -131,7 +132,7 @@ def shipped_grids() -> list[str]:
     folder = resources.files("rn_gym.configs")
     names = []
     for entry in folder.iterdir():
-        if entry.name.endswith(".yaml") and "methods" in (yaml.safe_load(entry.read_text()) or {}):
+        if entry.name.endswith(".yaml") and "methods" in (load_yaml(entry.read_text()) or {}):
             names.append(entry.name.removesuffix(".yaml"))
     return sorted(names)
 
@@ -400,7 +401,7 @@ def load_grid(config: str) -> Grid:
     """The checked grid of the YAML file ``config`` (a path or a grid of ``configs/``)."""
     path = grid_path(config)
     try:
-        raw = yaml.safe_load(path.read_text())
+        raw = load_yaml(path.read_text())
     except yaml.YAMLError as exc:
         raise ValueError(f"{path} is not valid YAML: {getattr(exc, 'problem', None) or exc}") from exc
     grid = _check_keys(raw, GRID_KEYS, str(path))

@@ -25,6 +25,7 @@ import gymnasium as gym
 import yaml
 
 from rn_gym.validation import check_integer
+from rn_gym.yaml_text import load_yaml
 
 if TYPE_CHECKING:
     from stable_baselines3.common.base_class import BaseAlgorithm
@@ -107,7 +108,7 @@ def algo_class(algo: object) -> type[BaseAlgorithm]:
 def _yaml(text: str, what: str) -> Any:
     """``text`` parsed as YAML; a syntax error as a one-line ``ValueError`` naming ``what``."""
     try:
-        return yaml.safe_load(text)
+        return load_yaml(text)
     except yaml.YAMLError as exc:
         raise ValueError(f"{what} is not valid YAML: {getattr(exc, 'problem', None) or exc}") from exc
 
@@ -253,7 +254,7 @@ def config_values(name: str, env_id: str, overrides: Mapping[str, Any] | None = 
     file = resources.files("rn_gym.configs").joinpath(f"{name}.yaml")
     if not file.is_file():
         raise ValueError(f"no configs/{name}.yaml; the configs are {config_names()}")
-    table = yaml.safe_load(file.read_text())
+    table = load_yaml(file.read_text())
     if env_id not in table:
         known = sorted(k for k in table if k != "default")
         raise ValueError(f"configs/{name}.yaml has no entry for {env_id!r}; known: {known}")

@@ -41,6 +41,7 @@ from typing import TYPE_CHECKING, Any
 import yaml
 
 from rn_gym.agents.signals import handled
+from rn_gym.yaml_text import load_yaml
 
 if TYPE_CHECKING:
     from stable_baselines3.common.base_class import BaseAlgorithm
@@ -121,7 +122,7 @@ def read_record(run_dir: Path) -> dict[str, Any]:
     path = run_dir / CONFIG
     if not path.is_file():
         raise ValueError(f"{run_dir} is not a run folder of rn-gym train: it holds no {CONFIG}")
-    record = yaml.safe_load(path.read_text())
+    record = load_yaml(path.read_text())
     if not isinstance(record, dict):
         raise ValueError(f"{path} holds no run configuration")
     return record

@@ -41,6 +41,13 @@ def test_config_layers_default_env_and_overrides() -> None:
     assert "n_timesteps" not in config.algo_kwargs and config.n_timesteps == 300000
 
 
+def test_an_exponent_without_a_dot_is_a_number() -> None:
+    """YAML 1.1 (PyYAML's) reads ``3e-4`` as a string, which SB3 would refuse only once the model
+    is built; rn-gym reads YAML 1.2's floats."""
+    config = load_config("ppo", "rn_gym/PTP-v1", parse_overrides(["learning_rate:3e-4", "ent_coef:1E-2"]))
+    assert config.algo_kwargs["learning_rate"] == 3e-4 and config.algo_kwargs["ent_coef"] == 0.01
+
+
 @pytest.mark.parametrize(
     "call, match",
     [

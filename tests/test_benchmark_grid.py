@@ -40,6 +40,13 @@ def write_grid(tmp_path: Path, grid: dict, name: str = "grid.yaml") -> str:
     return str(path)
 
 
+def test_a_grid_reads_an_exponent_without_a_dot_as_a_number(tmp_path: Path) -> None:
+    path = tmp_path / "grid.yaml"
+    path.write_text("envs: [rn_gym/PTP-v1]\nmethods:\n  ppo: {algo: ppo, seeds: 1, params: {learning_rate: 3e-4}}\n")
+    (run,) = load_grid(str(path)).runs
+    assert run.config.algo_kwargs["learning_rate"] == 3e-4
+
+
 def test_a_grid_expands_to_envs_x_methods_x_seeds(tmp_path: Path) -> None:
     grid = load_grid(write_grid(tmp_path, GRID))
     runs = {

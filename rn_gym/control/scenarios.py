@@ -7,7 +7,8 @@ from functools import cache
 from importlib import resources
 
 import numpy as np
-import yaml
+
+from rn_gym.yaml_text import load_yaml
 
 
 @dataclass(frozen=True)
@@ -47,7 +48,7 @@ class PaperScenarios:
 @cache
 def paper_scenarios() -> PaperScenarios:
     """The paper's three scenarios in radians and seconds."""
-    raw = yaml.safe_load(resources.files("rn_gym.configs").joinpath("scenarios.yaml").read_text())
+    raw = load_yaml(resources.files("rn_gym.configs").joinpath("scenarios.yaml").read_text())
     ins, dep, ptp = raw["inspect"], raw["deploy"], raw["ptp"]
     axis = np.array(ins["axis_base"], dtype=float)
     return PaperScenarios(
