@@ -46,7 +46,14 @@ from typing import Any
 import yaml
 
 from rn_gym import ENV_IDS
-from rn_gym.agents.config import TrainConfig, algo_class, build_config, check_env_kwargs, config_values
+from rn_gym.agents.config import (
+    TrainConfig,
+    algo_class,
+    build_config,
+    check_env_kwargs,
+    config_values,
+    make_env,
+)
 from rn_gym.baselines import controllers_for
 from rn_gym.envs import task_of
 from rn_gym.evaluation.episodes import EVALUATION_SEED
@@ -212,8 +219,8 @@ def _check_policy_method(name: str, method: dict[str, Any]) -> None:
 def _check_method(name: str, method: dict[str, Any], methods: Mapping[str, Any], envs: tuple[str, ...]) -> None:
     """The method's own keys: one of policy and algo, known names, sources among the grid's
     trained methods."""
-    if not NAME.fullmatch(name):
-        raise ValueError(f"method name {name!r} must be letters, digits, - and _")
+    if not isinstance(name, str) or not NAME.fullmatch(name):  # YAML reads `1:` and `on:` as a number, a bool
+        raise ValueError(f"method name {name!r} must be letters, digits, - and _ (quote it in YAML)")
     if ("policy" in method) == ("algo" in method):
         raise ValueError(f"method {name} must give either a policy or an algo")
     if "policy" in method:
@@ -224,7 +231,7 @@ def _check_method(name: str, method: dict[str, Any], methods: Mapping[str, Any],
         source = method.get(key)
         if source is None:
             continue
-        if source not in methods or "algo" not in methods[source]:
+        if not isinstance(source, str) or source not in methods or "algo" not in methods[source]:
             raise ValueError(f"{key} of method {name} must name a trained method of the grid, got {source!r}")
         if source == name:
             raise ValueError(f"method {name} cannot start from itself")
@@ -327,9 +334,18 @@ def _sources_of(
     return sources
 
 
+def _actor_layers(config: Any) -> Any:
+    """The hidden layers of the actor of a PPO, BC or DAgger run: its ``policy_kwargs``'
+    ``net_arch`` (a list, or its ``pi``), SB3's ``[64, 64]`` when it gives none."""
+    kwargs = config.policy_kwargs if hasattr(config, "policy_kwargs") else config.algo_kwargs.get("policy_kwargs")
+    arch = (kwargs or {}).get("net_arch") or [64, 64]
+    return list(arch.get("pi") or []) if isinstance(arch, Mapping) else list(arch)
+
+
 def _check_sources(name: str, config: Any, sources: Mapping[str, RunSpec]) -> None:
     """What the run would refuse only once its sources had trained: an ``init`` that is no PPO
-    policy or acts in another action mode, ``demos`` recorded on an env made otherwise."""
+    policy, acts in another action mode or, for a PPO run (which copies the actor), has other
+    hidden layers; ``demos`` recorded on an env made otherwise."""
     from stable_baselines3 import PPO
 
     from rn_gym.agents.config import action_mode_of
@@ -343,6 +359,11 @@ def _check_sources(name: str, config: Any, sources: Mapping[str, RunSpec]) -> No
         theirs, ours = action_mode_of(init.config.env_kwargs), action_mode_of(config.env_kwargs)
         if theirs != ours:
             raise ValueError(f"method {name} acts in action_mode {ours}, but its init {init.method} acts in {theirs}")
+        if issubclass(algo_class(config.algo), PPO) and _actor_layers(init.config) != _actor_layers(config):
+            raise ValueError(
+                f"method {name}'s actor has hidden layers {_actor_layers(config)}, but its init {init.method}'s has "
+                f"{_actor_layers(init.config)}: give policy_kwargs the same net_arch"
+            )
     if demos is not None and demos.config.env_kwargs != config.env_kwargs:
         raise ValueError(
             f"method {name} runs on env_kwargs {config.env_kwargs}, but the demos of {demos.method} were "
@@ -411,12 +432,14 @@ def load_grid(config: str) -> Grid:
     grid["evaluation"] = _evaluation(grid.get("evaluation"))
     grid["env_kwargs"] = check_env_kwargs(grid.get("env_kwargs"), "env_kwargs")
     envs = _envs(grid["envs"])
+    for env_id in envs:  # the fixed policies' runs would meet a bad argument only when they start
+        make_env(env_id, grid["env_kwargs"]).close()
     methods = grid["methods"]
     if not isinstance(methods, Mapping) or not methods:
         raise ValueError(f"methods of {path} must be a mapping of method names to methods")
     methods = {name: _check_keys(method, METHOD_KEYS, f"method {name}") for name, method in methods.items()}
     for name, method in methods.items():
-        _check_method(str(name), method, methods, envs)
+        _check_method(name, method, methods, envs)
     _seeds(grid.get("seeds", 3), "the grid")
     built: dict[tuple[str, str, int], RunSpec] = {}
     by_method: dict[tuple[str, str], list[RunSpec]] = {}

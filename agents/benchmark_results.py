@@ -13,8 +13,10 @@ with none). Per env and method, over its runs (seeds):
   deviation is the improvement and a run without a successful episode is worse than any with one;
 - a performance profile: the fraction of runs whose score beats each threshold.
 
-A method whose runs all lack a primary score has none of these; one with some gets them over the
-runs that have one, and says how many.
+A method whose runs all lack a primary score has no IQM, mean or profile, and its probability of
+improvement is 0 (each of its runs is worse than the controller); one with some has its IQM and
+mean over the runs that have one (and says how many), its probability of improvement and profile
+over all its runs.
 """
 
 from __future__ import annotations

@@ -122,11 +122,20 @@ def test_a_grid_is_a_file_or_the_bare_name_of_a_shipped_grid(
         (lambda g: g["methods"]["dagger"].update(algo="a2c"), "unknown algorithm 'a2c'"),
         (lambda g: g["methods"]["finetune"].update(init="gail"), "init of method finetune must name a trained method"),
         (lambda g: g["methods"]["zero"].update(policy="hover"), "unknown policy 'hover'"),
+        (lambda g: g["methods"].update({1: {"policy": "zero"}}), "method name 1 must be letters, digits"),
+        (
+            lambda g: g["methods"]["finetune"].update(init=["dagger"]),
+            "init of method finetune must name a trained method of the grid, got ['dagger']",
+        ),
         (
             lambda g: g["methods"]["dagger"].update(seeds=[0, -1]),
             "a seed of method dagger must be an integer >= 0, got -1",
         ),
         (lambda g: g.update(seeds=0), "seeds of the grid must be a count >= 1"),
+        (
+            lambda g: g.update(env_kwargs={"no_such_argument": 3}, methods={"zero": {"policy": "zero"}}),
+            "cannot make rn_gym/Inspect-v1 with env_kwargs {'no_such_argument': 3}",
+        ),
         (
             lambda g: g["methods"]["finetune"].update(seeds=[3]),
             "finetune starts from dagger, which has no run on rn_gym/Inspect-v1 with seed 3",
@@ -140,6 +149,10 @@ def test_a_grid_is_a_file_or_the_bare_name_of_a_shipped_grid(
         (
             lambda g: g["methods"]["dagger"].update(algo="sac", params={"n_timesteps": 300, "learning_starts": 0}),
             "init needs a PPO",
+        ),
+        (
+            lambda g: g["methods"]["finetune"]["params"].update(policy_kwargs={"net_arch": {"pi": [32], "vf": [32]}}),
+            "method finetune's actor has hidden layers [32], but its init dagger's has [256, 256]",
         ),
         (
             lambda g: g["methods"]["finetune"].update(action_mode="joint_velocity"),
