@@ -3,7 +3,8 @@
 # Budgets are each method's own configuration (configs/<algo>.yaml or the config named), cut
 # where noted so that the grid fits about 4 hours of wall on 2 cores (about 8 CPU-hours).
 # Five seeds for from-scratch PPO and for the best expert-started method of each task (DAgger on
-# Inspect and Deploy, residual PPO on PTP), three for the others; a deterministic policy is one run.
+# Inspect and Deploy, residual PPO on PTP, as planned; residual PPO on Inspect too, which came out
+# best there), three for the others; a deterministic policy is one run.
 evaluation: {episodes: 50, seed: 1000000, scenario: random}
 envs: [rn_gym/Inspect-v1, rn_gym/Deploy-v1, rn_gym/PTP-v1]
 seeds: 3
@@ -48,4 +49,4 @@ methods:
     algo: ppo
     config: ppo_residual
     params: {n_timesteps: 50000}
-    envs: {rn_gym/PTP-v1: {seeds: 5}}
+    envs: {rn_gym/Inspect-v1: {seeds: 5}, rn_gym/PTP-v1: {seeds: 5}}
