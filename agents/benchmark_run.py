@@ -30,6 +30,9 @@ from rn_gym.agents.curve import read_curve
 from rn_gym.agents.run_folder import CHECKPOINTS, CURVE, latest_model, model_file, read_record, saved_timesteps
 from rn_gym.agents.signals import handled
 
+CPU_SPENT = "benchmark_cpu_s.txt"
+"""In a trained run's folder: the CPU seconds of each invocation that worked on it, one a line, so
+that a run gone on with after an interruption counts the CPU of its earlier part too."""
 DATASETS = "minari"
 """The folder of the run folders' root that holds the Minari datasets the imitation runs write."""
 LOG = "run.log"
@@ -172,10 +175,24 @@ def _datasets_in(folder: Path) -> Iterator[None]:
             os.environ["MINARI_DATASETS_PATH"] = before
 
 
+def _cpu_spent(spec: RunSpec, runs: Path, seconds: float) -> float:
+    """The CPU seconds the run has cost: ``seconds`` (this invocation's), recorded in its folder
+    (:data:`CPU_SPENT`), with those of the invocations before it that left the folder to go on
+    from (a run that starts again starts a new folder, and a new record)."""
+    run_dir = runs / spec.run_id
+    if spec.kind == "policy" or not run_dir.is_dir():
+        return seconds
+    record = run_dir / CPU_SPENT
+    with record.open("a") as file:
+        file.write(f"{seconds!r}\n")
+    return sum(float(line) for line in record.read_text().split())
+
+
 def execute_run(spec: RunSpec, evaluation: Evaluation, env_kwargs: dict[str, Any], runs: str) -> dict[str, Any]:
     """Train and evaluate the run ``spec`` (its folder under ``runs``); its summary: what it is,
     its metrics over the test episodes (each a mean with its 95% bootstrap interval) and every
-    episode's, its learning curve, env steps, wall and CPU seconds, machine and versions."""
+    episode's, its learning curve, env steps, wall seconds (this invocation's), CPU seconds (those
+    of every invocation that worked on its folder), machine and versions."""
     import torch
 
     root = Path(runs)
@@ -184,26 +201,31 @@ def execute_run(spec: RunSpec, evaluation: Evaluation, env_kwargs: dict[str, Any
     root.mkdir(parents=True, exist_ok=True)
     # Ray cancels a run by SIGINT, which a driver started in the background ignores, and its
     # workers with it: Python's own handler for the run
-    with (
-        handled(signal.SIGINT, signal.default_int_handler),
-        _datasets_in(root / DATASETS),
-        (root / f"{spec.run_id}.{LOG}").open("a") as log,
-        contextlib.redirect_stdout(log),
-        contextlib.redirect_stderr(log),
-    ):
-        if spec.kind == "policy":
-            assert spec.policy is not None
-            policy, trained = spec.policy, {}
-        else:
-            run_dir = _train(spec, root)
-            policy = str(run_dir)
-            trained = {
-                "env_steps": _env_steps(run_dir),
-                "curve": _curve(run_dir),
-                "evaluations": _evaluations(run_dir),
-                "versions": read_record(run_dir).get("versions"),
-            }
-        scores = _evaluate(spec, policy, evaluation, env_kwargs)
+    try:
+        with (
+            handled(signal.SIGINT, signal.default_int_handler),
+            _datasets_in(root / DATASETS),
+            (root / f"{spec.run_id}.{LOG}").open("a") as log,
+            contextlib.redirect_stdout(log),
+            contextlib.redirect_stderr(log),
+        ):
+            if spec.kind == "policy":
+                assert spec.policy is not None
+                policy, trained = spec.policy, {}
+            else:
+                run_dir = _train(spec, root)
+                policy = str(run_dir)
+                trained = {
+                    "env_steps": _env_steps(run_dir),
+                    "curve": _curve(run_dir),
+                    "evaluations": _evaluations(run_dir),
+                    "versions": read_record(run_dir).get("versions"),
+                }
+            scores = _evaluate(spec, policy, evaluation, env_kwargs)
+    except BaseException:  # interrupted or failed: its CPU is counted by the invocation that goes on
+        _cpu_spent(spec, root, time.process_time() - cpu)
+        raise
+    cpu_s = _cpu_spent(spec, root, time.process_time() - cpu)
     return {
         "run_id": spec.run_id,
         "env_id": spec.env_id,
@@ -217,7 +239,7 @@ def execute_run(spec: RunSpec, evaluation: Evaluation, env_kwargs: dict[str, Any
         "env_steps": 0,
         **trained,
         "wall_s": time.perf_counter() - wall,
-        "cpu_s": time.process_time() - cpu,
+        "cpu_s": cpu_s,  # every invocation's that worked on the run's folder
         "machine": {
             "node": platform.node(),
             "processor": platform.processor() or platform.machine(),

@@ -18,7 +18,7 @@ from rn_gym.agents import benchmark as benchmark_module
 from rn_gym.agents import train as train_module
 from rn_gym.agents.benchmark import benchmark, summary_path
 from rn_gym.agents.benchmark_grid import load_grid
-from rn_gym.agents.benchmark_run import execute_run
+from rn_gym.agents.benchmark_run import CPU_SPENT, execute_run
 from rn_gym.agents.run_folder import latest_model, saved_timesteps
 from rn_gym.cli import main
 from tests.test_benchmark_grid import TINY_PPO, write_grid
@@ -96,7 +96,8 @@ def test_a_failing_run_is_reported_and_the_others_finish(tmp_path: Path, capsys:
 
 def test_an_interrupted_run_goes_on_from_its_latest_model(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """A run stopped half-way (an exception at 128 of its 256 steps) is resumed by the next
-    invocation, not started again: its command.txt has both invocations, its model 256 steps."""
+    invocation, not started again: its command.txt has both invocations, its model 256 steps,
+    its CPU time both invocations'."""
     grid = load_grid(write_grid(tmp_path, {**TWO_RUNS, "methods": {"ppo": TWO_RUNS["methods"]["ppo"]}}))
     (run,) = grid.runs
     runs = tmp_path / "runs"
@@ -116,6 +117,8 @@ def test_an_interrupted_run_goes_on_from_its_latest_model(tmp_path: Path, monkey
     assert saved_timesteps(runs / run.run_id / "final_model.zip") == 256
     assert len((runs / run.run_id / "command.txt").read_text().splitlines()) == 2
     assert summary["env_steps"] == 256
+    spent = [float(line) for line in (runs / run.run_id / CPU_SPENT).read_text().split()]
+    assert len(spent) == 2 and summary["cpu_s"] == pytest.approx(sum(spent)) and min(spent) > 0
 
 
 def _closed_port() -> int:
