@@ -43,8 +43,6 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from rn_gym import ENV_IDS
 from rn_gym.agents.config import (
     TrainConfig,
@@ -58,7 +56,7 @@ from rn_gym.baselines import controllers_for
 from rn_gym.envs import task_of
 from rn_gym.evaluation.episodes import EVALUATION_SEED
 from rn_gym.validation import check_integer
-from rn_gym.yaml_text import load_yaml
+from rn_gym.yaml_text import load_yaml, parse_yaml
 
 GRID_KEYS = ("evaluation", "env_kwargs", "envs", "seeds", "methods")
 EVALUATION_KEYS = ("episodes", "seed", "scenario")
@@ -421,10 +419,7 @@ def _check_unique(runs: list[RunSpec]) -> None:
 def load_grid(config: str) -> Grid:
     """The checked grid of the YAML file ``config`` (a path or a grid of ``configs/``)."""
     path = grid_path(config)
-    try:
-        raw = load_yaml(path.read_text())
-    except yaml.YAMLError as exc:
-        raise ValueError(f"{path} is not valid YAML: {getattr(exc, 'problem', None) or exc}") from exc
+    raw = parse_yaml(path.read_text(), str(path))
     grid = _check_keys(raw, GRID_KEYS, str(path))
     for key in ("envs", "methods"):
         if key not in grid:

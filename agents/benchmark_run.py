@@ -222,10 +222,8 @@ def execute_run(spec: RunSpec, evaluation: Evaluation, env_kwargs: dict[str, Any
                     "versions": read_record(run_dir).get("versions"),
                 }
             scores = _evaluate(spec, policy, evaluation, env_kwargs)
-    except BaseException:  # interrupted or failed: its CPU is counted by the invocation that goes on
-        _cpu_spent(spec, root, time.process_time() - cpu)
-        raise
-    cpu_s = _cpu_spent(spec, root, time.process_time() - cpu)
+    finally:  # also when interrupted or failed: the invocation that goes on counts it
+        cpu_s = _cpu_spent(spec, root, time.process_time() - cpu)
     return {
         "run_id": spec.run_id,
         "env_id": spec.env_id,

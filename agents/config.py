@@ -22,10 +22,9 @@ from importlib import resources
 from typing import TYPE_CHECKING, Any
 
 import gymnasium as gym
-import yaml
 
 from rn_gym.validation import check_integer
-from rn_gym.yaml_text import load_yaml
+from rn_gym.yaml_text import load_yaml, parse_yaml
 
 if TYPE_CHECKING:
     from stable_baselines3.common.base_class import BaseAlgorithm
@@ -105,14 +104,6 @@ def algo_class(algo: object) -> type[BaseAlgorithm]:
     return classes[algo]
 
 
-def _yaml(text: str, what: str) -> Any:
-    """``text`` parsed as YAML; a syntax error as a one-line ``ValueError`` naming ``what``."""
-    try:
-        return load_yaml(text)
-    except yaml.YAMLError as exc:
-        raise ValueError(f"{what} is not valid YAML: {getattr(exc, 'problem', None) or exc}") from exc
-
-
 def parse_overrides(items: list[str]) -> dict[str, Any]:
     """``["key:value", ...]`` as a dict, each value parsed as YAML (``n_steps:256``,
     ``policy_kwargs:{net_arch: [64, 64]}``)."""
@@ -121,7 +112,7 @@ def parse_overrides(items: list[str]) -> dict[str, Any]:
         key, sep, value = item.partition(":")
         if not sep or not key:
             raise ValueError(f"a hyperparameter override must read key:value, got {item!r}")
-        overrides[key.strip()] = _yaml(value, f"the value of {item!r}")
+        overrides[key.strip()] = parse_yaml(value, f"the value of {item!r}")
     return overrides
 
 
@@ -140,7 +131,7 @@ def check_env_kwargs(value: object, name: str) -> dict[str, Any]:
 def parse_env_kwargs(text: str | None) -> dict[str, Any]:
     """The env arguments of a YAML mapping such as ``"{action_mode: null_space}"`` (the
     ``--env-kwargs`` of ``rn-gym evaluate``)."""
-    return check_env_kwargs(None if text is None else _yaml(text, "--env-kwargs"), "--env-kwargs")
+    return check_env_kwargs(None if text is None else parse_yaml(text, "--env-kwargs"), "--env-kwargs")
 
 
 def action_mode_of(env_kwargs: Mapping[str, Any]) -> str:

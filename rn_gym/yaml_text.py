@@ -24,3 +24,11 @@ def load_yaml(text: str) -> Any:
     """``text`` parsed as YAML by the safe loader, ``3e-4`` read as a float; ``yaml.YAMLError``
     on a syntax error."""
     return yaml.load(text, Loader=_Loader)  # a SafeLoader: no arbitrary objects
+
+
+def parse_yaml(text: str, what: str) -> Any:
+    """:func:`load_yaml` of ``text``, a syntax error as a one-line ``ValueError`` naming ``what``."""
+    try:
+        return load_yaml(text)
+    except yaml.YAMLError as exc:
+        raise ValueError(f"{what} is not valid YAML: {getattr(exc, 'problem', None) or exc}") from exc
