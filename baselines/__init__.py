@@ -11,13 +11,22 @@ from typing import Any
 from rn_gym.baselines.attitude import ConventionalWrist, ExtendedJacobian, RNSInspection
 from rn_gym.baselines.controller import Controller
 from rn_gym.baselines.deploy import RNSDeploy
+from rn_gym.baselines.optimized_ptp import OptimizedPTP
 from rn_gym.baselines.ptp import JointInterpolation, PathTracker, ThreePhasePTP
 from rn_gym.control.control_input import ControlInput
 from rn_gym.physics.model import SpaceRobotModel
 
 CONTROLLERS: dict[str, type[Controller]] = {
     cls.name: cls
-    for cls in (RNSInspection, ExtendedJacobian, ConventionalWrist, RNSDeploy, ThreePhasePTP, JointInterpolation)
+    for cls in (
+        RNSInspection,
+        ExtendedJacobian,
+        ConventionalWrist,
+        RNSDeploy,
+        ThreePhasePTP,
+        OptimizedPTP,
+        JointInterpolation,
+    )
 }
 
 TASKS: tuple[str, ...] = tuple(dict.fromkeys(cls.task for cls in CONTROLLERS.values()))
@@ -66,6 +75,7 @@ __all__ = [
     "ConventionalWrist",
     "ExtendedJacobian",
     "JointInterpolation",
+    "OptimizedPTP",
     "RNSDeploy",
     "RNSInspection",
     "ThreePhasePTP",

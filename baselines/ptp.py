@@ -18,7 +18,7 @@ import numpy as np
 
 from rn_gym.baselines.controller import Controller
 from rn_gym.control.control_input import ControlInput
-from rn_gym.control.joint_paths import JointPath, quintic_path, reactionless_fold
+from rn_gym.control.joint_paths import FOLD_Q4, JointPath, phase_at, quintic_path, three_phase_path
 from rn_gym.physics.limits import scale_to_limit
 from rn_gym.physics.model import SpaceRobotModel
 from rn_gym.validation import check_positive
@@ -61,7 +61,7 @@ class PathTracker(Controller):
     def command(self, inp: ControlInput) -> np.ndarray:
         if not self.phases:
             raise RuntimeError(f"{self.name}: call reset() before command()")
-        path = next((p for p in self.phases if inp.t < p.t[-1]), self.phases[-1])
+        path = phase_at(self.phases, inp.t)
         self.last_fallback = path.fallback
         q_ref, qdot_ref = path.at(inp.t)
         gain = self.settle_gain if inp.t >= self.phase_ends[-1] else self.gain
@@ -95,7 +95,7 @@ class ThreePhasePTP(PathTracker):
         self,
         model: SpaceRobotModel,
         duration: float = 30.0,
-        q4_fold: float = 0.0,
+        q4_fold: float = FOLD_Q4,
         phase_durations: tuple[float, float, float] | None = None,
         gain: float = K_JOINT,
         settle_gain: float | None = None,
@@ -114,8 +114,4 @@ class ThreePhasePTP(PathTracker):
             raise ValueError(f"phase durations {self.phase_durations} do not add up to {duration} s")
 
     def plan(self, q_start: np.ndarray, q_goal: np.ndarray) -> list[JointPath]:
-        fold_s, transfer_s, unfold_s = self.phase_durations
-        fold = reactionless_fold(self.model, q_start, self.q4_fold, fold_s)
-        goal_fold = reactionless_fold(self.model, q_goal, self.q4_fold, unfold_s)
-        transfer = quintic_path(fold.q[-1], goal_fold.q[-1], fold_s, transfer_s)
-        return [fold, transfer, goal_fold.reversed(fold_s + transfer_s)]
+        return three_phase_path(self.model, q_start, q_goal, self.q4_fold, self.phase_durations)

@@ -1,5 +1,5 @@
-"""The `rn-gym` command: analyze, reproduce, model-error, train, evaluate, demos, enjoy, render, curves,
-benchmark, bench.
+"""The `rn-gym` command: analyze, reproduce, model-error, ptp-study, train, evaluate, demos, enjoy, render,
+curves, benchmark, bench.
 
 A user's mistake (a bad value, a misspelt hyperparameter, a missing run folder, a model or a
 controller of another env) ends the command with one line ``rn-gym <command>: error: <message>``
@@ -30,6 +30,20 @@ def _reproduce(args: argparse.Namespace) -> None:
     from rn_gym.evaluation.reproduce import run
 
     run(args.out)
+
+
+def _ptp_study(args: argparse.Namespace) -> None:
+    from rn_gym.evaluation.ptp_study import run_episodes_study, run_limits_study
+
+    if args.study == "episodes":
+        from rn_gym.agents.config import parse_env_kwargs
+
+        env_kwargs = parse_env_kwargs(args.env_kwargs)
+        paths = run_episodes_study(args.episodes, args.seed, env_kwargs, args.jobs, args.out / args.study)
+    else:
+        paths = run_limits_study(args.jobs, args.out / args.study)
+    for path in paths:
+        print(f"wrote {path}")
 
 
 def _model_error(args: argparse.Namespace) -> None:
@@ -337,6 +351,19 @@ def _add_studies(sub: _Subparsers) -> None:
         help=f"seed of the first perturbed robot (None: 0, {EVALUATION_SEED} with --compare)",
     )
     error.add_argument("--out", type=Path, default=Path("out/model_error"), help="output folder")
+    study = _command(
+        sub,
+        "ptp-study",
+        "the optimised PTP planner measured: every PTP controller on the test episodes, or the paper's case "
+        "planned at other clearance margins and durations (plans are cached, see RN_GYM_PLAN_CACHE)",
+        _ptp_study,
+    )
+    study.add_argument("study", choices=("episodes", "limits"), help="which study")
+    study.add_argument("--episodes", type=int, default=50, help="episodes (episodes study)")
+    study.add_argument("--seed", type=int, default=EVALUATION_SEED, help="seed of the first episode (episodes study)")
+    study.add_argument("--env-kwargs", default=None, metavar="YAML", help="PTP env arguments (episodes study)")
+    study.add_argument("--jobs", type=int, default=1, help="processes planning at once, one core each")
+    study.add_argument("--out", type=Path, default=Path("out/ptp_study"), help="output folder (a subfolder per study)")
 
 
 def _add_train(sub: _Subparsers) -> None:

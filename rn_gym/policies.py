@@ -107,6 +107,11 @@ class ControllerPolicy:
             layout, robot = env.unwrapped.layout, env.unwrapped.robot_params
         return cls.for_layout(name, layout, robot, **options)
 
+    @property
+    def controllers(self) -> list[Controller]:
+        """The controllers built so far, one per sub-env (empty before the first ``predict``)."""
+        return [controller for controller, _ in self._workers]
+
     def predict(
         self,
         observation: np.ndarray,

@@ -33,3 +33,12 @@ def minari_datasets_path(tmp_path_factory: pytest.TempPathFactory) -> Iterator[N
     with pytest.MonkeyPatch.context() as patch:
         patch.setenv("MINARI_DATASETS_PATH", str(tmp_path_factory.mktemp("minari")))
         yield
+
+
+@pytest.fixture(autouse=True, scope="session")
+def plan_cache_path(tmp_path_factory: pytest.TempPathFactory) -> Iterator[None]:
+    """Plans the tests make are cached in a temporary folder shared by the session, never in the
+    user's own cache."""
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setenv("RN_GYM_PLAN_CACHE", str(tmp_path_factory.mktemp("plans")))
+        yield

@@ -40,6 +40,7 @@ def test_registry_names() -> None:
         "rns_deploy",
         "joint_interpolation",
         "three_phase",
+        "optimized_ptp",
     }
     assert all(cls.name == name for name, cls in CONTROLLERS.items())
 

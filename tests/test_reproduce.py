@@ -21,7 +21,11 @@ LAYOUT = {
         "rns_inspection": COMMON | {"wrist_displacement_m"},
     },
     "deploy": {"rns_deploy": COMMON | {"tool_distance_gain_m", "min_singular_value"}},
-    "ptp": {"joint_interpolation": COMMON, "three_phase": COMMON | {"phase_base_change_deg"}},
+    "ptp": {
+        "joint_interpolation": COMMON,
+        "three_phase": COMMON | {"phase_base_change_deg"},
+        "optimized_ptp": COMMON,
+    },
 }
 FIGURES = (
     "fig6_inspect_reactionless.png",
@@ -29,6 +33,7 @@ FIGURES = (
     "fig8_deploy_snapshots.png",
     "fig10_ptp_base_attitude.png",
     "fig11_ptp_peak_per_axis.png",
+    "ptp_joint_paths.png",
 )
 
 

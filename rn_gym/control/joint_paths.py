@@ -13,6 +13,7 @@ from rn_gym.physics.model import SpaceRobotModel
 from rn_gym.validation import check_positive
 
 PLAN_STEP_S = 0.01  # sampling (and RK4) step of the planned paths (s)
+FOLD_Q4 = 0.0  # the paper's folded configurations: joint 4 at 0 (link 4 back along link 3)
 
 
 @dataclass(frozen=True)
@@ -76,3 +77,25 @@ def reactionless_fold(
         rates.append(rate(t + h, qs[-1]))
     fallback = f"{', '.join(sorted(fallbacks))}: damped least squares while planning the fold" if fallbacks else None
     return JointPath(times, np.array(qs), np.array(rates), fallback)
+
+
+def three_phase_path(
+    model: SpaceRobotModel,
+    q_start: np.ndarray,
+    q_goal: np.ndarray,
+    q4_fold: float,
+    durations: tuple[float, float, float],
+) -> list[JointPath]:
+    """The paper's partial reactionless PTP (4.3) as three consecutive phases: the reactionless
+    fold from the start, a quintic joint-space transfer between the folded configurations, and
+    the time-reverse of the reactionless fold from the goal (so it ends on the goal)."""
+    fold_s, transfer_s, unfold_s = durations
+    fold = reactionless_fold(model, q_start, q4_fold, fold_s)
+    goal_fold = reactionless_fold(model, q_goal, q4_fold, unfold_s)
+    transfer = quintic_path(fold.q[-1], goal_fold.q[-1], fold_s, transfer_s)
+    return [fold, transfer, goal_fold.reversed(fold_s + transfer_s)]
+
+
+def phase_at(phases: list[JointPath], t: float) -> JointPath:
+    """The phase of consecutive ``phases`` that runs at time ``t`` (the last one after the end)."""
+    return next((path for path in phases if t < path.t[-1]), phases[-1])

@@ -6,7 +6,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from rn_gym.control.joint_paths import reactionless_fold
+from rn_gym.control.joint_paths import FOLD_Q4, reactionless_fold
 from rn_gym.control.reaction_null_space import FOLD_SPLIT
 from rn_gym.control.references import GoalReference
 from rn_gym.control.scenarios import paper_scenarios
@@ -16,7 +16,6 @@ from rn_gym.physics.params import ARM_JOINTS
 from rn_gym.physics.robot_state import RobotState
 
 SPREAD_DEG = 20.0  # random starts and goals: the paper's plus uniform +-20 deg on joints 1-4
-FOLD_Q4 = 0.0  # the paper's folded configurations: joint 4 at 0 (link 4 back along link 3)
 FOLD_SCREEN_STEP_S = 1.0  # coarse integration step of the fold that screens random starts and goals
 MIN_SIGMA_FOLD = 2.0  # M~wmD of the fold (N m s) stays this far from singular (the paper's: 5.5 and 6.9)
 

@@ -40,7 +40,15 @@ PER_AXIS_MIN_DEG = 1.0
 FOLD_UNFOLD_MAX_DEG = 0.02
 """Base rotation (deg) during the three-phase PTP's reactionless fold and unfold."""
 PTP_MAX_FINAL_ERROR_DEG = 0.05
-"""Final worst-joint error (deg) of the three-phase PTP."""
+"""Final worst-joint error (deg) of the three-phase and the optimised PTP."""
+OPTIMIZED_PTP_MAX_DEG = 2.0
+"""Peak base deviation (deg) of the optimised PTP on the paper's case: beyond the paper."""
+OPTIMIZED_TO_THREE_PHASE_MAX = 0.35
+"""Optimised over three-phase PTP, peak base deviation, on the paper's case and on every test
+episode of the PTP env."""
+OPTIMIZED_PTP_MIN_CLEARANCE_M = 0.015
+"""Clearance (m) of the optimised PTP's motion (pybullet's closest points): it plans with a
+margin on the robot's own collision geometry."""
 
 
 @dataclass(frozen=True)
@@ -71,7 +79,7 @@ def _per_axis_ratios_hold(m: Metrics) -> bool:
 
 
 _ins_rns, _ins_conv = ("inspect", "rns_inspection"), ("inspect", "conventional")
-_ptp_3p, _ptp_ji = ("ptp", "three_phase"), ("ptp", "joint_interpolation")
+_ptp_3p, _ptp_ji, _ptp_opt = ("ptp", "three_phase"), ("ptp", "joint_interpolation"), ("ptp", "optimized_ptp")
 
 BOUNDS: tuple[Bound, ...] = (
     Bound(
@@ -214,5 +222,29 @@ BOUNDS: tuple[Bound, ...] = (
         "not treated",
         f">= {MIN_CLEARANCE_M}",
         lambda m: _value(*_ptp_3p, "min_clearance_m")(m) >= MIN_CLEARANCE_M,
+    ),
+    Bound(
+        *_ptp_opt,
+        "peak_base_deviation_deg",
+        "beyond the paper",
+        f"<= {OPTIMIZED_PTP_MAX_DEG} and <= {OPTIMIZED_TO_THREE_PHASE_MAX} x three_phase",
+        lambda m: (
+            _value(*_ptp_opt, "peak_base_deviation_deg")(m)
+            <= min(OPTIMIZED_PTP_MAX_DEG, OPTIMIZED_TO_THREE_PHASE_MAX * _value(*_ptp_3p, "peak_base_deviation_deg")(m))
+        ),
+    ),
+    Bound(
+        *_ptp_opt,
+        "final_task_error_deg",
+        "",
+        f"<= {PTP_MAX_FINAL_ERROR_DEG}",
+        lambda m: _value(*_ptp_opt, "final_task_error_deg")(m) <= PTP_MAX_FINAL_ERROR_DEG,
+    ),
+    Bound(
+        *_ptp_opt,
+        "min_clearance_m",
+        "",
+        f">= {OPTIMIZED_PTP_MIN_CLEARANCE_M}",
+        lambda m: _value(*_ptp_opt, "min_clearance_m")(m) >= OPTIMIZED_PTP_MIN_CLEARANCE_M,
     ),
 )

@@ -138,7 +138,8 @@ def metrics_table(metrics: Metrics) -> str:
 
 def ratio_lines(metrics: Metrics) -> str:
     """The ratios the paper claims, as markdown bullets: reactionless against conventional
-    inspection, three-phase against joint-interpolation PTP (total and per base axis)."""
+    inspection, three-phase against joint-interpolation PTP (total and per base axis); and the
+    optimised PTP against the three-phase one (beyond the paper)."""
     inspect, ptp = metrics["inspect"], metrics["ptp"]
     peak = "peak_base_deviation_deg"
     per_axis = [
@@ -155,6 +156,8 @@ def ratio_lines(metrics: Metrics) -> str:
             f"{ptp['three_phase'][peak] / ptp['joint_interpolation'][peak]:.2f} in total, "
             + ", ".join(f"{r:.2f}" for r in per_axis)
             + " per axis (x, y, z)",
+            f"- `optimized_ptp` / `three_phase`, peak base deviation: "
+            f"{ptp['optimized_ptp'][peak] / ptp['three_phase'][peak]:.2f} (beyond the paper)",
         ]
     )
 
@@ -244,27 +247,43 @@ def plot_deployment(sim: FreeFloatingSimulator, recording: Recording, out: Path,
 
 
 def plot_ptp(recordings: dict[tuple[str, str], Recording], metrics: dict[str, dict[str, Any]], out: Path) -> list[Path]:
-    """Figs. 10 and 11: base attitude per axis under both PTP controllers, and its peak per axis."""
+    """Figs. 10 and 11 for every PTP controller: base attitude per axis against time and its peak
+    per axis; and the joint paths each one takes from start to goal."""
     import matplotlib.pyplot as plt
 
-    names = controllers_for("ptp")[::-1]  # the expert last, drawn over the conventional
+    names = controllers_for("ptp")
+    styles = dict(zip(names, ("-", "-.", "--"), strict=False))
     fig10, axes = plt.subplots(1, 3, figsize=(13, 3.6), sharey=True)
-    for name, style in zip(names, ("--", "-"), strict=True):
+    for name in names:
         deviation = np.array(recordings["ptp", name].base_deviation_deg)
         for axis, ax in enumerate(axes):
-            ax.plot(recordings["ptp", name].t, deviation[:, axis], style, label=name)
+            ax.plot(recordings["ptp", name].t, deviation[:, axis], styles[name], label=name)
     for ax, label in zip(axes, AXES, strict=True):
         ax.set(title=f"base attitude about {label}", xlabel="time (s)")
         ax.legend(fontsize=7)
     axes[0].set_ylabel("deg")
     fig11, ax11 = plt.subplots(figsize=(5.5, 3.5))
-    x = np.arange(3)
-    for offset, name in zip((-0.2, 0.2), names, strict=True):
-        ax11.bar(x + offset, metrics[name]["peak_base_deviation_deg_xyz"], 0.4, label=name)
+    x, width = np.arange(3), 0.8 / len(names)
+    for k, name in enumerate(names):
+        offset = (k - (len(names) - 1) / 2) * width
+        ax11.bar(x + offset, metrics[name]["peak_base_deviation_deg_xyz"], width, label=name)
     ax11.set(xticks=x, xticklabels=AXES, ylabel="peak |attitude| (deg)", title="Fig. 11 analogue: peak per axis")
     ax11.legend(fontsize=7)
+    fig_paths, path_axes = plt.subplots(1, len(names), figsize=(4.4 * len(names), 3.6), sharey=True)
+    for ax, name in zip(np.atleast_1d(path_axes), names, strict=True):
+        q = np.degrees(np.array(recordings["ptp", name].q))
+        for joint in range(q.shape[1]):
+            ax.plot(recordings["ptp", name].t, q[:, joint], label=f"joint {joint + 1}")
+        ax.set(title=f"joint paths, {name}", xlabel="time (s)")
+    np.atleast_1d(path_axes)[0].set_ylabel("deg")
+    np.atleast_1d(path_axes)[-1].legend(fontsize=7, ncol=2)
     return save_figures(
-        {fig10: out / "fig10_ptp_base_attitude.png", fig11: out / "fig11_ptp_peak_per_axis.png"}, dpi=FIGURE_DPI
+        {
+            fig10: out / "fig10_ptp_base_attitude.png",
+            fig11: out / "fig11_ptp_peak_per_axis.png",
+            fig_paths: out / "ptp_joint_paths.png",
+        },
+        dpi=FIGURE_DPI,
     )
 
 

@@ -1,0 +1,307 @@
+"""The optimised PTP measured: every test episode against the paper's PTP controllers, and what
+limits the plan on the paper's case.
+
+- :func:`score_episodes`: the PTP env's episodes (by default the test episodes, seeded
+  1,000,000 on), each controller of the PTP task on each, with the peak base deviation, success,
+  contact, pybullet's smallest clearance along the motion (at every control step) and, for the
+  planner, the CPU time of its plan. Episodes run in parallel processes (``jobs``); each plan is
+  single-threaded, so its CPU time is what it costs on one core.
+- :func:`limits_study`: the paper's case planned with other clearance margins and durations, and
+  with no clearance at all (the method's bound, through the base), tracked on the simulator.
+
+Both write a CSV of their rows, a JSON summary, a markdown table and a figure into ``out``.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import multiprocessing
+from collections.abc import Callable, Iterable, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from rn_gym.baselines import OptimizedPTP, controllers_for
+from rn_gym.control.references import GoalReference
+from rn_gym.control.scenarios import paper_scenarios
+from rn_gym.evaluation.episodes import EVALUATION_SEED
+from rn_gym.evaluation.figures import save_figures
+from rn_gym.evaluation.paper_bounds import OPTIMIZED_TO_THREE_PHASE_MAX
+from rn_gym.evaluation.scenario_runner import common_metrics, run_scenario
+from rn_gym.evaluation.trajectory import episode_metrics, record_trajectory
+from rn_gym.physics.model import SpaceRobotModel
+from rn_gym.physics.simulator import FreeFloatingSimulator
+from rn_gym.policies import ControllerPolicy
+from rn_gym.progress import progress_bar
+from rn_gym.validation import check_integer
+
+PTP_ENV = "rn_gym/PTP-v1"
+PLANNER = OptimizedPTP.name
+REFERENCE = "three_phase"  # the paper's PTP, which the planner is measured against
+MARGINS_M = (0.005, 0.01, 0.015, 0.02, 0.03)
+DURATIONS_S = (20.0, 30.0, 45.0)
+LIMITS_PHYSICS_HZ = 1000.0  # the limits study runs as rn-gym reproduce does
+LIMITS_CONTROL_HZ = 100.0
+
+
+# ---------------------------------------------------------------------- test episodes
+def _episode_rows(task: tuple[int, dict[str, Any]]) -> list[dict[str, Any]]:
+    """Every PTP controller on the episode seeded ``seed`` (one worker's job)."""
+    import gymnasium as gym
+
+    import rn_gym  # noqa: F401 - registers the envs in a fresh worker
+
+    seed, env_kwargs = task
+    env = gym.make(PTP_ENV, **env_kwargs)
+    rows = []
+    try:
+        for name in controllers_for("ptp"):
+            policy = ControllerPolicy.for_env(name, env)
+            trajectory = record_trajectory(policy, env, seed, {"scenario": "random"})
+            metrics = episode_metrics(trajectory)
+            sim = env.unwrapped.sim  # type: ignore[attr-defined]
+            clearance = min(_clearance_at(sim, q) for q in trajectory.q)
+            plan = getattr(policy.controllers[0], "plan_info", {})
+            rows.append(
+                {
+                    "seed": seed,
+                    "controller": name,
+                    "success": trajectory.success,
+                    "collision": trajectory.collision,
+                    "peak_base_deviation_deg": metrics["peak_base_deviation_deg"],
+                    "final_task_error_deg": metrics["final_task_error"],
+                    "min_clearance_m": clearance,
+                    "predicted_peak_deg": plan.get("predicted_peak_deg", ""),
+                    "plan_cpu_s": plan.get("plan_cpu_s", ""),
+                }
+            )
+    finally:
+        env.close()
+    return rows
+
+
+def _clearance_at(sim: FreeFloatingSimulator, q: np.ndarray) -> float:
+    sim.reset(q)
+    return sim.clearance()
+
+
+def _parallel(
+    work: Callable[[Any], list[dict[str, Any]]], tasks: Sequence[Any], jobs: int, desc: str
+) -> list[dict[str, Any]]:
+    """``work`` on every task, ``jobs`` processes at a time (fresh ones: no simulator is shared)."""
+    check_integer(jobs, "jobs")
+    rows: list[dict[str, Any]] = []
+    bar = progress_bar(total=len(tasks), desc=desc, unit="case")
+    if jobs == 1:
+        for task in tasks:
+            rows += work(task)
+            bar.update()
+    else:
+        with multiprocessing.get_context("spawn").Pool(min(jobs, len(tasks))) as pool:
+            for result in pool.imap(work, tasks):
+                rows += result
+                bar.update()
+    bar.close()
+    return rows
+
+
+def score_episodes(
+    n_episodes: int = 50, seed: int = EVALUATION_SEED, env_kwargs: dict[str, Any] | None = None, jobs: int = 1
+) -> list[dict[str, Any]]:
+    """A row per PTP controller and episode, the episodes seeded ``seed`` on."""
+    check_integer(n_episodes, "n_episodes")
+    check_integer(seed, "seed", low=0)
+    tasks = [(seed + i, dict(env_kwargs or {})) for i in range(n_episodes)]
+    return _parallel(_episode_rows, tasks, jobs, "ptp episodes")
+
+
+def episodes_summary(rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
+    """Per controller: success and contact rates, mean and largest peak, smallest clearance; for
+    the planner also its peak over the reference's on each episode and its plan CPU time."""
+    by_name: dict[str, list[dict[str, Any]]] = {}
+    for row in rows:
+        by_name.setdefault(row["controller"], []).append(row)
+    summary: dict[str, Any] = {"episodes": len(by_name[REFERENCE]), "controllers": {}}
+    for name, own in by_name.items():
+        peaks = np.array([row["peak_base_deviation_deg"] for row in own])
+        summary["controllers"][name] = {
+            "success_rate": float(np.mean([row["success"] for row in own])),
+            "collision_rate": float(np.mean([row["collision"] for row in own])),
+            "mean_peak_deg": float(peaks.mean()),
+            "max_peak_deg": float(peaks.max()),
+            "min_clearance_m": float(min(row["min_clearance_m"] for row in own)),
+        }
+    ratios = _ratios(by_name[PLANNER], by_name[REFERENCE])
+    cpu = np.array([float(row["plan_cpu_s"]) for row in by_name[PLANNER]])
+    summary["ratio_to_reference"] = {"mean": float(ratios.mean()), "max": float(ratios.max())}
+    summary["plan_cpu_s"] = {"median": float(np.median(cpu)), "max": float(cpu.max()), "mean": float(cpu.mean())}
+    return summary
+
+
+def _ratios(planner: Sequence[dict[str, Any]], reference: Sequence[dict[str, Any]]) -> np.ndarray:
+    peaks = {row["seed"]: row["peak_base_deviation_deg"] for row in reference}
+    return np.array([row["peak_base_deviation_deg"] / peaks[row["seed"]] for row in planner])
+
+
+def episodes_table(summary: dict[str, Any]) -> str:
+    """The summary as markdown."""
+    lines = [
+        f"{summary['episodes']} episodes of `{PTP_ENV}` (`joint_velocity` actions, the env's defaults).",
+        "",
+        "| controller | success | contact | mean peak (deg) | largest peak (deg) | least clearance (cm) |",
+        "|---|---|---|---|---|---|",
+    ]
+    for name, values in summary["controllers"].items():
+        lines.append(
+            f"| `{name}` | {values['success_rate']:.0%} | {values['collision_rate']:.0%} | "
+            f"{values['mean_peak_deg']:.3g} | {values['max_peak_deg']:.3g} | {100 * values['min_clearance_m']:.2f} |"
+        )
+    ratio, cpu = summary["ratio_to_reference"], summary["plan_cpu_s"]
+    lines += [
+        "",
+        f"`{PLANNER}` over `{REFERENCE}` on the same episode: mean {ratio['mean']:.3f}, largest {ratio['max']:.3f} "
+        f"(the project's bound: {OPTIMIZED_TO_THREE_PHASE_MAX} on every episode).",
+        f"CPU per plan, one core: median {cpu['median']:.1f} s, mean {cpu['mean']:.1f} s, largest {cpu['max']:.1f} s.",
+    ]
+    return "\n".join(lines)
+
+
+def plot_episodes(rows: Sequence[dict[str, Any]], out: Path) -> list[Path]:
+    """Each episode's peak under every controller, and the planner's ratio to the reference."""
+    import matplotlib.pyplot as plt
+
+    fig, (peaks_ax, ratio_ax) = plt.subplots(1, 2, figsize=(12, 3.8), width_ratios=(2, 1))
+    names = list(dict.fromkeys(row["controller"] for row in rows))
+    first = min(row["seed"] for row in rows)
+    for name in names:
+        own = [row for row in rows if row["controller"] == name]
+        x = [row["seed"] - first for row in own]
+        peaks_ax.plot(x, [row["peak_base_deviation_deg"] for row in own], "o", ms=4, label=name)
+    peaks_ax.set(
+        xlabel=f"episode (seed - {first:,})", ylabel="peak base deviation (deg)", yscale="log", title="every episode"
+    )
+    peaks_ax.legend(fontsize=7)
+    ratios = _ratios([r for r in rows if r["controller"] == PLANNER], [r for r in rows if r["controller"] == REFERENCE])
+    ratio_ax.hist(ratios, bins=15, range=(0.0, max(1.2 * OPTIMIZED_TO_THREE_PHASE_MAX, ratios.max())), color="C1")
+    ratio_ax.axvline(OPTIMIZED_TO_THREE_PHASE_MAX, color="k", ls=":", label=f"bound {OPTIMIZED_TO_THREE_PHASE_MAX}")
+    ratio_ax.set(xlabel=f"{PLANNER} / {REFERENCE}, peak", ylabel="episodes", title="same episode, ratio")
+    ratio_ax.legend(fontsize=7)
+    return save_figures({fig: out / "test_episodes.png"}, dpi=110)
+
+
+# ---------------------------------------------------------------------- limits
+def limits_cases() -> list[tuple[str, float, dict[str, Any]]]:
+    """(what varies, its value, the planner's options and duration): margins at the task's
+    duration, durations at the default margin, and no clearance term at all."""
+    duration = paper_scenarios().ptp.duration
+    cases = [("margin_m", m, {"margin": m, "duration": duration}) for m in MARGINS_M]
+    cases += [("duration_s", d, {"duration": d}) for d in DURATIONS_S]
+    cases.append(("no_clearance", 0.0, {"clearance_weight": 0.0, "duration": duration}))
+    return cases
+
+
+def _limit_row(case: tuple[str, float, dict[str, Any]]) -> list[dict[str, Any]]:
+    varied, value, options = case
+    scenario = paper_scenarios().ptp
+    model = SpaceRobotModel.default()
+    options = dict(options)
+    duration = options.pop("duration")
+    controller = OptimizedPTP(model, duration, **options)
+    with FreeFloatingSimulator(physics_hz=LIMITS_PHYSICS_HZ) as sim:
+        recording = run_scenario(
+            sim, controller, GoalReference(scenario.q_goal), scenario.q_start, duration, LIMITS_CONTROL_HZ
+        )
+    metrics = common_metrics(recording)
+    return [
+        {
+            "varied": varied,
+            "value": value,
+            "peak_base_deviation_deg": metrics["peak_base_deviation_deg"],
+            "predicted_peak_deg": controller.plan_info["predicted_peak_deg"],
+            "min_clearance_m": metrics["min_clearance_m"],
+            "final_task_error_deg": metrics["final_task_error_deg"],
+            "plan_cpu_s": controller.plan_info["plan_cpu_s"],
+        }
+    ]
+
+
+def limits_study(jobs: int = 1) -> list[dict[str, Any]]:
+    """A row per case of :func:`limits_cases`, on the paper's case."""
+    return _parallel(_limit_row, limits_cases(), jobs, "ptp limits")
+
+
+def limits_table(rows: Sequence[dict[str, Any]]) -> str:
+    """The rows as markdown."""
+    lines = [
+        "| varied | value | peak, tracked (deg) | peak, planned (deg) | least clearance (cm) | plan CPU (s) |",
+        "|---|---|---|---|---|---|",
+    ]
+    for row in rows:
+        value = f"{100 * row['value']:g} cm" if row["varied"] == "margin_m" else f"{row['value']:g} s"
+        value = "none" if row["varied"] == "no_clearance" else value
+        lines.append(
+            f"| {row['varied']} | {value} | {row['peak_base_deviation_deg']:.3f} | {row['predicted_peak_deg']:.3f} | "
+            f"{100 * row['min_clearance_m']:.2f} | {row['plan_cpu_s']:.0f} |"
+        )
+    return "\n".join(lines)
+
+
+def plot_limits(rows: Sequence[dict[str, Any]], out: Path) -> list[Path]:
+    """Peak against margin and against duration, with the no-clearance bound drawn across."""
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.6), sharey=True)
+    bound = [row for row in rows if row["varied"] == "no_clearance"]
+    for ax, varied, scale, label in (
+        (axes[0], "margin_m", 100.0, "clearance margin (cm)"),
+        (axes[1], "duration_s", 1.0, "duration (s)"),
+    ):
+        own = [row for row in rows if row["varied"] == varied]
+        x = [scale * row["value"] for row in own]
+        ax.plot(x, [row["peak_base_deviation_deg"] for row in own], "o-", label="tracked in pybullet")
+        ax.plot(x, [row["predicted_peak_deg"] for row in own], "s--", label="planned (analytic model)")
+        if bound:
+            ax.axhline(bound[0]["predicted_peak_deg"], color="k", ls=":", label="no clearance (through the base)")
+        ax.set(xlabel=label, title=f"paper's case: peak against {label.split(' (')[0]}")
+        ax.legend(fontsize=7)
+    axes[0].set_ylabel("peak base deviation (deg)")
+    return save_figures({fig: out / "limits.png"}, dpi=110)
+
+
+# ---------------------------------------------------------------------- writing
+def write_study(rows: Sequence[dict[str, Any]], summary: Any, table: str, out: Path, name: str) -> list[Path]:
+    """``<name>.csv`` (the rows), ``<name>.json`` (the summary) and ``<name>.md`` (the table)."""
+    out.mkdir(parents=True, exist_ok=True)
+    paths = [out / f"{name}.csv", out / f"{name}.json", out / f"{name}.md"]
+    with paths[0].open("w", newline="") as file:
+        writer = csv.DictWriter(file, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+    paths[1].write_text(json.dumps(summary, indent=2) + "\n")
+    paths[2].write_text(table + "\n")
+    return paths
+
+
+def run_episodes_study(n_episodes: int, seed: int, env_kwargs: dict[str, Any], jobs: int, out: Path) -> Iterable[Path]:
+    """`rn-gym ptp-study episodes`: score, summarise, write and draw."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    rows = score_episodes(n_episodes, seed, env_kwargs, jobs)
+    summary = {"env_kwargs": env_kwargs, "seed": seed, **episodes_summary(rows)}
+    table = episodes_table(summary)
+    print(table)
+    return [*write_study(rows, summary, table, out, "test_episodes"), *plot_episodes(rows, out)]
+
+
+def run_limits_study(jobs: int, out: Path) -> Iterable[Path]:
+    """`rn-gym ptp-study limits`: plan, track, write and draw."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    rows = limits_study(jobs)
+    table = limits_table(rows)
+    print(table)
+    return [*write_study(rows, rows, table, out, "limits"), *plot_limits(rows, out)]
