@@ -79,7 +79,7 @@ from rn_gym.agents.run_folder import (
 from rn_gym.agents.train import _versions
 from rn_gym.baselines import check_controller_task, expert_for
 from rn_gym.envs import task_of
-from rn_gym.evaluation.episodes import Predictor
+from rn_gym.evaluation.episodes import TRAINING_POOL_SEED, Predictor
 from rn_gym.policies import ControllerPolicy
 from rn_gym.progress import progress_bar
 
@@ -105,12 +105,13 @@ DEMO_KEYS = (
     "demo_noise",
     "normalize",
     "torch_threads",
+    "episode_pool",
 )
 """The keys of ``bc``; ``dagger`` adds :data:`ROUND_KEYS`."""
 
 ROUND_KEYS = ("n_rounds", "episodes_per_round", "beta0", "decay")
 
-OPTIONAL_KEYS = ("expert", "expert_options", "dataset", "final_learning_rate")
+OPTIONAL_KEYS = ("expert", "expert_options", "dataset", "final_learning_rate", "episode_pool")
 """Keys a configuration may leave out (the task's expert with its defaults; no dataset)."""
 
 
@@ -143,6 +144,7 @@ _RULES: dict[str, tuple[str, Callable[[Any], bool]]] = {
     "beta0": _number(0.0, 1.0),
     "decay": _number(0.0, 1.0),
     "normalize": ("true or false", lambda v: isinstance(v, bool)),
+    "episode_pool": _integer(0),
 }
 
 STD_FLOOR = 0.05
@@ -175,11 +177,19 @@ class ImitationConfig:
     expert_options: dict[str, Any] = field(default_factory=dict)
     env_kwargs: dict[str, Any] = field(default_factory=dict)
     policy_kwargs: dict[str, Any] = field(default_factory=dict)
+    episode_pool: int = 0
 
     def as_dict(self) -> dict[str, Any]:
-        """The YAML-ready record of the run's configuration: the method's own keys."""
+        """The YAML-ready record of the run's configuration: the method's own keys
+        (``episode_pool`` only when set, so that runs made before it keep their ids)."""
         values = dataclasses.asdict(self)
-        return {"algo": self.algo, "env_id": self.env_id, **{key: values[key] for key in keys_of(self.algo)}}
+        keys = [key for key in keys_of(self.algo) if key != "episode_pool" or self.episode_pool]
+        return {"algo": self.algo, "env_id": self.env_id, **{key: values[key] for key in keys}}
+
+    def episode_seed(self, index: int) -> int | None:
+        """The reset seed of the run's episode ``index`` (0, 1, ...) under ``episode_pool``: the
+        pool's episodes in turn; ``None`` without a pool (the env's own stream of episodes)."""
+        return TRAINING_POOL_SEED + index % self.episode_pool if self.episode_pool else None
 
     def beta(self, round_index: int) -> float:
         """The probability that the expert acts at a step of DAgger round ``round_index`` (0, 1, ...)."""
@@ -465,7 +475,9 @@ class _Imitation:
 
     def collect(self, episodes: int, round_index: int, learner: Predictor | None, beta: float, noise: float) -> None:
         for _ in range(episodes):
-            record = collect_episode(self.env, self.expert, learner, beta, noise, self.rng, self.next_seed)
+            pooled = self.config.episode_seed(len(self.records))
+            seed = self.next_seed if pooled is None else pooled
+            record = collect_episode(self.env, self.expert, learner, beta, noise, self.rng, seed)
             self.next_seed = None
             self.records.append(record)
             obs, labels = record.labelled()

@@ -33,13 +33,21 @@ def _reproduce(args: argparse.Namespace) -> None:
 
 
 def _ptp_study(args: argparse.Namespace) -> None:
-    from rn_gym.evaluation.ptp_study import run_episodes_study, run_limits_study
+    from rn_gym.evaluation.ptp_study import run_episodes_study, run_limits_study, run_plans
 
-    if args.study == "episodes":
+    if args.study in ("episodes", "plans"):
         from rn_gym.agents.config import parse_env_kwargs
+        from rn_gym.yaml_text import parse_yaml
 
         env_kwargs = parse_env_kwargs(args.env_kwargs)
-        paths = run_episodes_study(args.episodes, args.seed, env_kwargs, args.jobs, args.out / args.study)
+        out = args.out / args.study
+        if args.study == "episodes":
+            paths = run_episodes_study(args.episodes, args.seed, env_kwargs, args.jobs, out)
+        else:
+            options = parse_yaml(args.options, "--options") if args.options else {}
+            if not isinstance(options, dict):
+                raise ValueError(f"--options must be a YAML mapping of planner options, got {args.options!r}")
+            paths = run_plans(args.episodes, args.seed, env_kwargs, options, args.jobs, out)
     else:
         paths = run_limits_study(args.jobs, args.out / args.study)
     for path in paths:
@@ -358,10 +366,18 @@ def _add_studies(sub: _Subparsers) -> None:
         "planned at other clearance margins and durations (plans are cached, see RN_GYM_PLAN_CACHE)",
         _ptp_study,
     )
-    study.add_argument("study", choices=("episodes", "limits"), help="which study")
-    study.add_argument("--episodes", type=int, default=50, help="episodes (episodes study)")
-    study.add_argument("--seed", type=int, default=EVALUATION_SEED, help="seed of the first episode (episodes study)")
-    study.add_argument("--env-kwargs", default=None, metavar="YAML", help="PTP env arguments (episodes study)")
+    study.add_argument(
+        "study",
+        choices=("episodes", "limits", "plans"),
+        help="episodes: every PTP controller scored on the episodes; limits: the paper's case at other margins "
+        "and durations; plans: plan the episodes into the cache only (an imitation run's episode_pool)",
+    )
+    study.add_argument("--episodes", type=int, default=50, help="episodes (episodes, plans)")
+    study.add_argument("--seed", type=int, default=EVALUATION_SEED, help="seed of the first episode (episodes, plans)")
+    study.add_argument("--env-kwargs", default=None, metavar="YAML", help="PTP env arguments (episodes, plans)")
+    study.add_argument(
+        "--options", default=None, metavar="YAML", help="optimized_ptp's options, as an expert is given them (plans)"
+    )
     study.add_argument("--jobs", type=int, default=1, help="processes planning at once, one core each")
     study.add_argument("--out", type=Path, default=Path("out/ptp_study"), help="output folder (a subfolder per study)")
 

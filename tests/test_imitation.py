@@ -25,6 +25,7 @@ from rn_gym.agents.imitation import (
     load_imitation_config,
 )
 from rn_gym.cli import main
+from rn_gym.evaluation.episodes import TRAINING_POOL_SEED
 from rn_gym.policies import ControllerPolicy
 from tests.test_cli import run_cli
 
@@ -210,3 +211,19 @@ def test_a_decayed_fit_ends_at_the_final_rate_and_the_next_starts_from_the_first
     assert rates[-1] == pytest.approx(1e-4) and all(a > b for a, b in itertools.pairwise(rates))
     fit_actor(model.policy, optimizer, obs, actions, 2, 16, 8, np.random.default_rng(0), final_learning_rate=1e-4)
     assert optimizer.param_groups[0]["lr"] == pytest.approx(1e-2)
+
+
+def test_an_episode_pool_cycles_through_fixed_seeds_and_is_recorded_only_when_set(tmp_path: Path) -> None:
+    pooled = load_imitation_config("dagger", DEPLOY, {"episode_pool": 3})
+    assert [pooled.episode_seed(i) for i in range(5)] == [TRAINING_POOL_SEED + i for i in (0, 1, 2, 0, 1)]
+    assert pooled.as_dict()["episode_pool"] == 3
+    plain = load_imitation_config("dagger", DEPLOY)
+    assert plain.episode_seed(4) is None and "episode_pool" not in plain.as_dict()
+    runs = tmp_path / "runs"
+    argv = ["train", "--algo", "dagger", "--env", DEPLOY, "--runs", str(runs), *TINY, "episode_pool:1"]
+    assert main(argv) == 0
+    (run,) = runs.iterdir()
+    with np.load(run / DATASET) as data:  # both episodes are the pool's one: the same start
+        starts = data["observations"][data["episode_starts"].astype(bool)]
+    assert len(starts) == 2
+    np.testing.assert_array_equal(starts[0], starts[1])

@@ -10,7 +10,14 @@ import pytest
 
 from rn_gym.baselines import OptimizedPTP, ThreePhasePTP
 from rn_gym.control.control_input import ControlInput
-from rn_gym.control.path_optimization import PathCost, PathObjective, PathProblem
+from rn_gym.control.path_optimization import (
+    DENSE_SHARES,
+    PathCost,
+    PathObjective,
+    PathProblem,
+    clearance_samples,
+    segment_clearances,
+)
 from rn_gym.control.path_reaction import (
     BaseRateMap,
     compose,
@@ -191,3 +198,15 @@ def test_the_analytic_rotation_of_a_path_follows_its_shape_not_its_timing(rate_m
     finer = np.vstack([halves, knots[-1:]])
     coarse, fine = path_rotation(rate_map, knots), path_rotation(rate_map, finer)
     assert abs(coarse.peak_deg - fine.peak_deg) < 1e-3 * coarse.peak_deg
+
+
+def test_a_segment_watched_densely_is_sampled_at_every_dense_share(collision: CollisionModel) -> None:
+    scenario = paper_scenarios().ptp
+    knots = scenario.q_start + np.linspace(0.0, 1.0, 4)[:, None] * (scenario.q_goal - scenario.q_start)
+    plain = clearance_samples(knots, midpoints=True)
+    dense = clearance_samples(knots, midpoints=True, dense_segments=frozenset({1}))
+    assert len(plain) == 4 + 3 and len(dense) == len(plain) + len(DENSE_SHARES) - 2
+    assert sorted(share for k, share, _ in dense if k == 1 and share) == pytest.approx(list(DENSE_SHARES[1:]))
+    per_segment = segment_clearances(collision, knots)
+    on_segment_1 = [collision.clearance(q) for k, _, q in dense if k == 1] + [collision.clearance(knots[2])]
+    assert per_segment.shape == (3,) and per_segment[1] == pytest.approx(min(on_segment_1))

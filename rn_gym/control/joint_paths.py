@@ -84,11 +84,12 @@ def three_phase_path(
     q_start: np.ndarray,
     q_goal: np.ndarray,
     q4_fold: float,
-    durations: tuple[float, float, float],
+    durations: tuple[float, ...],
 ) -> list[JointPath]:
     """The paper's partial reactionless PTP (4.3) as three consecutive phases: the reactionless
     fold from the start, a quintic joint-space transfer between the folded configurations, and
-    the time-reverse of the reactionless fold from the goal (so it ends on the goal)."""
+    the time-reverse of the reactionless fold from the goal (so it ends on the goal);
+    ``durations``: the three phases' (s)."""
     fold_s, transfer_s, unfold_s = durations
     fold = reactionless_fold(model, q_start, q4_fold, fold_s)
     goal_fold = reactionless_fold(model, q_goal, q4_fold, unfold_s)

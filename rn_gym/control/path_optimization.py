@@ -27,7 +27,6 @@ from scipy.optimize import minimize
 
 from rn_gym.control.path_reaction import (
     BaseRateMap,
-    PathRotation,
     angle_gradient_per_increment,
     compose,
     increment_gradients,
@@ -46,6 +45,7 @@ class PathCost:
     length_weight: float = 1e-4  # deg per rad^2 of segment length
     smoothness_weight: float = 0.0  # deg per rad^2 of change between consecutive segments
     midpoints: bool = True  # clearance watched at segment midpoints too, not only at the knots
+    dense_segments: frozenset[int] = frozenset()  # segments watched at every DENSE_SHARES point
 
 
 @dataclass(frozen=True)
@@ -102,7 +102,7 @@ class PathObjective:
 
     def _clearance_term(self, knots: np.ndarray, grad: np.ndarray) -> float:
         value, margin, weight = 0.0, self.cost.margin, self.cost.clearance_weight
-        for k, share, q in clearance_samples(knots, self.cost.midpoints):
+        for k, share, q in clearance_samples(knots, self.cost.midpoints, self.cost.dense_segments):
             for close in self.collision.close_pairs(q, margin):
                 missing = margin - close.distance
                 value += weight * missing**2
@@ -130,13 +130,34 @@ class PathObjective:
         )
 
 
-def clearance_samples(knots: np.ndarray, midpoints: bool) -> list[tuple[int, float, np.ndarray]]:
-    """Where clearance is watched: every knot and, with ``midpoints``, every segment's midpoint,
-    as (segment, share of the way to the next knot, configuration)."""
+DENSE_SHARES = np.linspace(0.0, 1.0, 9)[:-1]
+"""Where along a segment its clearance is checked densely (shares of the way to the next knot)."""
+
+
+def clearance_samples(
+    knots: np.ndarray, midpoints: bool, dense_segments: frozenset[int] = frozenset()
+) -> list[tuple[int, float, np.ndarray]]:
+    """Where clearance is watched: every knot; with ``midpoints`` every segment's midpoint; and
+    every :data:`DENSE_SHARES` point of the ``dense_segments``; as (segment, share of the way to
+    the next knot, configuration)."""
     samples = [(k, 0.0, q) for k, q in enumerate(knots)]
+    shares = {k: DENSE_SHARES[1:] for k in dense_segments}
     if midpoints:
-        samples += [(k, 0.5, 0.5 * (knots[k] + knots[k + 1])) for k in range(len(knots) - 1)]
+        shares = {k: shares.get(k, np.array([0.5])) for k in range(len(knots) - 1)}
+    samples += [(k, share, knots[k] + share * (knots[k + 1] - knots[k])) for k, row in shares.items() for share in row]
     return samples
+
+
+def segment_clearances(collision: CollisionModel, knots: np.ndarray) -> np.ndarray:
+    """Each segment's smallest clearance (m) over its :data:`DENSE_SHARES` points, the end
+    knot's included: (N,)."""
+    deltas = np.diff(knots, axis=0)
+    return np.array(
+        [
+            min(collision.clearance(q) for q in [*(knots[k] + np.outer(DENSE_SHARES, deltas[k])), knots[k + 1]])
+            for k in range(len(deltas))
+        ]
+    )
 
 
 def optimize_path(
@@ -159,10 +180,3 @@ def optimize_path(
         interior = result.x
 
     return problem.knots(interior)
-
-
-def evaluate_path(rate_map: BaseRateMap, knots: np.ndarray) -> PathRotation:
-    """The base attitude along ``knots``, without gradients."""
-    from rn_gym.control.path_reaction import path_rotation
-
-    return path_rotation(rate_map, knots)

@@ -18,18 +18,20 @@ from dataclasses import asdict, dataclass, field
 from typing import Any
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from rn_gym.control.joint_paths import FOLD_Q4, JointPath, phase_at, three_phase_path
-from rn_gym.control.path_optimization import PathCost, PathProblem, optimize_path
+from rn_gym.control.path_optimization import PathCost, PathProblem, optimize_path, segment_clearances
 from rn_gym.control.path_reaction import BaseRateMap, path_rotation
 from rn_gym.physics.collision_model import CollisionModel
 from rn_gym.physics.model import SpaceRobotModel
 
-PLANNER_VERSION = 1
+PLANNER_VERSION = 2
 """Bumped whenever a change to the planner changes its plans: cached plans of other versions are
 not read."""
 
-CHECK_STEP_S = 0.05  # the planned path's clearance is checked this densely (s)
+REPAIRS = 2  # at most this many reruns of the last stage to mend a close pass between knots
+REPAIR_SHARE = 0.8  # a segment is mended when its dense clearance is below this share of the margin
 
 
 @dataclass(frozen=True)
@@ -71,8 +73,9 @@ class PlannerOptions:
 @dataclass(frozen=True)
 class PlannedPath:
     """A plan: knot times (s) and joint angles (rad) of the piecewise-linear path, its predicted
-    peak base deviation (deg, analytic model), its smallest clearance (m, coal, checked every
-    :data:`CHECK_STEP_S`) and the CPU time it took (s)."""
+    peak base deviation (deg, analytic model), its smallest clearance (m, coal, checked at
+    every :data:`rn_gym.control.path_optimization.DENSE_SHARES` point of every segment) and the
+    CPU time it took (s)."""
 
     times: np.ndarray
     knots: np.ndarray
@@ -127,8 +130,13 @@ class PTPPlanner:
 
     def plan(self, q_start: np.ndarray, q_goal: np.ndarray, duration: float) -> PlannedPath:
         """The best plan from start to goal over ``duration`` s (the task's; the plan ends
-        ``settle_s`` before it)."""
+        ``settle_s`` before it), on one thread: BLAS threads on these small matrices double
+        the CPU for no gain in time (measured: 13.1 s of CPU in 7.4 s against 6.2 in 6.2)."""
         self.check(q_start, q_goal, duration)
+        with threadpool_limits(limits=1, user_api="blas"):
+            return self._plan(q_start, q_goal, duration)
+
+    def _plan(self, q_start: np.ndarray, q_goal: np.ndarray, duration: float) -> PlannedPath:
         started = time.process_time()
         opts = self.options
         problem = PathProblem(
@@ -147,11 +155,28 @@ class PTPPlanner:
         best: PlannedPath | None = None
         for seed in self.seeds(problem):
             knots = optimize_path(problem, seed, self.rate_map, self.collision, stages, opts.iterations)
-            candidate = self._planned(problem, knots)
+            candidate = self._repaired(problem, knots, stages[-1])
             if best is None or _better(candidate, best, opts.margin):
                 best = candidate
         assert best is not None
         return dataclasses.replace(best, cpu_s=time.process_time() - started)
+
+    def _repaired(self, problem: PathProblem, knots: np.ndarray, last: PathCost) -> PlannedPath:
+        """The plan of ``knots``, its last stage run again (up to :data:`REPAIRS` times) with
+        every segment whose dense clearance misses the margin watched densely: the knots and
+        midpoints the stages watch can miss a short close pass between them."""
+        clearances = segment_clearances(self.collision, knots)
+        dense: frozenset[int] = frozenset()
+        for _ in range(REPAIRS):
+            short = frozenset(np.flatnonzero(clearances < REPAIR_SHARE * last.margin).tolist())
+            if not short:
+                break
+            dense |= frozenset(np.flatnonzero(clearances < last.margin).tolist())
+            stage = dataclasses.replace(last, dense_segments=dense)
+            knots = optimize_path(problem, knots, self.rate_map, self.collision, (stage,), self.options.iterations)
+            clearances = segment_clearances(self.collision, knots)
+        times = retimed(knots, self.velocity_limit, problem.duration)
+        return PlannedPath(times, knots, path_rotation(self.rate_map, knots).peak_deg, float(clearances.min()))
 
     def seeds(self, problem: PathProblem) -> list[np.ndarray]:
         """The starts: the three-phase path at the knots with cyclic motions added, one draw each."""
@@ -164,12 +189,6 @@ class PTPPlanner:
             base + loops(times, opts.loop_pairs, opts.loop_amplitude, np.random.default_rng(draw))
             for draw in opts.loop_draws
         ]
-
-    def _planned(self, problem: PathProblem, knots: np.ndarray) -> PlannedPath:
-        times = retimed(knots, self.velocity_limit, problem.duration)
-        path = PlannedPath(times, knots, path_rotation(self.rate_map, knots).peak_deg, np.inf)
-        dense = path.joint_path(CHECK_STEP_S).q
-        return PlannedPath(times, knots, path.peak_deg, min(self.collision.clearance(q) for q in dense))
 
 
 def retimed(knots: np.ndarray, velocity_limit: np.ndarray, duration: float) -> np.ndarray:

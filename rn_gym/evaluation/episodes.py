@@ -25,6 +25,11 @@ VALIDATION_SEED = 2_000_000
 """First seed of the validation episodes: the fixed episodes of every learning-curve point, on
 which the shipped agents are picked (the test episodes stay unseen until the final score)."""
 
+TRAINING_POOL_SEED = 3_000_000
+"""First seed of an imitation run's fixed pool of training episodes (``episode_pool``): far from
+the test and validation seeds, the same for every run, so an expert that plans each episode
+(``optimized_ptp``) plans the pool once and its cached plans serve every run."""
+
 VALIDATION_EPISODES = 20
 """Episodes per learning-curve point: the same 20 at every point of every run."""
 

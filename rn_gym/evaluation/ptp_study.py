@@ -40,7 +40,7 @@ from rn_gym.validation import check_integer
 PTP_ENV = "rn_gym/PTP-v1"
 PLANNER = OptimizedPTP.name
 REFERENCE = "three_phase"  # the paper's PTP, which the planner is measured against
-MARGINS_M = (0.005, 0.01, 0.015, 0.02, 0.03)
+MARGINS_M = (0.005, 0.01, 0.015, 0.02, 0.025, 0.03)  # 0.025: the planner's default
 DURATIONS_S = (20.0, 30.0, 45.0)
 LIMITS_PHYSICS_HZ = 1000.0  # the limits study runs as rn-gym reproduce does
 LIMITS_CONTROL_HZ = 100.0
@@ -189,6 +189,60 @@ def plot_episodes(rows: Sequence[dict[str, Any]], out: Path) -> list[Path]:
     ratio_ax.set(xlabel=f"{PLANNER} / {REFERENCE}, peak", ylabel="episodes", title="same episode, ratio")
     ratio_ax.legend(fontsize=7)
     return save_figures({fig: out / "test_episodes.png"}, dpi=110)
+
+
+# ---------------------------------------------------------------------- plans alone
+def _plan_row(task: tuple[int, dict[str, Any], dict[str, Any]]) -> list[dict[str, Any]]:
+    """The planner's plan of the episode seeded ``seed``, made (or found in the cache) as an
+    expert acting on the env makes it."""
+    import gymnasium as gym
+
+    import rn_gym  # noqa: F401 - registers the envs in a fresh worker
+
+    seed, env_kwargs, options = task
+    env = gym.make(PTP_ENV, **env_kwargs)
+    try:
+        policy = ControllerPolicy.for_env(PLANNER, env, **options)
+        observation, _ = env.reset(seed=seed, options={"scenario": "random"})
+        policy.predict(observation)
+    finally:
+        env.close()
+    return [{"seed": seed, **policy.controllers[0].plan_info}]  # type: ignore[attr-defined]
+
+
+def make_plans(
+    n_episodes: int, seed: int, env_kwargs: dict[str, Any], options: dict[str, Any], jobs: int = 1
+) -> list[dict[str, Any]]:
+    """Plan (into the cache) the episodes seeded ``seed`` on, with the planner's ``options``:
+    what an imitation run with ``episode_pool`` (seeds from
+    :data:`rn_gym.evaluation.episodes.TRAINING_POOL_SEED`) then finds ready."""
+    check_integer(n_episodes, "n_episodes")
+    check_integer(seed, "seed", low=0)
+    tasks = [(seed + i, dict(env_kwargs), dict(options)) for i in range(n_episodes)]
+    return _parallel(_plan_row, tasks, jobs, "plans")
+
+
+def run_plans(
+    n_episodes: int, seed: int, env_kwargs: dict[str, Any], options: dict[str, Any], jobs: int, out: Path
+) -> Iterable[Path]:
+    """`rn-gym ptp-study plans`: plan the episodes, write what each plan predicts and cost."""
+    rows = make_plans(n_episodes, seed, env_kwargs, options, jobs)
+    cpu = np.array([row["plan_cpu_s"] for row in rows])
+    summary: dict[str, Any] = {
+        "seed": seed,
+        "episodes": n_episodes,
+        "options": options,
+        "cached_before": int(sum(row["cached"] for row in rows)),
+        "plan_cpu_s": {"median": float(np.median(cpu)), "max": float(cpu.max())},
+        "mean_predicted_peak_deg": float(np.mean([row["predicted_peak_deg"] for row in rows])),
+    }
+    table = (
+        f"{n_episodes} plans from seed {seed:,} ({summary['cached_before']} found in the cache), options {options}: "
+        f"predicted peak {summary['mean_predicted_peak_deg']:.3g} deg on average, "
+        f"CPU per plan median {summary['plan_cpu_s']['median']:.1f} s, largest {summary['plan_cpu_s']['max']:.1f} s."
+    )
+    print(table)
+    return write_study(rows, summary, table, out, "plans")
 
 
 # ---------------------------------------------------------------------- limits
