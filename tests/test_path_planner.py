@@ -210,3 +210,19 @@ def test_a_segment_watched_densely_is_sampled_at_every_dense_share(collision: Co
     per_segment = segment_clearances(collision, knots)
     on_segment_1 = [collision.clearance(q) for k, _, q in dense if k == 1] + [collision.clearance(knots[2])]
     assert per_segment.shape == (3,) and per_segment[1] == pytest.approx(min(on_segment_1))
+
+
+@pytest.mark.parametrize(
+    ("options", "message"),
+    [
+        ({"segments": 1}, "segments"),
+        ({"betas": ()}, "betas"),
+        ({"margin": -0.01}, "margin"),
+        ({"iterations": 0}, "iterations"),
+    ],
+)
+def test_bad_planner_options_are_refused_when_the_controller_is_built(
+    model: SpaceRobotModel, options: dict, message: str
+) -> None:
+    with pytest.raises(ValueError, match=message):
+        OptimizedPTP(model, **options)

@@ -25,6 +25,7 @@ from rn_gym.control.path_optimization import PathCost, PathProblem, optimize_pat
 from rn_gym.control.path_reaction import BaseRateMap, path_rotation
 from rn_gym.physics.collision_model import CollisionModel
 from rn_gym.physics.model import SpaceRobotModel
+from rn_gym.validation import check_integer, check_nonnegative, check_positive
 
 PLANNER_VERSION = 2
 """Bumped whenever a change to the planner changes its plans: cached plans of other versions are
@@ -66,7 +67,18 @@ class PlannerOptions:
     loop_draws: tuple[int, ...] = (0,)
     loop_pairs: tuple[tuple[int, int], ...] = field(default=((0, 1), (0, 3), (1, 3), (1, 2), (2, 3)))
 
+    def __post_init__(self) -> None:
+        check_integer(self.segments, "segments", low=2)
+        check_integer(self.iterations, "iterations")
+        for name in ("settle_s", "margin", "clearance_weight", "smoothness_weight", "loop_amplitude"):
+            check_nonnegative(getattr(self, name), name)
+        if not self.betas:
+            raise ValueError("betas must name at least one stage's sharpness")
+        for beta in self.betas:
+            check_positive(beta, "each of betas")
+
     def to_dict(self) -> dict[str, Any]:
+        """The options as plain data (a plan's cache key holds them)."""
         return asdict(self)
 
 
@@ -168,8 +180,7 @@ class PTPPlanner:
         clearances = segment_clearances(self.collision, knots)
         dense: frozenset[int] = frozenset()
         for _ in range(REPAIRS):
-            short = frozenset(np.flatnonzero(clearances < REPAIR_SHARE * last.margin).tolist())
-            if not short:
+            if np.all(clearances >= REPAIR_SHARE * last.margin):
                 break
             dense |= frozenset(np.flatnonzero(clearances < last.margin).tolist())
             stage = dataclasses.replace(last, dense_segments=dense)

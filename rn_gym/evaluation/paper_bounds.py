@@ -68,6 +68,18 @@ def _value(scenario: str, controller: str, metric: str) -> Callable[[Metrics], A
     return lambda m: m[scenario][controller][metric]
 
 
+def _at_most(scenario: str, controller: str, metric: str, paper: str, limit: float) -> Bound:
+    return Bound(
+        scenario, controller, metric, paper, f"<= {limit}", lambda m: _value(scenario, controller, metric)(m) <= limit
+    )
+
+
+def _at_least(scenario: str, controller: str, metric: str, paper: str, limit: float) -> Bound:
+    return Bound(
+        scenario, controller, metric, paper, f">= {limit}", lambda m: _value(scenario, controller, metric)(m) >= limit
+    )
+
+
 def _per_axis_ratios_hold(m: Metrics) -> bool:
     pairs = zip(
         m["ptp"]["three_phase"]["peak_base_deviation_deg_xyz"],
@@ -209,20 +221,8 @@ BOUNDS: tuple[Bound, ...] = (
         f"fold, unfold <= {FOLD_UNFOLD_MAX_DEG}",
         lambda m: max(_value(*_ptp_3p, "phase_base_change_deg")(m)[::2]) <= FOLD_UNFOLD_MAX_DEG,
     ),
-    Bound(
-        *_ptp_3p,
-        "final_task_error_deg",
-        "goal reached",
-        f"<= {PTP_MAX_FINAL_ERROR_DEG}",
-        lambda m: _value(*_ptp_3p, "final_task_error_deg")(m) <= PTP_MAX_FINAL_ERROR_DEG,
-    ),
-    Bound(
-        *_ptp_3p,
-        "min_clearance_m",
-        "not treated",
-        f">= {MIN_CLEARANCE_M}",
-        lambda m: _value(*_ptp_3p, "min_clearance_m")(m) >= MIN_CLEARANCE_M,
-    ),
+    _at_most(*_ptp_3p, "final_task_error_deg", "goal reached", PTP_MAX_FINAL_ERROR_DEG),
+    _at_least(*_ptp_3p, "min_clearance_m", "not treated", MIN_CLEARANCE_M),
     Bound(
         *_ptp_opt,
         "peak_base_deviation_deg",
@@ -233,18 +233,6 @@ BOUNDS: tuple[Bound, ...] = (
             <= min(OPTIMIZED_PTP_MAX_DEG, OPTIMIZED_TO_THREE_PHASE_MAX * _value(*_ptp_3p, "peak_base_deviation_deg")(m))
         ),
     ),
-    Bound(
-        *_ptp_opt,
-        "final_task_error_deg",
-        "",
-        f"<= {PTP_MAX_FINAL_ERROR_DEG}",
-        lambda m: _value(*_ptp_opt, "final_task_error_deg")(m) <= PTP_MAX_FINAL_ERROR_DEG,
-    ),
-    Bound(
-        *_ptp_opt,
-        "min_clearance_m",
-        "",
-        f">= {OPTIMIZED_PTP_MIN_CLEARANCE_M}",
-        lambda m: _value(*_ptp_opt, "min_clearance_m")(m) >= OPTIMIZED_PTP_MIN_CLEARANCE_M,
-    ),
+    _at_most(*_ptp_opt, "final_task_error_deg", "", PTP_MAX_FINAL_ERROR_DEG),
+    _at_least(*_ptp_opt, "min_clearance_m", "", OPTIMIZED_PTP_MIN_CLEARANCE_M),
 )
