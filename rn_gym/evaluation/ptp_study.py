@@ -147,8 +147,11 @@ def _ratios(planner: Sequence[dict[str, Any]], reference: Sequence[dict[str, Any
 
 def episodes_table(summary: dict[str, Any]) -> str:
     """The summary as markdown."""
+    env_kwargs = summary.get("env_kwargs") or {}
+    arguments = ", ".join(f"`{key}={value}`" for key, value in env_kwargs.items()) or "the env's defaults"
     lines = [
-        f"{summary['episodes']} episodes of `{PTP_ENV}` (`joint_velocity` actions, the env's defaults).",
+        f"{summary['episodes']} episodes of `{PTP_ENV}` seeded {summary.get('seed', EVALUATION_SEED):,} on "
+        f"(`joint_velocity` actions, {arguments}).",
         "",
         "| controller | success | contact | mean peak (deg) | largest peak (deg) | least clearance (cm) |",
         "|---|---|---|---|---|---|",
