@@ -38,6 +38,8 @@ EPISODES = {
     "rn_gym/PTP-v1": {
         "controller:three_phase": [[(1, 8.0), (1, 8.0)]],
         "controller:joint_interpolation": [[(1, 18.0), (1, 16.0)]],
+        # no success: three_phase stays the best controller the figures below are counted against
+        "controller:optimized_ptp": [[(0, 1.0), (0, 1.0)]],
         "learner": [
             [(1, 7.0), (0, 99.0)],
             [(1, 9.0), (1, 9.0)],
@@ -155,7 +157,7 @@ def test_the_results_record_the_commit_of_the_code_wherever_the_command_runs(
 def test_results_are_written_with_figures(results: dict[str, Any], tmp_path: Path) -> None:
     paths = write_results(results, tmp_path)
     assert {path.name for path in paths} == {"results.json", "results.md", "Deploy-v1.png", "PTP-v1.png"}
-    assert json.loads((tmp_path / "results.json").read_text())["runs"]["finished"] == 17
+    assert json.loads((tmp_path / "results.json").read_text())["runs"]["finished"] == 18
     table = (tmp_path / "results.md").read_text()
     assert (
         "| learner | 5/5 (4 scored) |" in table

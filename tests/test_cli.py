@@ -123,6 +123,7 @@ def test_every_flag_of_every_subcommand_has_help_and_shows_its_default() -> None
         "curves",
         "benchmark",
         "bench",
+        "ptp-study",
     }
     for name, sub in commands.choices.items():
         assert sub.formatter_class is argparse.ArgumentDefaultsHelpFormatter, name

@@ -81,7 +81,9 @@ class PTPEnv(SpaceRobotEnv):
     reaches the goal; the base rotation it causes is the score. The paper's case goes from
     ``[140, -10, 0, -100, 180, 180, 0]`` to ``[300, -40, 0, -60, 180, 180, 0]`` deg in 30 s:
     joint interpolation turns the base by degrees, the three-phase partial reactionless motion
-    (fold, transfer, unfold) by about half as much.
+    (fold, transfer, unfold) by about half as much, and a planned path (``optimized_ptp``,
+    beyond the paper: the joint path of least peak base rotation, with a clearance margin) by
+    about a fifth of that.
 
     ## Action Space
     ``Box(-1, 1, (7,), float32)``: joint-velocity commands for joints 1-7 as fractions of the
