@@ -89,15 +89,17 @@ def test_readme_shows_the_reproduced_table(metrics: Metrics) -> None:
 
 
 def test_every_bound_can_fail(metrics: Metrics) -> None:
-    """A bound's check reads its metric: scaling that metric far off breaks it."""
+    """A bound's check reads its metric: scaling that metric far off, or shifting it far off (a
+    metric near zero, such as a final error of 1e-7 deg, scales to no other verdict), breaks it."""
     import copy
 
+    changes = [lambda v, f=f: v * f for f in (1e3, 1e-3)] + [lambda v, d=d: v + d for d in (1e3, -1e3)]
     for bound in BOUNDS:
         broken = copy.deepcopy(metrics)
         value = broken[bound.scenario][bound.controller][bound.metric]
-        for factor in (1e3, 1e-3):
+        for change in changes:
             broken[bound.scenario][bound.controller][bound.metric] = (
-                [v * factor for v in value] if isinstance(value, list) else value * factor
+                [change(v) for v in value] if isinstance(value, list) else change(value)
             )
             if not bound.holds(broken):
                 break
