@@ -169,6 +169,7 @@ def optimize_path(
 ) -> np.ndarray:
     """The knots L-BFGS-B reaches from ``seed_knots``, one run per stage (each from the last)."""
     from scipy.optimize import minimize  # here, not at the top: half a second no env needs before a plan
+
     lower = -problem.position_limit * np.ones((problem.segments - 1) * len(problem.q_start))
     bounds = list(zip(lower, -lower, strict=True))
     interior = np.clip(seed_knots[1:-1].ravel(), lower, -lower)
