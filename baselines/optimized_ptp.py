@@ -65,8 +65,8 @@ class OptimizedPTP(PathTracker):
         return [planned.joint_path()]
 
     def planned(self, q_start: np.ndarray, q_goal: np.ndarray) -> tuple[PlannedPath, bool]:
-        """The plan from ``q_start`` to ``q_goal`` and whether it came from the cache."""
-        self.planner.check(q_start, q_goal, self.duration)
+        """The plan from ``q_start`` to ``q_goal`` and whether it came from the cache (a cached
+        plan was checked when it was made: its key holds the start, goal and duration)."""
 
         def make() -> PlannedPath:
             return self.planner.plan(q_start, q_goal, self.duration)

@@ -26,6 +26,8 @@ from rn_gym.control.path_reaction import (
     rotation_angle_axis,
     so3_exp,
 )
+from rn_gym.control.plan_cache import cached_plan
+from rn_gym.control.ptp_planner import PlannedPath
 from rn_gym.control.references import GoalReference
 from rn_gym.control.scenarios import paper_scenarios
 from rn_gym.evaluation.scenario_runner import common_metrics, run_scenario
@@ -226,3 +228,12 @@ def test_bad_planner_options_are_refused_when_the_controller_is_built(
 ) -> None:
     with pytest.raises(ValueError, match=message):
         OptimizedPTP(model, **options)
+
+
+def test_a_cache_file_that_is_not_a_plan_is_planned_again(tmp_path: Path) -> None:
+    (tmp_path / "key.npz").write_bytes(b"cut short")
+    made = PlannedPath(np.array([0.0, 1.0]), np.zeros((2, 7)), 1.0, 0.02, 3.0)
+    plan, hit = cached_plan("key", lambda: made, tmp_path)
+    assert not hit and plan is made
+    again, hit = cached_plan("key", lambda: made, tmp_path)
+    assert hit and again.peak_deg == 1.0 and np.array_equal(again.knots, made.knots)

@@ -14,6 +14,7 @@ import hashlib
 import json
 import os
 import tempfile
+import zipfile
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -48,12 +49,16 @@ def plan_key(
 
 
 def cached_plan(key: str, make: Callable[[], PlannedPath], folder: Path | None = None) -> tuple[PlannedPath, bool]:
-    """The plan stored under ``key``, or ``make()``'s, stored; and whether it came from the cache."""
+    """The plan stored under ``key``, or ``make()``'s, stored; and whether it came from the cache.
+    A file that does not read as a plan (cut short, or not one) is planned again and replaced."""
     path = (folder or cache_folder()) / f"{key}.npz"
     if path.exists():
-        with np.load(path) as stored:
-            scalars = {name: float(stored[name]) for name in ("peak_deg", "clearance_m", "cpu_s")}
-            return PlannedPath(stored["times"], stored["knots"], **scalars), True
+        try:
+            with np.load(path) as stored:
+                scalars = {name: float(stored[name]) for name in ("peak_deg", "clearance_m", "cpu_s")}
+                return PlannedPath(stored["times"], stored["knots"], **scalars), True
+        except (OSError, ValueError, KeyError, zipfile.BadZipFile, EOFError):
+            pass
     plan = make()
     path.parent.mkdir(parents=True, exist_ok=True)
     with tempfile.NamedTemporaryFile(dir=path.parent, prefix=f".{key}.", suffix=".npz", delete=False) as tmp:
