@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from rn_gym.control.joint_paths import FOLD_Q4, JointPath, phase_at, three_phase_path
+from rn_gym.control.joint_paths import FOLD_Q4, PLAN_STEP_S, JointPath, phase_at, three_phase_path
 from rn_gym.control.path_optimization import PathCost, PathProblem, optimize_path, segment_clearances
 from rn_gym.control.path_reaction import BaseRateMap, path_rotation
 from rn_gym.physics.collision_model import CollisionModel
@@ -95,7 +95,7 @@ class PlannedPath:
     clearance_m: float
     cpu_s: float = 0.0
 
-    def joint_path(self, step: float = 0.01) -> JointPath:
+    def joint_path(self, step: float = PLAN_STEP_S) -> JointPath:
         """The plan sampled every ``step`` s: angles linear between knots, rates constant over each
         segment (a sample at a knot takes the rate of the segment that starts there)."""
         t = np.linspace(0.0, self.times[-1], round(self.times[-1] / step) + 1)

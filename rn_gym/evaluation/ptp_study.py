@@ -19,7 +19,7 @@ import json
 import multiprocessing
 from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -37,6 +37,9 @@ from rn_gym.policies import ControllerPolicy
 from rn_gym.progress import progress_bar
 from rn_gym.validation import check_integer
 
+if TYPE_CHECKING:
+    import gymnasium as gym
+
 PTP_ENV = "rn_gym/PTP-v1"
 PLANNER = OptimizedPTP.name
 REFERENCE = "three_phase"  # the paper's PTP, which the planner is measured against
@@ -47,14 +50,19 @@ LIMITS_CONTROL_HZ = 100.0
 
 
 # ---------------------------------------------------------------------- test episodes
-def _episode_rows(task: tuple[int, dict[str, Any]]) -> list[dict[str, Any]]:
-    """Every PTP controller on the episode seeded ``seed`` (one worker's job)."""
+def _ptp_env(env_kwargs: dict[str, Any]) -> gym.Env:
+    """The PTP env, made in a worker process (a fresh one registers the envs on import)."""
     import gymnasium as gym
 
-    import rn_gym  # noqa: F401 - registers the envs in a fresh worker
+    import rn_gym  # noqa: F401
 
+    return gym.make(PTP_ENV, **env_kwargs)
+
+
+def _episode_rows(task: tuple[int, dict[str, Any]]) -> list[dict[str, Any]]:
+    """Every PTP controller on the episode seeded ``seed`` (one worker's job)."""
     seed, env_kwargs = task
-    env = gym.make(PTP_ENV, **env_kwargs)
+    env = _ptp_env(env_kwargs)
     rows = []
     try:
         for name in controllers_for("ptp"):
@@ -198,12 +206,8 @@ def plot_episodes(rows: Sequence[dict[str, Any]], out: Path) -> list[Path]:
 def _plan_row(task: tuple[int, dict[str, Any], dict[str, Any]]) -> list[dict[str, Any]]:
     """The planner's plan of the episode seeded ``seed``, made (or found in the cache) as an
     expert acting on the env makes it."""
-    import gymnasium as gym
-
-    import rn_gym  # noqa: F401 - registers the envs in a fresh worker
-
     seed, env_kwargs, options = task
-    env = gym.make(PTP_ENV, **env_kwargs)
+    env = _ptp_env(env_kwargs)
     try:
         policy = ControllerPolicy.for_env(PLANNER, env, **options)
         observation, _ = env.reset(seed=seed, options={"scenario": "random"})
