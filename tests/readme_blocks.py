@@ -1,9 +1,11 @@
-"""The README's generated blocks: text between ``<!-- begin: NAME -->`` and ``<!-- end: NAME -->``
-that a project command (or a measuring test) produces.
+"""The generated blocks of the docs pages (``docs/site/*.md``) and the README: text between
+``<!-- begin: NAME -->`` and ``<!-- end: NAME -->`` that a project command (or a measuring test)
+produces.
 
-A test computes the block's text from the command's own output and calls :func:`check_block`;
-with ``RN_GYM_WRITE_README=1`` in the environment it rewrites the block instead of failing, so
-``RN_GYM_WRITE_README=1 pytest`` refreshes the README from fresh outputs.
+A test computes the block's text from the command's own output and calls :func:`check_block`
+with the page that shows it; with ``RN_GYM_WRITE_README=1`` in the environment it rewrites the
+block instead of failing, so ``RN_GYM_WRITE_README=1 pytest`` refreshes every page from fresh
+outputs.
 """
 
 from __future__ import annotations
@@ -12,17 +14,30 @@ import os
 import re
 from pathlib import Path
 
-README = Path(__file__).resolve().parents[1] / "README.md"
+ROOT = Path(__file__).resolve().parents[1]
+README = ROOT / "README.md"
+DOCS = ROOT / "docs" / "site"
+
+
+def pages() -> list[Path]:
+    """The README and every page of the docs site."""
+    return [README, *sorted(DOCS.rglob("*.md"))]
 
 
 def _pattern(name: str) -> re.Pattern[str]:
     return re.compile(rf"(<!-- begin: {re.escape(name)} -->\n)(.*?)(\n<!-- end: {re.escape(name)} -->)", re.S)
 
 
-def readme_block(name: str) -> str:
-    """The README's block ``name``."""
-    match = _pattern(name).search(README.read_text())
-    assert match, f"the README has no block {name!r}"
+def _page(page: str) -> Path:
+    path = ROOT / page
+    assert path in pages(), f"{page} is neither the README nor a page of docs/site"
+    return path
+
+
+def page_block(name: str, page: str) -> str:
+    """The block ``name`` of ``page`` (a path from the repository root, ``docs/site/robot.md``)."""
+    match = _pattern(name).search(_page(page).read_text())
+    assert match, f"{page} has no block {name!r}"
     return match.group(2)
 
 
@@ -42,18 +57,26 @@ def _same(shown: str, generated: str, rel: float) -> bool:
     )
 
 
-def check_block(name: str, generated: str, rel: float = 0.0) -> None:
-    """Assert the README's block ``name`` is ``generated``, its numbers within ``rel`` where a
-    figure varies from run to run (or write it, see the module doc)."""
+def check_block(name: str, generated: str, *, page: str, rel: float = 0.0) -> None:
+    """Assert the block ``name`` of ``page`` (a path from the repository root) is ``generated``,
+    its numbers within ``rel`` where a figure varies from run to run (or write it, see the module
+    doc)."""
     generated = generated.strip("\n")
     if os.environ.get("RN_GYM_WRITE_README") == "1":
-        text = README.read_text()
-        assert _pattern(name).search(text), f"the README has no block {name!r}"
-        README.write_text(_pattern(name).sub(lambda m: m.group(1) + generated + m.group(3), text))
+        path = _page(page)
+        text = path.read_text()
+        assert _pattern(name).search(text), f"{page} has no block {name!r}"
+        path.write_text(_pattern(name).sub(lambda m: m.group(1) + generated + m.group(3), text))
         return
-    assert _same(readme_block(name), generated, rel), f"README block {name!r} is stale; it should read:\n{generated}"
+    assert _same(page_block(name, page), generated, rel), (
+        f"{page}: block {name!r} is stale; it should read:\n{generated}"
+    )
 
 
-def block_names() -> list[str]:
-    """Every block the README has."""
-    return re.findall(r"<!-- begin: ([\w-]+) -->", README.read_text())
+def block_names() -> dict[str, list[str]]:
+    """Every block name, with the pages (paths from the repository root) that have it."""
+    found: dict[str, list[str]] = {}
+    for path in pages():
+        for name in re.findall(r"^<!-- begin: ([\w-]+) -->$", path.read_text(), flags=re.M):
+            found.setdefault(name, []).append(path.relative_to(ROOT).as_posix())
+    return found

@@ -45,7 +45,7 @@ def test_recommended_partition_is_the_papers_and_compensates_with_the_least_moti
 
 
 def test_readme_shows_the_analysis(model: SpaceRobotModel) -> None:
-    check_block("analyze", markdown_summary(analyze(model)))
+    check_block("analyze", markdown_summary(analyze(model)), page="docs/site/paper.md")
 
 
 def test_analyze_command_writes_table_json_and_plots(tmp_path: Path, capsys) -> None:

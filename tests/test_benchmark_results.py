@@ -174,7 +174,7 @@ def test_the_readme_results_table_is_the_committed_benchmark() -> None:
     finished = {run.run_id for run in grid.runs if (COMMITTED / f"{run.run_id}.json").is_file()}
     assert results["runs"]["finished"] == len(finished)
     assert set(results["runs"]["missing"]) == {run.run_id for run in grid.runs} - finished
-    check_block("benchmark-results", results_table(results))
+    check_block("benchmark-results", results_table(results), page="docs/site/benchmark.md")
 
 
 def test_the_committed_results_are_the_aggregate_of_the_committed_summaries() -> None:

@@ -85,7 +85,7 @@ def test_paper_bound_holds(metrics: Metrics, bound: Bound) -> None:
 
 
 def test_readme_shows_the_reproduced_table(metrics: Metrics) -> None:
-    check_block("reproduce", metrics_table(metrics) + "\n\n" + ratio_lines(metrics))
+    check_block("reproduce", metrics_table(metrics) + "\n\n" + ratio_lines(metrics), page="docs/site/paper.md")
 
 
 def test_every_bound_can_fail(metrics: Metrics) -> None:

@@ -78,4 +78,4 @@ def test_readme_shows_the_committed_learning_results(tmp_path: Path) -> None:
     from tests.readme_blocks import check_block
 
     runs = sorted((Path(__file__).resolve().parents[1] / "docs/results/runs").iterdir())
-    check_block("learning", markdown_table(write_curves(runs, tmp_path)))
+    check_block("learning", markdown_table(write_curves(runs, tmp_path)), page="docs/site/agents.md")

@@ -159,7 +159,7 @@ def model_error_rows() -> list[dict]:
 def test_readme_shows_the_model_error_study(model_error_rows: list[dict]) -> None:
     """To 1%: a perturbed episode or two can end differently in its fourth digit after other work
     in the same process (rounding that follows memory layout, amplified near a guard's switch)."""
-    check_block("model-error", markdown_table(model_error_rows), rel=0.01)
+    check_block("model-error", markdown_table(model_error_rows), page="docs/site/model-error.md", rel=0.01)
 
 
 def test_model_error_multiplies_the_reactionless_base_deviation(model_error_rows: list[dict]) -> None:

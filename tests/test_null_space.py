@@ -372,4 +372,5 @@ def test_readme_states_the_guards() -> None:
                 f"- `M~wm` and its column blocks `M~wmD`: {INERTIA_GUARD.threshold:g} {INERTIA_GUARD.unit}.",
             ]
         ),
+        page="docs/site/paper.md",
     )

@@ -200,4 +200,4 @@ def test_readme_shows_these_figures() -> None:
         )
     peak_deg, _ = worst_peak(INSPECT, 1.0, absorb_momentum=False)
     rows.append(f"| {INSPECT}, projection alone (no momentum correction) | [-1, 1] | 0 | {peak_deg:.2g} | - |")
-    check_block("null-space-mode", "\n".join(rows), rel=0.05)
+    check_block("null-space-mode", "\n".join(rows), page="docs/site/envs/index.md", rel=0.05)

@@ -108,4 +108,4 @@ def shipped_table(root: Path) -> str:
 def test_readme_shows_the_shipped_agents_scores() -> None:
     from tests.readme_blocks import check_block
 
-    check_block("pretrained", shipped_table(ROOT))
+    check_block("pretrained", shipped_table(ROOT), page="docs/site/agents.md")

@@ -99,7 +99,11 @@ def test_the_optimised_ptp_meets_its_bounds_on_every_test_episode() -> None:
     assert np.mean([float(row["peak_base_deviation_deg"]) for row in planner]) <= PTP_MEAN_MAX_DEG
     summary = json.loads((RESULTS / "episodes" / "test_episodes.json").read_text())
     assert summary["ratio_to_reference"]["max"] == pytest.approx(max(ratios))
-    check_block("optimized-ptp-episodes", (RESULTS / "episodes" / "test_episodes.md").read_text())
+    check_block(
+        "optimized-ptp-episodes",
+        (RESULTS / "episodes" / "test_episodes.md").read_text(),
+        page="docs/site/beyond-the-paper.md",
+    )
 
 
 def test_the_committed_limits_study_is_shown() -> None:
@@ -109,7 +113,9 @@ def test_the_committed_limits_study_is_shown() -> None:
     assert float(default["peak_base_deviation_deg"]) <= OPTIMIZED_PTP_MAX_DEG
     bound = next(row for row in rows if row["varied"] == "no_clearance")
     assert float(bound["predicted_peak_deg"]) < float(default["predicted_peak_deg"])
-    check_block("optimized-ptp-limits", (RESULTS / "limits" / "limits.md").read_text())
+    check_block(
+        "optimized-ptp-limits", (RESULTS / "limits" / "limits.md").read_text(), page="docs/site/beyond-the-paper.md"
+    )
 
 
 def test_the_committed_model_error_study_is_shown() -> None:
@@ -118,5 +124,7 @@ def test_the_committed_model_error_study_is_shown() -> None:
     summary = json.loads((RESULTS / "model_error_0.2" / "episodes" / "test_episodes.json").read_text())
     assert summary["env_kwargs"] == {"model_error": 0.2} and summary["episodes"] == 50
     check_block(
-        "optimized-ptp-model-error", (RESULTS / "model_error_0.2" / "episodes" / "test_episodes.md").read_text()
+        "optimized-ptp-model-error",
+        (RESULTS / "model_error_0.2" / "episodes" / "test_episodes.md").read_text(),
+        page="docs/site/beyond-the-paper.md",
     )

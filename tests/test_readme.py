@@ -29,12 +29,16 @@ def test_ci_runs_the_readme_test_command() -> None:
     assert readme_commands()[1] in ci.splitlines()
 
 
-def test_every_generated_readme_block_is_checked_by_a_test() -> None:
-    """Each README block is compared with its command's output by some test."""
+def test_every_generated_block_is_checked_by_a_test() -> None:
+    """Each block of the README and the docs pages is compared with its command's output by some
+    test, on the page that shows it; a block name is on one page only."""
     checked = set()
     for path in (ROOT / "tests").glob("test_*.py"):
-        checked |= set(re.findall(r'check_block\(\s*"([\w-]+)"', path.read_text()))
-    assert block_names() and set(block_names()) <= checked, set(block_names()) - checked
+        calls = re.findall(r'check_block\(\s*"([\w-]+)".*?page="([^"]+)"', path.read_text(), flags=re.S)
+        checked |= set(calls)
+    shown = block_names()
+    assert shown and all(len(where) == 1 for where in shown.values()), shown
+    assert {(name, where[0]) for name, where in shown.items()} <= checked
 
 
 def test_block_comparison_catches_a_changed_figure() -> None:
@@ -79,7 +83,9 @@ def agents_table(results: dict) -> str:
 
 
 def test_readme_shows_the_learned_agents_results() -> None:
-    check_block("agents", agents_table(json.loads((ROOT / "docs/results/agents.json").read_text())))
+    check_block(
+        "agents", agents_table(json.loads((ROOT / "docs/results/agents.json").read_text())), page="docs/site/agents.md"
+    )
 
 
 def saved_output(name: str) -> str:
@@ -89,8 +95,8 @@ def saved_output(name: str) -> str:
 def test_readme_shows_the_saved_benchmark_outputs() -> None:
     """The bench blocks are `rn-gym bench` outputs saved under docs/results/ (machine figures: the
     files are the record, the README shows them as they are)."""
-    check_block("bench-model", saved_output("bench_model"))
-    check_block("bench-env", saved_output("bench_env"))
+    check_block("bench-model", saved_output("bench_model"), page="docs/site/speed.md")
+    check_block("bench-env", saved_output("bench_env"), page="docs/site/speed.md")
 
 
 def test_readme_shows_the_model_error_comparison() -> None:
@@ -98,7 +104,7 @@ def test_readme_shows_the_model_error_comparison() -> None:
     from rn_gym.agents.model_error_comparison import comparison_table
 
     rows = json.loads((ROOT / "docs/results/model_error_comparison/model_error_comparison.json").read_text())
-    check_block("model-error-comparison", comparison_table(rows))
+    check_block("model-error-comparison", comparison_table(rows), page="docs/site/model-error.md")
 
 
 def test_readme_shows_ptp_through_the_held_mode() -> None:
@@ -116,7 +122,7 @@ def test_readme_shows_ptp_through_the_held_mode() -> None:
             f"{summary['success_rate']:.0%} | {summary['mean_final_joint_error_deg']:.3g} | "
             f"{summary['mean_peak_base_deviation_deg']:.2g} | {summary['collision_rate']:.0%} |"
         )
-    check_block("ptp-null-space", "\n".join(lines))
+    check_block("ptp-null-space", "\n".join(lines), page="docs/site/agents.md")
 
 
 def test_the_readme_videos_exist_and_stay_small() -> None:

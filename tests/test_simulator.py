@@ -157,7 +157,7 @@ def simulator_table(free_motion: dict, fast_free_motion: dict, reactionless: dic
 
 
 def test_readme_shows_these_measurements(free_motion: dict, fast_free_motion: dict, reactionless: dict) -> None:
-    check_block("simulator", simulator_table(free_motion, fast_free_motion, reactionless))
+    check_block("simulator", simulator_table(free_motion, fast_free_motion, reactionless), page="docs/site/robot.md")
 
 
 def test_hidden_damping_is_off(sim_240: FreeFloatingSimulator) -> None:
