@@ -234,7 +234,7 @@ def _row(name: str, row: Mapping[str, Any]) -> str:
 
 
 def results_table(results: Mapping[str, Any]) -> str:
-    """The results as markdown: per env, one row per method (the README's results table)."""
+    """The results as markdown: per env, one row per method (the results table of docs/site/benchmark.md)."""
     runs, machine = results["runs"], results["machine"]
     lines = [
         f"Grid `{results['grid']}` (config hash `{results['config_hash']}`): "

@@ -5,7 +5,7 @@ Each lives in ``agents/pretrained/<name>/`` (installed as package data of ``rn_g
 small run folder: ``config.yaml`` (algorithm, env id, env kwargs with the action mode, seed),
 ``model.zip`` (a stock SB3 zip: ``PPO.load`` opens it without ``custom_objects``) and
 ``evaluation.json`` (its scores, how it was picked). Which run became which agent, and on what
-validation figures, is in the README.
+validation figures, is on the docs site (``docs/site/agents.md``).
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-# The benchmark grid behind the README's results table (rn-gym benchmark benchmark): every
+# The benchmark grid behind the results table of docs/site/benchmark.md (rn-gym benchmark benchmark): every
 # method on the three tasks, scored on the same 50 test episodes per run (seeds 1,000,000 on).
 # Budgets are each method's own configuration (configs/<algo>.yaml or the config named), cut
 # where noted so that the grid fits about 4 hours of wall on 2 cores (about 8 CPU-hours).
