@@ -15,6 +15,7 @@ from rn_gym import __version__
 
 project = "rn-gym"
 author = "the rn-gym authors"
+copyright = author
 release = version = __version__
 
 extensions = ["myst_parser", "rn_gym_docs"]

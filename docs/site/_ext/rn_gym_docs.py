@@ -40,7 +40,7 @@ def env_docstring(env_id: str) -> str:
     return inspect.cleandoc(env_class(env_id).__doc__ or "")
 
 
-USAGE_WIDTH = 100  # columns of the usage blocks, whatever the terminal that builds the docs
+USAGE_WIDTH = 80  # columns of the usage blocks, whatever the terminal that builds the docs
 
 
 def _text(text: str) -> str:
