@@ -16,6 +16,7 @@ from rn_gym.baselines.ptp import PathTracker
 from rn_gym.control.joint_paths import JointPath
 from rn_gym.control.plan_cache import cached_plan, plan_key
 from rn_gym.control.ptp_planner import PlannedPath, PlannerOptions, PTPPlanner
+from rn_gym.control.scenarios import paper_scenarios
 from rn_gym.physics.model import SpaceRobotModel
 
 TRACKING_GAIN = 10.0
@@ -50,8 +51,9 @@ class OptimizedPTP(PathTracker):
         **planner: Any,
     ) -> None:
         super().__init__(model, duration, gain, settle_gain)
-        self.planner = PTPPlanner(model, PlannerOptions(**planner))
+        options = PlannerOptions(**planner)
         self.cache = cache
+        self.planner = PTPPlanner(model, options, self.reference_plan if options.warm_start else None)
         self.plan_info: dict[str, Any] = {}
 
     def plan(self, q_start: np.ndarray, q_goal: np.ndarray) -> list[JointPath]:
@@ -67,11 +69,21 @@ class OptimizedPTP(PathTracker):
     def planned(self, q_start: np.ndarray, q_goal: np.ndarray) -> tuple[PlannedPath, bool]:
         """The plan from ``q_start`` to ``q_goal`` and whether it came from the cache (a cached
         plan was checked when it was made: its key holds the start, goal and duration)."""
+        return self._planned(self.planner, q_start, q_goal, self.duration)
 
+    def reference_plan(self, duration: float) -> PlannedPath:
+        """A warm start's reference: the paper's case planned cold with the same options."""
+        scenario = paper_scenarios().ptp
+        cold = PTPPlanner(self.model, self.planner.options.cold())
+        return self._planned(cold, scenario.q_start, scenario.q_goal, duration)[0]
+
+    def _planned(
+        self, planner: PTPPlanner, q_start: np.ndarray, q_goal: np.ndarray, duration: float
+    ) -> tuple[PlannedPath, bool]:
         def make() -> PlannedPath:
-            return self.planner.plan(q_start, q_goal, self.duration)
+            return planner.plan(q_start, q_goal, duration)
 
         if not self.cache:
             return make(), False
-        key = plan_key(q_start, q_goal, self.duration, self.model.params.to_dict(), self.planner.options.to_dict())
+        key = plan_key(q_start, q_goal, duration, self.model.params.to_dict(), planner.options.to_dict())
         return cached_plan(key, make)

@@ -3,6 +3,7 @@ differences, its collision geometry against pybullet, and one short plan tracked
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -27,7 +28,7 @@ from rn_gym.control.path_reaction import (
     so3_exp,
 )
 from rn_gym.control.plan_cache import cached_plan
-from rn_gym.control.ptp_planner import PlannedPath
+from rn_gym.control.ptp_planner import PlannedPath, PlannerOptions, PTPPlanner
 from rn_gym.control.references import GoalReference
 from rn_gym.control.scenarios import paper_scenarios
 from rn_gym.evaluation.scenario_runner import common_metrics, run_scenario
@@ -237,3 +238,21 @@ def test_a_cache_file_that_is_not_a_plan_is_planned_again(tmp_path: Path) -> Non
     assert not hit and plan is made
     again, hit = cached_plan("key", lambda: made, tmp_path)
     assert hit and again.peak_deg == 1.0 and np.array_equal(again.knots, made.knots)
+
+
+def test_a_warm_start_refines_the_reference_plans_loops(model: SpaceRobotModel) -> None:
+    q_start, q_goal, duration = short_case()
+    cold = PTPPlanner(model, PlannerOptions(**SHORT_OPTIONS)).plan(q_start, q_goal, duration)
+    warm_options = PlannerOptions(**{**SHORT_OPTIONS, "betas": (10.0,), "warm_start": True})
+    warm = PTPPlanner(model, warm_options, reference=lambda _: cold)
+    plan_s = duration - warm_options.settle_s
+    problem = PathProblem(q_start, q_goal, plan_s, warm_options.segments, warm.velocity_limit, warm.position_limit)
+    (seed,) = warm.seeds(problem, duration)
+    np.testing.assert_allclose(seed, cold.knots, atol=1e-12)  # the reference's own case: its loops on its path
+    assert warm.plan(q_start, q_goal, duration).peak_deg <= cold.peak_deg * 1.01
+    other_goal = q_goal + np.radians([-5.0, 5.0, 0.0, -5.0, 0.0, 0.0, 0.0])
+    (other,) = warm.seeds(dataclasses.replace(problem, q_goal=other_goal), duration)
+    np.testing.assert_allclose(other[[0, -1]], [q_start, other_goal], atol=1e-12)  # the loops vanish at the ends
+    assert "warm_start" not in PlannerOptions().to_dict()  # the keys of cold plans made before it stay
+    with pytest.raises(ValueError, match="reference"):
+        PTPPlanner(model, warm_options)

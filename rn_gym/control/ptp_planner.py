@@ -5,7 +5,10 @@ The plan is :func:`rn_gym.control.path_optimization.optimize_path` from one or m
 best kept: the paper's three-phase path (fold, transfer, unfold) resampled at the knots, and
 that path with small cyclic motions added (loops in pairs of arm joints a quarter period apart,
 the non-holonomic counter-rotation that zero momentum allows: a closed loop in joint space turns
-the base by an amount set by the loop's area). Everything runs on the analytic model and the
+the base by an amount set by the loop's area). A warm start (``warm_start``) begins instead from
+the episode's three-phase path plus a reference plan's loops (its knots minus its own three-phase
+path): every episode then refines the same loops, so that plans vary smoothly with start and goal
+(what a policy that learns them needs). Everything runs on the analytic model and the
 robot's own collision geometry (:class:`rn_gym.physics.collision_model.CollisionModel`), never
 on the simulator.
 """
@@ -14,6 +17,7 @@ from __future__ import annotations
 
 import dataclasses
 import time
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
@@ -54,6 +58,9 @@ class PlannerOptions:
         loop_draws: one start per entry, its loops' frequencies, phases and senses drawn by a
             generator seeded with it; the best plan is kept.
         loop_pairs: the joint pairs (0-based) that loop.
+        warm_start: start from the episode's three-phase path plus the reference plan's loops (the
+            planner's ``reference``: in :class:`rn_gym.baselines.OptimizedPTP`, the paper's case
+            planned cold with the same options), instead of the seeds above.
     """
 
     segments: int = 100
@@ -66,6 +73,7 @@ class PlannerOptions:
     loop_amplitude: float = 0.0
     loop_draws: tuple[int, ...] = (0,)
     loop_pairs: tuple[tuple[int, int], ...] = field(default=((0, 1), (0, 3), (1, 3), (1, 2), (2, 3)))
+    warm_start: bool = False
 
     def __post_init__(self) -> None:
         check_integer(self.segments, "segments", low=2)
@@ -78,8 +86,17 @@ class PlannerOptions:
             check_positive(beta, "each of betas")
 
     def to_dict(self) -> dict[str, Any]:
-        """The options as plain data (a plan's cache key holds them)."""
-        return asdict(self)
+        """The options as plain data (a plan's cache key holds them; ``warm_start`` only when
+        set, so that the keys of plans made before it stay)."""
+        values = asdict(self)
+        if not self.warm_start:
+            del values["warm_start"]
+        return values
+
+    def cold(self) -> PlannerOptions:
+        """These options without the warm start and with the default stages: how a warm start's
+        reference plan is made."""
+        return dataclasses.replace(self, warm_start=False, betas=PlannerOptions.betas)
 
 
 @dataclass(frozen=True)
@@ -107,12 +124,22 @@ class PlannedPath:
         return JointPath(t, q, qdot)
 
 
-class PTPPlanner:
-    """Plans optimised point-to-point paths on ``model`` (see the module's docstring)."""
+Reference = Callable[[float], PlannedPath]
+"""A warm start's reference plan for a task duration (s)."""
 
-    def __init__(self, model: SpaceRobotModel, options: PlannerOptions | None = None) -> None:
+
+class PTPPlanner:
+    """Plans optimised point-to-point paths on ``model`` (see the module's docstring); a warm
+    start takes its loops from ``reference`` (required with ``options.warm_start``)."""
+
+    def __init__(
+        self, model: SpaceRobotModel, options: PlannerOptions | None = None, reference: Reference | None = None
+    ) -> None:
         self.model = model
         self.options = options or PlannerOptions()
+        if self.options.warm_start and reference is None:
+            raise ValueError("a warm start needs a reference plan")
+        self.reference = reference
         self.rate_map = BaseRateMap(model)
         self.collision = CollisionModel(model)
         self.velocity_limit = np.array(model.params.joint_velocity_limit, dtype=float)
@@ -165,7 +192,7 @@ class PTPPlanner:
             for k, beta in enumerate(opts.betas)
         )
         best: PlannedPath | None = None
-        for seed in self.seeds(problem):
+        for seed in self.seeds(problem, duration):
             knots = optimize_path(problem, seed, self.rate_map, self.collision, stages, opts.iterations)
             candidate = self._repaired(problem, knots, stages[-1])
             if best is None or _better(candidate, best, opts.margin):
@@ -189,17 +216,24 @@ class PTPPlanner:
         times = retimed(knots, self.velocity_limit, problem.duration)
         return PlannedPath(times, knots, path_rotation(self.rate_map, knots).peak_deg, float(clearances.min()))
 
-    def seeds(self, problem: PathProblem) -> list[np.ndarray]:
-        """The starts: the three-phase path at the knots with cyclic motions added, one draw each."""
+    def seeds(self, problem: PathProblem, duration: float) -> list[np.ndarray]:
+        """The starts: the three-phase path at the knots with the reference plan's loops (a warm
+        start), or with cyclic motions added, one draw each."""
         times = np.linspace(0.0, problem.duration, problem.segments + 1)
         base = three_phase_knots(self.model, problem.q_start, problem.q_goal, times)
         opts = self.options
+        if self.reference is not None and opts.warm_start:
+            return [base + self.loops_of(self.reference(duration), times)]
         if opts.loop_amplitude == 0.0:
             return [base]
         return [
             base + loops(times, opts.loop_pairs, opts.loop_amplitude, np.random.default_rng(draw))
             for draw in opts.loop_draws
         ]
+
+    def loops_of(self, plan: PlannedPath, times: np.ndarray) -> np.ndarray:
+        """A plan's knots minus its own three-phase path at the same knots: its loops."""
+        return plan.knots - three_phase_knots(self.model, plan.knots[0], plan.knots[-1], times)
 
 
 def retimed(knots: np.ndarray, velocity_limit: np.ndarray, duration: float) -> np.ndarray:
