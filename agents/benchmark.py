@@ -22,26 +22,23 @@ import json
 import os
 import shlex
 import signal
-import socket
 import sys
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
-from urllib.parse import urlsplit
 
+from rn_gym.agents import ray_cluster
 from rn_gym.agents.benchmark_grid import Grid, RunSpec
 from rn_gym.agents.benchmark_run import execute_run, finished_training
 from rn_gym.agents.run_folder import write_whole
-from rn_gym.agents.signals import handled
+from rn_gym.agents.signals import handled, stopped
 from rn_gym.progress import progress_bar
 from rn_gym.validation import check_integer
 
 CANCEL_WAIT_S = 30.0
 """How long a Ctrl-C waits for the runs in flight to save their models."""
-CONNECT_TIMEOUT_S = 10.0
-"""How long a cluster's address may take to answer before the command gives up on it."""
 INVOCATIONS = "invocations"
 """``<out>/invocations/<start>.json``: per invocation that ran something, its start, wall and runs,
 rewritten as each run returns (an invocation cut short keeps what it did)."""
@@ -90,50 +87,6 @@ def runs_to_do(grid: Grid, out: Path, runs: Path) -> list[RunSpec]:
         todo |= again
     order = {run.run_id: index for index, run in enumerate(grid.runs)}
     return sorted((grid.run(run_id) for run_id in todo), key=lambda run: (run.seed, order[run.run_id]))
-
-
-def check_address(address: str | None) -> None:
-    """``ValueError`` within :data:`CONNECT_TIMEOUT_S` when ``address`` (``host:port`` or
-    ``ray://host:port``) does not answer; ``None`` (a local Ray) and ``auto`` are Ray's to find."""
-    if address in (None, "auto"):
-        return
-    assert address is not None
-    parts = urlsplit(address if "://" in address else f"//{address}")
-    default_port = 10001 if parts.scheme == "ray" else 6379
-    try:
-        port = parts.port or default_port
-    except ValueError as exc:
-        raise ValueError(f"--address {address} is not host:port or ray://host:port") from exc
-    if not parts.hostname:
-        raise ValueError(f"--address {address} is not host:port or ray://host:port")
-    try:
-        socket.create_connection((parts.hostname, port), timeout=CONNECT_TIMEOUT_S).close()
-    except OSError as exc:
-        raise ValueError(f"cannot reach a Ray cluster at {address}: {exc}") from exc
-
-
-def _connect(address: str | None, max_concurrent: int) -> bool:
-    """Connect to Ray (a new local one when ``address`` is None); whether this call started it."""
-    import ray
-
-    if ray.is_initialized():
-        return False
-    options: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False, "logging_level": "error"}
-    try:
-        if address is None:
-            ray.init(num_cpus=max_concurrent, **options)
-        else:
-            ray.init(address=address, **options)
-    except (ConnectionError, RuntimeError, ValueError) as exc:
-        raise ValueError(f"cannot connect to Ray at {address}: {str(exc).splitlines()[0]}") from exc
-    return True
-
-
-def _cluster_cpus() -> int:
-    """The CPUs of the Ray cluster connected to (this machine's for a local one)."""
-    import ray
-
-    return max(int(ray.cluster_resources().get("CPU", 1)), 1)
 
 
 def _error(exc: BaseException) -> str:
@@ -250,14 +203,13 @@ def _drive(scheduler: _Scheduler, log: Callable[[], None]) -> None:
             bar.update()
             scheduler.submit()
         scheduler.block()
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:
         scheduler.cancel()
-        print(
-            f"interrupted: {len(scheduler.outcome.finished)} runs finished this time, their summaries in "
-            f"{scheduler.out}; run the same command to go on",
-            file=sys.stderr,
+        stopped(
+            exc,
+            f"{len(scheduler.outcome.finished)} runs finished this time, their summaries in {scheduler.out}; "
+            f"run the same command to go on",
         )
-        raise
     finally:
         bar.close()
 
@@ -272,10 +224,10 @@ def run_grid(
     todo = runs_to_do(grid, out, runs)
     if not todo:
         return Outcome(skipped=len(grid.runs))
-    check_address(address)  # before any folder is made
+    ray_cluster.check_address(address)  # before any folder is made
     start = time.time()
-    started = _connect(address, max_concurrent or os.cpu_count() or 1)
-    limit = max_concurrent or _cluster_cpus()
+    started = ray_cluster.connect(address, max_concurrent or os.cpu_count() or 1)
+    limit = max_concurrent or ray_cluster.cluster_cpus()
     out.mkdir(parents=True, exist_ok=True)
     runs.mkdir(parents=True, exist_ok=True)
     scheduler = _Scheduler(grid, todo, out, runs, limit)

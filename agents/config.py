@@ -14,7 +14,6 @@ and the env accepts ``env_kwargs`` (it is made once and closed). Every refusal i
 
 from __future__ import annotations
 
-import difflib
 import inspect
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -23,7 +22,7 @@ from typing import TYPE_CHECKING, Any
 
 import gymnasium as gym
 
-from rn_gym.validation import check_integer
+from rn_gym.validation import UsageError, check_integer, unknown_name
 from rn_gym.yaml_text import load_yaml, parse_yaml
 
 if TYPE_CHECKING:
@@ -147,8 +146,21 @@ def make_env(env_id: str, env_kwargs: Mapping[str, Any]) -> gym.Env:
     ``TypeError`` for an unknown argument; the envs raise ``ValueError`` for a bad value)."""
     try:
         return gym.make(env_id, **env_kwargs)
-    except (gym.error.Error, TypeError, ValueError) as exc:
-        raise ValueError(f"cannot make {env_id} with env_kwargs {dict(env_kwargs)}: {exc}") from exc
+    except TypeError as exc:
+        _check_env_kwarg_names(env_id, env_kwargs)
+        raise UsageError(f"cannot make {env_id} with env_kwargs {dict(env_kwargs)}: {exc}") from exc
+    except (gym.error.Error, ValueError) as exc:
+        raise UsageError(f"cannot make {env_id} with env_kwargs {dict(env_kwargs)}: {exc}") from exc
+
+
+def _check_env_kwarg_names(env_id: str, env_kwargs: Mapping[str, Any]) -> None:
+    """An argument the env's constructor does not take refused with the closest names suggested."""
+    from rn_gym.envs import env_class
+
+    accepted = list(inspect.signature(env_class(env_id).__init__).parameters)[1:]
+    for key in env_kwargs:
+        if key not in accepted:
+            raise unknown_name("env argument", key, accepted, env_id)
 
 
 def _check_counts(run: Mapping[str, Any]) -> None:
@@ -186,9 +198,7 @@ def _check_hyperparameters(cls: type[BaseAlgorithm], algo_kwargs: Mapping[str, A
                 f"run's env and its tb/ folder)"
             )
         if key not in accepted:
-            close = difflib.get_close_matches(key, [*accepted, *RUN_KEYS], n=3)
-            hint = f"did you mean {' or '.join(close)}?" if close else f"{cls.__name__} takes {accepted}"
-            raise ValueError(f"unknown hyperparameter {key!r} for {cls.__name__}; {hint}")
+            raise unknown_name("hyperparameter", key, [*accepted, *RUN_KEYS], cls.__name__)
 
 
 def _check_learning_starts(cls: type[BaseAlgorithm], algo_kwargs: Mapping[str, Any], n_timesteps: int) -> None:

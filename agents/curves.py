@@ -23,6 +23,7 @@ from rn_gym.agents.config import action_mode_of
 from rn_gym.agents.curve import read_curve
 from rn_gym.agents.pretrained import PREFIX
 from rn_gym.agents.run_folder import CURVE, read_record
+from rn_gym.files import write_text_whole
 
 GRID_POINTS = 50
 REACHED_SUCCESS = 0.8
@@ -98,6 +99,11 @@ def steps_to_reach(seeds: list[tuple[int, list[dict[str, Any]]]], level: float =
     return None
 
 
+def seeds_phrase(count: int) -> str:
+    """``1 seed``, ``3 seeds``."""
+    return f"{count} seed" if count == 1 else f"{count} seeds"
+
+
 def plot(curves: dict[str, dict[str, Any]], env_id: str, path: Path) -> None:
     import matplotlib
 
@@ -110,10 +116,11 @@ def plot(curves: dict[str, dict[str, Any]], env_id: str, path: Path) -> None:
     for method, curve in curves.items():
         x = np.array(curve["env_steps"])
         for ax, (metric, label, scale) in zip(axes, PANELS, strict=True):
-            line = ax.plot(x, curve[metric]["mean"], label=f"{method}, {len(curve['seeds'])} seeds")[0]
+            line = ax.plot(x, curve[metric]["mean"], label=f"{method}, {seeds_phrase(len(curve['seeds']))}")[0]
             ax.fill_between(x, curve[metric]["min"], curve[metric]["max"], color=line.get_color(), alpha=0.2)
             ax.set(xlabel="env steps (log beyond 1,000)", ylabel=label, yscale=scale)
             ax.set_xscale("symlog", linthresh=1000)
+            ax.tick_params(axis="x", labelrotation=30, labelsize=8)  # symlog's labels overlap upright
     axes[0].legend(fontsize=7)
     fig.suptitle(f"{env_id}: mean over seeds, band from the worst to the best seed")
     save_figures({fig: path}, dpi=110)
@@ -149,6 +156,6 @@ def write_curves(run_dirs: list[Path], out: Path) -> dict[str, dict[str, Any]]:
         by_env[env_id][method] = aggregate(seeds)
     for env_id, curves in by_env.items():
         plot(curves, env_id, out / f"{env_id.split('/')[-1]}_curves.png")
-    (out / "curves.json").write_text(json.dumps(by_env, indent=1))
-    (out / "curves.md").write_text(markdown_table(by_env) + "\n")
+    write_text_whole(out / "curves.json", json.dumps(by_env, indent=1))
+    write_text_whole(out / "curves.md", markdown_table(by_env) + "\n")
     return dict(by_env)

@@ -5,8 +5,8 @@ camera, the hand camera or both side by side, at the reset and after every step;
 picture a panel shows the time, the base deviation (deg, with the 0.05 deg tolerance), the task
 error, and their histories so far. Every ``frame_skip``-th frame is kept (the last of each
 episode always), so a GIF stays small. GIFs are written by imageio (a core dependency); MP4 needs imageio-ffmpeg
-(``pip install "rn-gym[video]"``). Gymnasium's ``RecordVideo`` would need moviepy, record one
-camera and draw no overlay.
+(``pip install "rn-gym[video]"``, which brings moviepy too, for Gymnasium's ``RecordVideo``: that
+records one camera and draws no overlay).
 """
 
 from __future__ import annotations
@@ -20,6 +20,7 @@ from rn_gym.agents.config import make_env
 from rn_gym.agents.policy_spec import resolve_policy
 from rn_gym.envs.task import ATTITUDE_TOLERANCE_DEG
 from rn_gym.evaluation.episodes import task_error_key
+from rn_gym.files import whole_file
 from rn_gym.progress import progress_bar
 from rn_gym.validation import check_integer
 
@@ -48,9 +49,15 @@ def _picture(env: Any, camera: str, width: int, height: int) -> np.ndarray:
     return sim.render(width, height, camera)
 
 
-def _history(draw: Any, top: int, box_height: int, series: np.ndarray, low: float, high: float, color: Any) -> None:
-    """``series`` as a line in the box at ``top``, scaled from ``low`` to ``high``."""
+def _history(
+    draw: Any, top: int, box_height: int, series: np.ndarray, scale: tuple[float, float, str, str], color: Any
+) -> None:
+    """``series`` as a line in the box at ``top``, scaled from ``low`` to ``high`` of ``scale``,
+    whose labels are written at the box's top and bottom."""
+    low, high, high_label, low_label = scale
     draw.rectangle((8, top, PANEL_WIDTH - 8, top + box_height), outline=(160, 160, 160))
+    draw.text((PANEL_WIDTH - 10, top + 2), high_label, fill=(90, 90, 90), anchor="ra")
+    draw.text((PANEL_WIDTH - 10, top + box_height - 2), low_label, fill=(90, 90, 90), anchor="rd")
     xs = np.linspace(10, PANEL_WIDTH - 10, max(len(series), 2))[: len(series)]
     ys = top + box_height - (series - low) / max(high - low, 1e-9) * box_height
     draw.line(list(zip(xs.tolist(), ys.tolist(), strict=True)), fill=color, width=2)
@@ -58,23 +65,28 @@ def _history(draw: Any, top: int, box_height: int, series: np.ndarray, low: floa
 
 def _panel(height: int, t: float, deviation: list[float], error: list[float], error_key: str) -> np.ndarray:
     """The text and the histories (base deviation on a log scale from 1e-8 deg, with the
-    tolerance marked; the task error), drawn with Pillow (matplotlib's dependency)."""
+    tolerance marked, green while every step so far is within it, red once one is not; the task
+    error), each box labelled with its scale, drawn with Pillow (matplotlib's dependency)."""
     from PIL import Image, ImageDraw
 
     image = Image.new("RGB", (PANEL_WIDTH, height), (255, 255, 255))
     draw = ImageDraw.Draw(image)
-    within = deviation[-1] <= ATTITUDE_TOLERANCE_DEG
+    green, red = (0, 120, 0), (200, 0, 0)
     draw.text((8, 6), f"t = {t:5.2f} s", fill=(0, 0, 0))
-    draw.text((8, 22), f"base deviation {deviation[-1]:.2e} deg", fill=(0, 120, 0) if within else (200, 0, 0))
+    within = deviation[-1] <= ATTITUDE_TOLERANCE_DEG
+    draw.text((8, 22), f"base deviation {deviation[-1]:.2e} deg", fill=green if within else red)
     draw.text((8, 38), f"{error_key} {error[-1]:.3g}", fill=(0, 0, 160))
     box = (height - 80) // 2
     log_deviation = np.log10(np.maximum(deviation, 1e-8))
-    high = max(0.0, float(log_deviation.max()))
-    _history(draw, 60, box, log_deviation, -8.0, high, (200, 0, 0))
+    high = max(0.0, float(np.ceil(log_deviation.max())))
+    history_color = green if max(deviation) <= ATTITUDE_TOLERANCE_DEG else red
+    _history(draw, 60, box, log_deviation, (-8.0, high, f"1e{high:.0f} deg", "1e-8 deg"), history_color)
     tolerance = 60 + box - (np.log10(ATTITUDE_TOLERANCE_DEG) + 8.0) / (high + 8.0) * box
     draw.line([(8, tolerance), (PANEL_WIDTH - 8, tolerance)], fill=(120, 120, 120))
+    draw.text((12, tolerance - 1), f"{ATTITUDE_TOLERANCE_DEG:g} deg", fill=(90, 90, 90), anchor="ld")
     errors = np.asarray(error, dtype=float)
-    _history(draw, 70 + box, box, errors, min(0.0, float(errors.min())), float(errors.max()), (0, 0, 160))
+    low, top = min(0.0, float(errors.min())), float(errors.max())
+    _history(draw, 70 + box, box, errors, (low, top, f"{top:.3g}", f"{low:.3g}"), (0, 0, 160))
     return np.asarray(image)
 
 
@@ -147,8 +159,8 @@ def _frame(
 def _write(video: Path, suffix: str, frames: list[Any], seconds: float) -> None:
     import imageio.v2 as imageio
 
-    video.parent.mkdir(parents=True, exist_ok=True)
-    if suffix == ".gif":
-        imageio.mimsave(video, frames, duration=1000.0 * seconds, loop=0)  # Pillow's GIF takes ms
-    else:
-        imageio.mimsave(video, frames, fps=1.0 / seconds)
+    with whole_file(video) as partial:
+        if suffix == ".gif":
+            imageio.mimsave(partial, frames, duration=1000.0 * seconds, loop=0)  # Pillow's GIF takes ms
+        else:
+            imageio.mimsave(partial, frames, fps=1.0 / seconds)

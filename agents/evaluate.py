@@ -16,6 +16,7 @@ import gymnasium as gym
 from rn_gym.agents.config import algo_class, check_env_kwargs, make_env
 from rn_gym.agents.run_folder import BEST_MODEL, CONFIG, latest_model, read_record
 from rn_gym.evaluation.episodes import EVALUATION_SEED, Evaluation, Predictor, evaluate
+from rn_gym.validation import UsageError
 
 if TYPE_CHECKING:
     from stable_baselines3.common.base_class import BaseAlgorithm
@@ -36,8 +37,9 @@ def load_agent(path: Path) -> TrainedAgent:
     """The model of a run folder (its ``best_model.zip``, else its latest model: interrupted,
     final or newest checkpoint) or a model ``.zip`` inside a run folder; the algorithm and the env
     are read from the run's ``config.yaml``."""
-    if not path.exists():
-        raise ValueError(f"{path} does not exist: give a run folder of rn-gym train or a model .zip in one")
+    if not path.exists() or (path.is_file() and path.suffix != ".zip"):
+        problem = "does not exist" if not path.exists() else "is neither a run folder nor a model .zip"
+        raise UsageError(f"{path} {problem}: give a run folder of rn-gym train or a model .zip in one")
     run_dir = path if path.is_dir() else path.parent
     record = read_record(run_dir)
     if path.is_dir():

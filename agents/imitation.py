@@ -46,7 +46,6 @@ from __future__ import annotations
 
 import copy
 import dataclasses
-import difflib
 import math
 import sys
 from collections.abc import Callable, Mapping
@@ -76,12 +75,14 @@ from rn_gym.agents.run_folder import (
     save_model,
     write_record,
 )
+from rn_gym.agents.signals import stopped
 from rn_gym.agents.train import _versions
 from rn_gym.baselines import check_controller_task, expert_for
 from rn_gym.envs import task_of
 from rn_gym.evaluation.episodes import TRAINING_POOL_SEED, Predictor
 from rn_gym.policies import ControllerPolicy
 from rn_gym.progress import progress_bar
+from rn_gym.validation import unknown_name
 
 if TYPE_CHECKING:
     from rn_gym.agents.config import TrainConfig
@@ -205,9 +206,7 @@ def _check_keys(algo: str, values: Mapping[str, Any]) -> None:
     keys = keys_of(algo)
     for key in values:
         if key not in keys:
-            close = difflib.get_close_matches(key, keys, n=3)
-            hint = f"did you mean {' or '.join(close)}?" if close else f"{algo} takes {list(keys)}"
-            raise ValueError(f"unknown hyperparameter {key!r} for {algo}; {hint}")
+            raise unknown_name("hyperparameter", key, keys, algo)
     missing = [key for key in keys if key not in values and key not in OPTIONAL_KEYS]
     if missing:
         raise ValueError(f"configs/{algo}.yaml gives no {', '.join(missing)}")
@@ -539,15 +538,14 @@ def _imitate(run: _Imitation, curve_env: gym.Env, verbose: int) -> None:
             point = run.round(round_index, curve_env)
             if verbose:
                 _report(config, point)
-    except BaseException:
+    except BaseException as exc:
         path = model_file(run.run_dir, "interrupted")
         save_model(run.model, path)
-        print(
+        stopped(
+            exc,
             f"{config.algo} stopped at {run.counts.env_steps} env steps: the model so far is in {path}, the "
             f"data in {run.run_dir / DATASET} (start a new run from them with --dataset {run.run_dir})",
-            file=sys.stderr,
         )
-        raise
     finally:
         bar.close()
     _write_minari(run)  # before the final model: a run folder with it is whole

@@ -28,7 +28,6 @@ import contextlib
 import io
 import itertools
 import json
-import os
 import shlex
 import signal
 import sys
@@ -41,6 +40,7 @@ from typing import TYPE_CHECKING, Any
 import yaml
 
 from rn_gym.agents.signals import handled
+from rn_gym.files import whole_file
 from rn_gym.yaml_text import load_yaml
 
 if TYPE_CHECKING:
@@ -78,11 +78,9 @@ def write_whole(path: Path, write: Callable[[io.BytesIO], object]) -> None:
     a rename once written (a crash leaves the old one or none, never part of one), and a Ctrl-C
     meanwhile waits until it is written."""
     buffer = io.BytesIO()
-    partial = path.with_name(path.name + ".partial")
-    with _interrupts_deferred():
+    with _interrupts_deferred(), whole_file(path) as partial:
         write(buffer)
         partial.write_bytes(buffer.getvalue())
-        os.replace(partial, path)
 
 
 def save_model(model: BaseAlgorithm, path: Path) -> None:

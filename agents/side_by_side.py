@@ -14,6 +14,7 @@ policies).
 from __future__ import annotations
 
 import csv
+import io
 import json
 from collections.abc import Sequence
 from pathlib import Path
@@ -24,6 +25,7 @@ import numpy as np
 from rn_gym.agents.config import make_env
 from rn_gym.agents.policy_spec import resolve_policy
 from rn_gym.evaluation.trajectory import METRICS, Trajectory, metrics_with_intervals, record_trajectory
+from rn_gym.files import write_text_whole
 from rn_gym.progress import progress_bar
 from rn_gym.validation import check_integer
 
@@ -90,14 +92,14 @@ def _interval(entry: dict[str, Any]) -> str:
 def write_side_by_side(results: dict[str, list[Trajectory]], out: Path, env_id: str) -> dict[str, Any]:
     """``metrics.json``, ``metrics.csv`` and the first episode's figure in ``out``; the metrics."""
     metrics = side_by_side_metrics(results)
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "metrics.json").write_text(json.dumps(metrics, indent=2))
-    with (out / "metrics.csv").open("w", newline="") as file:
-        writer = csv.writer(file)
-        writer.writerow(["policy", "metric", "mean", "ci95_low", "ci95_high"])
-        for name, values in metrics.items():
-            for key, _ in METRICS:
-                writer.writerow([name, key, values[key]["mean"], *values[key]["ci95"]])
+    write_text_whole(out / "metrics.json", json.dumps(metrics, indent=2))
+    rows = io.StringIO(newline="")
+    writer = csv.writer(rows)
+    writer.writerow(["policy", "metric", "mean", "ci95_low", "ci95_high"])
+    for name, values in metrics.items():
+        for key, _ in METRICS:
+            writer.writerow([name, key, values[key]["mean"], *values[key]["ci95"]])
+    write_text_whole(out / "metrics.csv", rows.getvalue())
     _plot_first_episode(results, out, env_id)
     return metrics
 

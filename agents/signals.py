@@ -1,4 +1,5 @@
-"""Signal handlers set for a span of code and restored after it.
+"""Signal handlers set for a span of code and restored after it, and the word a stopped command
+leaves.
 
 Only the main thread may set a handler: elsewhere the span runs with the handlers as they are.
 """
@@ -7,9 +8,10 @@ from __future__ import annotations
 
 import contextlib
 import signal
+import sys
 import threading
 from collections.abc import Callable, Iterator
-from typing import Any
+from typing import Any, NoReturn
 
 Handler = Callable[[int, Any], Any] | int | signal.Handlers
 
@@ -25,3 +27,13 @@ def handled(signum: int, handler: Handler) -> Iterator[None]:
         yield
     finally:
         signal.signal(signum, previous)
+
+
+def stopped(exc: BaseException, message: str) -> NoReturn:
+    """Raise ``exc`` again, with ``message`` (what was kept, how to go on): a Ctrl-C as a
+    ``KeyboardInterrupt`` of ``message``, which the command prints as its one line; anything else,
+    a bug keeping its traceback, after ``message`` on stderr."""
+    if isinstance(exc, KeyboardInterrupt):
+        raise KeyboardInterrupt(message) from exc
+    print(message, file=sys.stderr)
+    raise exc

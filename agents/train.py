@@ -10,7 +10,6 @@ counter of the latest model to the run's ``n_timesteps``.
 from __future__ import annotations
 
 import dataclasses
-import sys
 from importlib import metadata
 from pathlib import Path
 
@@ -42,10 +41,14 @@ from rn_gym.agents.run_folder import (
     saved_timesteps,
     write_record,
 )
+from rn_gym.agents.signals import stopped
 from rn_gym.progress import progress_bar
 
 EVAL_SEED_OFFSET = 10_000  # the evaluation env's seeds stay clear of the training envs'
 INIT_ENV_STEPS = "init_env_steps"  # config.yaml: env steps the --init source had spent
+TRAINED_TIMESTEPS = "trained_timesteps"
+"""config.yaml: the steps the final model trained, beside the ``n_timesteps`` asked for (PPO
+ends on whole rollouts: ``n_steps * n_envs`` may carry it past)."""
 
 
 class ProgressBar(BaseCallback):
@@ -214,15 +217,15 @@ def _learn(model: BaseAlgorithm, run_dir: Path, config: TrainConfig, seed: int) 
                 reset_num_timesteps=segment == 0,
                 callback=_callbacks(run_dir, config, eval_env, curve_env, model.verbose),
             )
-        except BaseException:
+        except BaseException as exc:
             path = _save(model, run_dir, "interrupted")
-            print(
+            stopped(
+                exc,
                 f"training stopped at {model.num_timesteps} steps: the model so far is in {path}; "
                 f"go on with rn-gym train --resume {run_dir}",
-                file=sys.stderr,
             )
-            raise
         _save(model, run_dir, "final")
+        write_record(run_dir, {**read_record(run_dir), TRAINED_TIMESTEPS: model.num_timesteps})
     finally:
         env.close()
         eval_env.close()

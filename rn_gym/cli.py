@@ -1,10 +1,11 @@
 """The `rn-gym` command: analyze, reproduce, model-error, ptp-study, train, evaluate, demos, enjoy, render,
 curves, benchmark, bench.
 
-A user's mistake (a bad value, a misspelt hyperparameter, a missing run folder, a model or a
-controller of another env) ends the command with one line ``rn-gym <command>: error: <message>``
-on stderr and exit status 2, before anything is written: the library raises it as a
-``ValueError`` naming the problem. An interrupted command exits with 130.
+A user's mistake ends the command with one line ``rn-gym <command>: error: <message>`` on stderr
+and exit status 2, before anything is written: a bad flag value where argparse reads it (each
+flag's kind is in :mod:`rn_gym.flags`), a misspelt name, a missing run folder, a model or a
+controller of another env where the library refuses it, as a ``ValueError`` naming the problem.
+A Ctrl-C, at any moment, exits with 130 and one line.
 """
 
 from __future__ import annotations
@@ -14,10 +15,20 @@ import shlex
 import sys
 from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, NoReturn
 
-from rn_gym import ENV_IDS, __version__
+from rn_gym import ENV_IDS, __version__, flags
 from rn_gym.evaluation.episodes import EVALUATION_SEED
+from rn_gym.files import whole_file, write_text_whole
+from rn_gym.validation import UsageError
+
+DESCRIPTION = """\
+Free-floating space robots: the paper's analyses, Gymnasium envs, analytic controllers and
+Stable-Baselines3 agents. A mistyped flag or name is refused in one line (exit status 2) before
+anything is written; a Ctrl-C exits with status 130."""
+
+EVALUATE_OUT = flags.OutputPath((".json",), or_folder=True)
+"""``evaluate --out``: the summary's JSON file, or with ``--policy`` the output folder."""
 
 
 def _analyze(args: argparse.Namespace) -> None:
@@ -72,9 +83,8 @@ def _model_error(args: argparse.Namespace) -> None:
         rows = model_error_study(args.model_error, 20 if args.episodes is None else args.episodes, args.seed or 0)
         table, name = markdown_table(rows), "model_error"
     print(table)
-    args.out.mkdir(parents=True, exist_ok=True)
-    (args.out / f"{name}.json").write_text(json.dumps(rows, indent=2))
-    (args.out / f"{name}.md").write_text(table + "\n")
+    write_text_whole(args.out / f"{name}.json", json.dumps(rows, indent=2))
+    write_text_whole(args.out / f"{name}.md", table + "\n")
     print(f"wrote {args.out / f'{name}.json'} and {args.out / f'{name}.md'}")
 
 
@@ -151,6 +161,9 @@ def _evaluate(args: argparse.Namespace) -> None:
     from rn_gym.agents.config import parse_env_kwargs
     from rn_gym.agents.evaluate import evaluate_policy_on
 
+    if args.out is not None and EVALUATE_OUT.is_file(args.out) == (args.policy is not None):
+        needed = "an output folder with --policy" if args.policy is not None else "a .json file"
+        raise UsageError(f"--out must be {needed}, got {args.out}")
     if args.policy is not None:
         _evaluate_side_by_side(args, parse_env_kwargs(args.env_kwargs))
         return
@@ -168,8 +181,7 @@ def _evaluate(args: argparse.Namespace) -> None:
     }
     print(json.dumps(summary, indent=2))
     if args.out is not None:
-        args.out.parent.mkdir(parents=True, exist_ok=True)
-        args.out.write_text(json.dumps(summary, indent=2))
+        write_text_whole(args.out, json.dumps(summary, indent=2))
         print(f"wrote {args.out}")
 
 
@@ -237,13 +249,13 @@ def _render(args: argparse.Namespace) -> None:
     with FreeFloatingSimulator() as sim:
         sim.reset(q)
         image = sim.render(args.width, args.height, camera=args.camera)
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    plt.imsave(args.out, image)
+    with whole_file(args.out) as partial:
+        plt.imsave(partial, image)
     print(f"wrote {args.out}")
 
 
 def _curves(args: argparse.Namespace) -> None:
-    from rn_gym.agents.curves import write_curves
+    from rn_gym.agents.curves import seeds_phrase, write_curves
 
     curves = write_curves(args.runs, args.out)
     for env_id, methods in curves.items():
@@ -251,7 +263,7 @@ def _curves(args: argparse.Namespace) -> None:
             reached = curve["env_steps_to_reach"]
             reach = "never reached" if reached is None else f"reached at {reached:.0f} env steps"
             print(
-                f"{env_id} {method}: {len(curve['seeds'])} seeds, 80% success {reach}, final success "
+                f"{env_id} {method}: {seeds_phrase(len(curve['seeds']))}, 80% success {reach}, final success "
                 f"{curve['success_rate']['mean'][-1]:.0%} at {curve['env_steps'][-1]:.0f} env steps"
             )
     print(f"wrote {args.out / 'curves.json'} and the figures beside it")
@@ -259,6 +271,11 @@ def _curves(args: argparse.Namespace) -> None:
 
 def _benchmark(args: argparse.Namespace) -> int:
     """Run a grid (unless ``--aggregate-only``), then write its aggregates; exit 1 when a run failed."""
+    if args.address is not None and not (args.list or args.aggregate_only):
+        from rn_gym.agents.ray_cluster import check_address, connect
+
+        check_address(args.address)  # in seconds, before the grid's imports (torch) take theirs
+        connect(args.address, 1)
     from rn_gym.agents.benchmark import benchmark, list_runs
 
     if args.list:
@@ -319,6 +336,14 @@ class _ConfigFlag(argparse.Action):
         namespace.config_flags = [*namespace.config_flags, option_string]
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse's parser with its refusals in one line, ``rn-gym <command>: error: ...`` (its own
+    print the usage first); every subcommand's parser is one too."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: error: {' '.join(message.split())} (see {self.prog} --help)\n")
+
+
 _Subparsers = Any  # argparse's _SubParsersAction, private in the standard library
 
 
@@ -333,13 +358,27 @@ def _command(
     return parser
 
 
+def _add_episodes(parser: argparse.ArgumentParser, episodes: int, seed: int, note: str = "") -> None:
+    """The flags of a command that runs episodes: how many, the seed of the first (the next ones
+    +1 each), the env's arguments; ``note`` says where they apply."""
+    parser.add_argument("--episodes", type=flags.EPISODES, default=episodes, help=f"number of episodes {note}")
+    parser.add_argument("--seed", type=flags.SEED, default=seed, help=f"seed of the first episode, then +1 each {note}")
+    parser.add_argument(
+        "--env-kwargs",
+        type=flags.NAME,
+        default=None,
+        metavar="YAML",
+        help=f"env arguments as a YAML mapping ('{{model_error: 0.1}}') {note}",
+    )
+
+
 def _add_studies(sub: _Subparsers) -> None:
     analyze = _command(sub, "analyze", "reaction analysis of the paper's Figs. 3 and 4", _analyze)
-    analyze.add_argument("--out", type=Path, default=Path("out/analysis"), help="output folder")
+    analyze.add_argument("--out", type=flags.FOLDER, default="out/analysis", help="output folder")
     reproduce = _command(sub, "reproduce", "run the paper's three scenarios and redraw its figures", _reproduce)
-    reproduce.add_argument("--out", type=Path, default=Path("out/reproduce"), help="output folder")
+    reproduce.add_argument("--out", type=flags.FOLDER, default="out/reproduce", help="output folder")
     error = _command(sub, "model-error", "analytic controllers on a perturbed robot (envs' model_error)", _model_error)
-    error.add_argument("--model-error", type=float, default=0.2, help="relative size of the perturbation")
+    error.add_argument("--model-error", type=flags.FRACTION, default=0.2, help="relative size of the perturbation")
     error.add_argument(
         "--compare",
         action="store_true",
@@ -348,17 +387,17 @@ def _add_studies(sub: _Subparsers) -> None:
     )
     error.add_argument(
         "--episodes",
-        type=int,
+        type=flags.EPISODES,
         default=None,
         help="perturbed robots per policy (None: 20 on the paper's case, 50 with --compare)",
     )
     error.add_argument(
         "--seed",
-        type=int,
+        type=flags.SEED,
         default=None,
         help=f"seed of the first perturbed robot (None: 0, {EVALUATION_SEED} with --compare)",
     )
-    error.add_argument("--out", type=Path, default=Path("out/model_error"), help="output folder")
+    error.add_argument("--out", type=flags.FOLDER, default="out/model_error", help="output folder")
     study = _command(
         sub,
         "ptp-study",
@@ -372,14 +411,18 @@ def _add_studies(sub: _Subparsers) -> None:
         help="episodes: every PTP controller scored on the episodes; limits: the paper's case at other margins "
         "and durations; plans: plan the episodes into the cache only (an imitation run's episode_pool)",
     )
-    study.add_argument("--episodes", type=int, default=50, help="episodes (episodes, plans)")
-    study.add_argument("--seed", type=int, default=EVALUATION_SEED, help="seed of the first episode (episodes, plans)")
-    study.add_argument("--env-kwargs", default=None, metavar="YAML", help="PTP env arguments (episodes, plans)")
+    _add_episodes(study, 50, EVALUATION_SEED, "(episodes, plans)")
     study.add_argument(
-        "--options", default=None, metavar="YAML", help="optimized_ptp's options, as an expert is given them (plans)"
+        "--options",
+        type=flags.NAME,
+        default=None,
+        metavar="YAML",
+        help="optimized_ptp's options, as an expert is given them (plans)",
     )
-    study.add_argument("--jobs", type=int, default=1, help="processes planning at once, one core each")
-    study.add_argument("--out", type=Path, default=Path("out/ptp_study"), help="output folder (a subfolder per study)")
+    study.add_argument("--jobs", type=flags.PROCESSES, default=1, help="processes planning at once, one core each")
+    study.add_argument(
+        "--out", type=flags.FOLDER, default="out/ptp_study", help="output folder (a subfolder per study)"
+    )
 
 
 def _add_train(sub: _Subparsers) -> None:
@@ -402,10 +445,10 @@ def _add_train(sub: _Subparsers) -> None:
     train.add_argument(
         "--env", choices=ENV_IDS, default="rn_gym/Deploy-v1", action=_ConfigFlag, help="the env to train on"
     )
-    train.add_argument("--seed", type=int, default=0, action=_ConfigFlag, help="seed of the run")
+    train.add_argument("--seed", type=flags.SEED, default=0, action=_ConfigFlag, help="seed of the run")
     train.add_argument(
         "--timesteps",
-        type=int,
+        type=flags.TIMESTEPS,
         default=None,
         help="total timesteps, overriding n_timesteps of configs/<algo>.yaml; with --resume, "
         "a raise of the run's total",
@@ -414,6 +457,7 @@ def _add_train(sub: _Subparsers) -> None:
         "-params",
         "--params",
         nargs="*",
+        type=flags.NAME,
         default=[],
         metavar="KEY:VALUE",
         action=_ConfigFlag,
@@ -421,19 +465,21 @@ def _add_train(sub: _Subparsers) -> None:
     )
     train.add_argument(
         "--resume",
-        type=Path,
+        type=flags.RUN_FOLDER,
         default=None,
         metavar="RUN",
         help="go on with this run folder from its latest model, with its own configuration",
     )
     train.add_argument(
         "--expert",
+        type=flags.NAME,
         default=None,
         action=_ConfigFlag,
         help="with an imitation method: the analytic controller to imitate; None: the env task's expert",
     )
     train.add_argument(
         "--dataset",
+        type=flags.NAME,
         default=None,
         action=_ConfigFlag,
         help="with an imitation method: expert-labelled episodes to start from (a Minari dataset id "
@@ -441,6 +487,7 @@ def _add_train(sub: _Subparsers) -> None:
     )
     train.add_argument(
         "--config",
+        type=flags.NAME,
         default=None,
         metavar="NAME",
         action=_ConfigFlag,
@@ -449,6 +496,7 @@ def _add_train(sub: _Subparsers) -> None:
     )
     train.add_argument(
         "--init",
+        type=flags.NAME,
         default=None,
         metavar="RUN",
         action=_ConfigFlag,
@@ -457,13 +505,14 @@ def _add_train(sub: _Subparsers) -> None:
     )
     train.add_argument(
         "--demos",
+        type=flags.NAME,
         default=None,
         metavar="DATASET_ID",
         action=_ConfigFlag,
         help="with sac or td3: preload the replay buffer with this Minari dataset of rn-gym demos",
     )
-    train.add_argument("--runs", type=Path, default=Path("runs"), help="folder that receives new run folders")
-    train.add_argument("--verbose", type=int, default=0, help="Stable-Baselines3 verbosity: 0, 1 or 2")
+    train.add_argument("--runs", type=flags.FOLDER, default="runs", help="folder that receives new run folders")
+    train.add_argument("--verbose", type=flags.VERBOSITY, default=0, help="Stable-Baselines3 verbosity: 0, 1 or 2")
 
 
 def _add_evaluate(sub: _Subparsers) -> None:
@@ -471,12 +520,14 @@ def _add_evaluate(sub: _Subparsers) -> None:
     policy = evaluate.add_mutually_exclusive_group(required=True)
     policy.add_argument(
         "--model",
+        type=flags.NAME,
         help="a run folder (its best model, else its latest), a model .zip in one, or a shipped agent "
         "pretrained:<name> (inspect, deploy, ptp, ...)",
     )
-    policy.add_argument("--controller", help="an analytic controller of rn_gym.baselines.CONTROLLERS")
+    policy.add_argument("--controller", type=flags.NAME, help="an analytic controller of rn_gym.baselines.CONTROLLERS")
     policy.add_argument(
         "--policy",
+        type=flags.NAME,
         action="append",
         metavar="SPEC",
         help="repeatable: policies scored side by side on the same episodes, with 95%% bootstrap intervals "
@@ -488,20 +539,13 @@ def _add_evaluate(sub: _Subparsers) -> None:
         default=None,
         help="the env (needed with --controller; with --model the run's env by default)",
     )
-    evaluate.add_argument(
-        "--env-kwargs",
-        default=None,
-        metavar="YAML",
-        help="env arguments as a YAML mapping ('{model_error: 0.1}'), replacing a run's own of the same name",
-    )
-    evaluate.add_argument("--episodes", type=int, default=20, help="number of episodes")
-    evaluate.add_argument("--seed", type=int, default=EVALUATION_SEED, help="seed of the first episode")
+    _add_episodes(evaluate, 20, EVALUATION_SEED, "(with --model replacing the run's own of the same name)")
     evaluate.add_argument(
         "--scenario", choices=["random", "paper"], default="random", help="random start states, or the paper's case"
     )
     evaluate.add_argument(
         "--out",
-        type=Path,
+        type=EVALUATE_OUT,
         default=None,
         help="also write the summary to this JSON file; with --policy, the output folder (None: out/evaluate)",
     )
@@ -512,15 +556,16 @@ def _add_demos(sub: _Subparsers) -> None:
         sub, "demos", "write a Minari dataset of an analytic controller's episodes (needs the demos extra)", _demos
     )
     demos.add_argument("--env", choices=ENV_IDS, required=True, help="the env")
-    demos.add_argument("--controller", default=None, help="the analytic controller; None: the env task's expert")
-    demos.add_argument("--episodes", type=int, default=50, help="number of episodes")
-    demos.add_argument("--seed", type=int, default=0, help="reset seed of the first episode (then +1 each)")
-    demos.add_argument("--env-kwargs", default=None, metavar="YAML", help="env arguments as a YAML mapping")
     demos.add_argument(
-        "--noise", type=float, default=0.0, help="standard deviation of Gaussian noise on the executed actions"
+        "--controller", type=flags.NAME, default=None, help="the analytic controller; None: the env task's expert"
+    )
+    _add_episodes(demos, 50, 0)
+    demos.add_argument(
+        "--noise", type=flags.FRACTION, default=0.0, help="standard deviation of Gaussian noise on the executed actions"
     )
     demos.add_argument(
         "--dataset-id",
+        type=flags.NAME,
         default=None,
         help="rn_gym/<task>/<name>-v<N>; None: rn_gym/<task>/<controller>[-noise<sigma>]-v0",
     )
@@ -531,57 +576,68 @@ def _add_enjoy(sub: _Subparsers) -> None:
     enjoy.add_argument("--env", choices=ENV_IDS, required=True, help="the env")
     enjoy.add_argument(
         "--policy",
+        type=flags.NAME,
         required=True,
         help="controller:<name>, zero, random, pretrained:<name>, a run folder or a model zip",
     )
     enjoy.add_argument(
-        "--video", type=Path, required=True, help="output file, .gif or .mp4 (MP4 needs the video extra)"
+        "--video", type=flags.VIDEO_FILE, required=True, help="output file, .gif or .mp4 (MP4 needs the video extra)"
     )
-    enjoy.add_argument("--episodes", type=int, default=1, help="number of episodes")
-    enjoy.add_argument("--seed", type=int, default=EVALUATION_SEED, help="seed of the first episode")
+    _add_episodes(enjoy, 1, EVALUATION_SEED)
     enjoy.add_argument("--camera", choices=["external", "hand", "both"], default="external", help="the camera")
-    enjoy.add_argument("--env-kwargs", default=None, metavar="YAML", help="env arguments as a YAML mapping")
-    enjoy.add_argument("--frame-skip", type=int, default=2, help="keep every k-th frame (the last always)")
-    enjoy.add_argument("--width", type=int, default=320, help="picture width (pixels)")
-    enjoy.add_argument("--height", type=int, default=240, help="picture height (pixels)")
+    enjoy.add_argument("--frame-skip", type=flags.FRAME_SKIP, default=2, help="keep every k-th frame (the last always)")
+    enjoy.add_argument("--width", type=flags.PIXELS, default=320, help="picture width (pixels)")
+    enjoy.add_argument("--height", type=flags.PIXELS, default=240, help="picture height (pixels)")
 
 
 def _add_tools(sub: _Subparsers) -> None:
     render = _command(sub, "render", "picture of the robot at a configuration (offscreen)", _render)
     render.add_argument(
         "--q-deg",
-        type=float,
+        type=flags.DEGREES,
         nargs=7,
         default=[90, -20, 180, 110, 0, 20, 0],
         help="joint angles in degrees (the default: the paper's inspection start)",
     )
     render.add_argument("--camera", choices=["external", "hand"], default="external", help="the camera")
-    render.add_argument("--width", type=int, default=640, help="image width (pixels)")
-    render.add_argument("--height", type=int, default=480, help="image height (pixels)")
-    render.add_argument("--out", type=Path, default=Path("out/robot.png"), help="output image")
+    render.add_argument("--width", type=flags.PIXELS, default=640, help="image width (pixels)")
+    render.add_argument("--height", type=flags.PIXELS, default=480, help="image height (pixels)")
+    render.add_argument(
+        "--out", type=flags.IMAGE_FILE, default="out/robot.png", help="output image (.png, .jpg, .pdf, .svg)"
+    )
     curves = _command(sub, "curves", "learning curves of run folders, by method, over seeds", _curves)
-    curves.add_argument("runs", type=Path, nargs="+", help="run folders trained with -params curve_freq:<steps>")
-    curves.add_argument("--out", type=Path, default=Path("out/curves"), help="output folder")
+    curves.add_argument(
+        "runs", type=flags.RUN_FOLDER, nargs="+", help="run folders trained with -params curve_freq:<steps>"
+    )
+    curves.add_argument("--out", type=flags.FOLDER, default="out/curves", help="output folder")
     _add_benchmark(sub)
     bench = _command(sub, "bench", "micro-benchmarks (figures printed, nothing asserted)", _bench)
     bench.add_argument("what", choices=["model", "env"], help="model: per-call costs; env: env steps/s")
-    bench.add_argument("--seconds", type=float, default=3.0, help="time spent on each measurement")
+    bench.add_argument("--seconds", type=flags.SECONDS, default=3.0, help="time spent on each measurement")
 
 
 def _add_benchmark(sub: _Subparsers) -> None:
     benchmark = _command(
         sub, "benchmark", "a grid of envs x methods x seeds on Ray, trained, evaluated and aggregated", _benchmark
     )
-    benchmark.add_argument("config", help="the grid: a YAML file, or benchmark / benchmark-quick of configs/")
     benchmark.add_argument(
-        "--out", type=Path, default=None, help="summaries and results; None: runs/benchmark/<grid name>"
-    )
-    benchmark.add_argument("--runs", type=Path, default=None, help="run folders; None: <out>/runs")
-    benchmark.add_argument(
-        "--address", default=None, help="a Ray cluster (auto, host:6379 or ray://host:10001); None: a local Ray"
+        "config", type=flags.NAME, help="the grid: a YAML file, or benchmark / benchmark-quick of configs/"
     )
     benchmark.add_argument(
-        "--max-concurrent", type=int, default=None, help="runs at a time, one CPU each; None: this machine's CPUs"
+        "--out", type=flags.FOLDER, default=None, help="summaries and results; None: runs/benchmark/<grid name>"
+    )
+    benchmark.add_argument("--runs", type=flags.FOLDER, default=None, help="run folders; None: <out>/runs")
+    benchmark.add_argument(
+        "--address",
+        type=flags.NAME,
+        default=None,
+        help="a Ray cluster (auto, host:6379 or ray://host:10001); None: a local Ray",
+    )
+    benchmark.add_argument(
+        "--max-concurrent",
+        type=flags.PROCESSES,
+        default=None,
+        help="runs at a time, one CPU each; None: this machine's CPUs",
     )
     benchmark.add_argument(
         "--aggregate-only", action="store_true", help="run nothing: aggregate the summaries already in --out"
@@ -591,9 +647,7 @@ def _add_benchmark(sub: _Subparsers) -> None:
 
 def build_parser() -> argparse.ArgumentParser:
     """The parser of every subcommand."""
-    parser = argparse.ArgumentParser(
-        prog="rn-gym", description=__doc__, formatter_class=argparse.ArgumentDefaultsHelpFormatter
-    )
+    parser = _Parser(prog="rn-gym", description=DESCRIPTION, formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     parser.add_argument("--version", action="version", version=f"rn-gym {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
     _add_studies(sub)
@@ -605,19 +659,25 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _ignore(unraisable: Any) -> None:
+    """An error Python cannot raise (a finalizer's), left unsaid."""
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the command of ``argv`` (default: ``sys.argv[1:]``); returns the exit status."""
-    args = build_parser().parse_args(argv)
-    args.command_line = shlex.join(sys.argv if argv is None else ["rn-gym", *argv])
+    prog = "rn-gym"
     try:
-        status = args.func(args)
-    except KeyboardInterrupt:
-        print(f"rn-gym {args.command}: interrupted", file=sys.stderr)
+        args = build_parser().parse_args(argv)
+        prog = f"rn-gym {args.command}"
+        args.command_line = shlex.join(sys.argv if argv is None else ["rn-gym", *argv])
+        return args.func(args) or 0
+    except KeyboardInterrupt as exc:
+        sys.unraisablehook = _ignore  # the finalizers of objects the Ctrl-C cut short in their making
+        print(f"{prog}: interrupted{f': {exc}' if str(exc) else ''}", file=sys.stderr)
         return 130
     except ValueError as exc:
-        print(f"rn-gym {args.command}: error: {' '.join(str(exc).split())}", file=sys.stderr)
+        print(f"{prog}: error: {' '.join(str(exc).split())}", file=sys.stderr)
         return 2
-    return status or 0
 
 
 if __name__ == "__main__":

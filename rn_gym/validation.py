@@ -3,7 +3,22 @@ checked value or raises ``ValueError`` saying what was wrong."""
 
 from __future__ import annotations
 
+import difflib
+from collections.abc import Sequence
+
 import numpy as np
+
+
+class UsageError(ValueError):
+    """A user's mistake (a bad value, a misspelt name), refused before any work: the command line
+    reports it in one line, where a ``ValueError`` of a bug keeps its traceback."""
+
+
+def unknown_name(what: str, name: str, known: Sequence[str], owner: str) -> UsageError:
+    """The refusal of ``name``, not one of ``known``: the closest names suggested, else the list."""
+    close = difflib.get_close_matches(name, known, n=3)
+    hint = f"did you mean {' or '.join(close)}?" if close else f"{owner} takes {list(known)}"
+    return UsageError(f"unknown {what} {name!r} for {owner}; {hint}")
 
 
 def check_vector(x: object, n: int, name: str) -> np.ndarray:

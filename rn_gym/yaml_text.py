@@ -10,6 +10,8 @@ from typing import Any
 
 import yaml
 
+from rn_gym.validation import UsageError
+
 
 class _Loader(yaml.SafeLoader):
     """The safe loader, plus YAML 1.2's floats with an exponent and no dot."""
@@ -27,8 +29,11 @@ def load_yaml(text: str) -> Any:
 
 
 def parse_yaml(text: str, what: str) -> Any:
-    """:func:`load_yaml` of ``text``, a syntax error as a one-line ``ValueError`` naming ``what``."""
+    """:func:`load_yaml` of ``text``, a syntax error as a one-line ``UsageError`` naming ``what``
+    and, where PyYAML found it, the line and column."""
     try:
         return load_yaml(text)
     except yaml.YAMLError as exc:
-        raise ValueError(f"{what} is not valid YAML: {getattr(exc, 'problem', None) or exc}") from exc
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+        raise UsageError(f"{what} is not valid YAML{where}: {getattr(exc, 'problem', None) or exc}") from exc

@@ -133,7 +133,7 @@ def test_a_second_ctrl_c_while_the_interrupted_model_is_saved_does_not_cut_it(
         train(load_config("ppo", "rn_gym/Deploy-v1", TINY), seed=0, root=tmp_path)
     (run_dir,) = tmp_path.iterdir()
     assert saved_timesteps(run_dir / "interrupted_model.zip") >= 64
-    assert not list(run_dir.glob("*.partial"))
+    assert not list(run_dir.glob("*.partial*"))
 
 
 def test_a_file_written_whole_keeps_the_old_one_when_writing_fails(tmp_path: Path) -> None:

@@ -15,6 +15,7 @@ from pathlib import Path
 import pytest
 
 from rn_gym.agents import benchmark as benchmark_module
+from rn_gym.agents import ray_cluster
 from rn_gym.agents import train as train_module
 from rn_gym.agents.benchmark import benchmark, summary_path
 from rn_gym.agents.benchmark_grid import load_grid
@@ -22,7 +23,7 @@ from rn_gym.agents.benchmark_run import CPU_SPENT, execute_run
 from rn_gym.agents.run_folder import latest_model, saved_timesteps
 from rn_gym.cli import main
 from tests.test_benchmark_grid import TINY_PPO, write_grid
-from tests.test_cli import assert_refused, run_cli
+from tests.test_cli import assert_refused
 
 TWO_RUNS = {
     "evaluation": {"episodes": 2},
@@ -56,7 +57,7 @@ def test_a_two_run_grid_runs_on_local_ray_and_a_second_invocation_runs_nothing(
     def no_ray(*args: object) -> None:
         raise AssertionError("a finished grid started Ray")
 
-    monkeypatch.setattr(benchmark_module, "_connect", no_ray)
+    monkeypatch.setattr(ray_cluster, "connect", no_ray)
     again, _ = benchmark(config, out, max_concurrent=2)
     assert again.finished == [] and again.skipped == 2
 
@@ -127,15 +128,19 @@ def _closed_port() -> int:
         return int(sock.getsockname()[1])
 
 
-@pytest.mark.parametrize("address", [f"127.0.0.1:{_closed_port()}", "ray://192.0.2.1:10001"])
-def test_an_unreachable_address_fails_within_30_s_touching_nothing(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str], address: str
+@pytest.mark.parametrize("address", [f"127.0.0.1:{_closed_port()}", "ray://192.0.2.1:10001", "10.255.255.1:6379"])
+def test_an_unreachable_address_fails_within_10_s_in_one_line_touching_nothing(
+    tmp_path: Path, capfd: pytest.CaptureFixture[str], address: str
 ) -> None:
+    """Refused by the check of the address, or where something answers that is no Ray cluster
+    (a proxy), by the connection's deadline; Ray's own log of its tries (on file descriptor 2,
+    hence ``capfd``) kept off the terminal."""
+    pytest.importorskip("ray")
     config, out = write_grid(tmp_path, TWO_RUNS), tmp_path / "out"
     start = time.monotonic()
-    code, err = run_cli(["benchmark", config, "--out", str(out), "--address", address], capsys)
-    assert time.monotonic() - start < 30.0
-    assert_refused(code, err, f"cannot reach a Ray cluster at {address}")
+    code = main(["benchmark", config, "--out", str(out), "--address", address])
+    assert time.monotonic() - start < 10.0
+    assert_refused(code, capfd.readouterr().err, address)
     assert not out.exists()
 
 

@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -131,6 +132,8 @@ def test_every_flag_of_every_subcommand_has_help_and_shows_its_default() -> None
             if not isinstance(action, argparse._HelpAction):
                 assert action.help, f"{name} {action.option_strings or action.dest} has no help"
     assert "(default: ppo)" in commands.choices["train"].format_help()
+    for text in [parser.format_help(), *(sub.format_help() for sub in commands.choices.values())]:
+        assert "``" not in text and not re.search(r":(func|class|mod|data|meth):", text), text  # plain text
 
 
 def test_commands_that_do_not_train_import_no_torch() -> None:
@@ -143,15 +146,22 @@ def test_commands_that_do_not_train_import_no_torch() -> None:
 
 
 MISTAKES = [
-    ("zero timesteps", ["train", "--timesteps", "0"], "n_timesteps"),
-    ("negative timesteps", ["train", "--timesteps", "-5"], "n_timesteps"),
+    ("zero timesteps", ["train", "--timesteps", "0"], "--timesteps"),
+    ("negative timesteps", ["train", "--timesteps", "-5"], "--timesteps"),
     ("misspelt hyperparameter", ["train", "-params", "learning_rat:0.001"], "learning_rate"),
     ("hyperparameter set by the trainer", ["train", "-params", "seed:3"], "--seed"),
     ("value the algorithm refuses", ["train", "-params", "learning_rate:fast"], "learning rate"),
     ("override without colon", ["train", "-params", "n_steps=64"], "key:value"),
     ("override not YAML", ["train", "-params", "policy_kwargs:{net_arch: [8"], "YAML"),
     ("env kwarg of the wrong type", ["train", "-params", "env_kwargs:{control_hz: fast}"], "control_hz"),
-    ("unknown env kwarg", ["train", "-params", "env_kwargs:{contrl_hz: 10}"], "contrl_hz"),
+    ("unknown env kwarg", ["train", "-params", "env_kwargs:{contrl_hz: 10}"], "did you mean control_hz"),
+    (
+        "misspelt --env-kwargs",
+        ["evaluate", "--controller", "rns_deploy", "--env", "rn_gym/Deploy-v1", "--env-kwargs", "{model_eror: 0.1}"],
+        "did you mean model_error",
+    ),
+    ("--env-kwargs not YAML", ["evaluate", "--model", "{run}", "--env-kwargs", "{a: [1"], "line 1, column"),
+    ("a file that is not a model", ["evaluate", "--model", "{run}/config.yaml"], "config.yaml is neither"),
     ("env_kwargs not a mapping", ["train", "-params", "env_kwargs:[1,2]"], "mapping"),
     ("fewer steps than learning_starts", ["train", "--algo", "sac", "--timesteps", "100"], "learning_starts"),
     ("unknown algorithm", ["train", "--algo", "a2c"], "a2c"),
@@ -173,7 +183,7 @@ MISTAKES = [
     (
         "no episodes",
         ["evaluate", "--controller", "rns_deploy", "--env", "rn_gym/Deploy-v1", "--episodes", "0"],
-        "n_episodes",
+        "--episodes",
     ),
     ("resume with a config flag", ["train", "--resume", "{run}", "--algo", "sac"], "--algo"),
     ("resume of a finished run", ["train", "--resume", "{run}"], "256 of its 256"),
@@ -226,7 +236,8 @@ def test_an_interrupted_run_resumes_to_its_total_and_keeps_everything(
 
     assert main(["train", "--resume", str(run)]) == 0
     assert 256 <= saved_timesteps(run / "final_model.zip") < 256 + PPO_ROLLOUT
-    assert (run / "config.yaml").read_text() == config
+    trained = saved_timesteps(run / "final_model.zip")
+    assert (run / "config.yaml").read_text() == f"{config}trained_timesteps: {trained}\n"
     timesteps = list(np.load(run / "evaluations.npz")["timesteps"])
     assert timesteps[0] == 128 < 192 < timesteps[-1] and len(timesteps) == 2
     assert len(list((run / "monitor").glob("*.monitor.csv"))) == 2

@@ -9,7 +9,9 @@ import numpy as np
 import pytest
 from PIL import Image
 
+from rn_gym.agents import enjoy
 from rn_gym.agents.enjoy import record_video
+from rn_gym.envs.task import ATTITUDE_TOLERANCE_DEG
 from tests.test_cli import assert_refused, run_cli
 
 DEPLOY = "rn_gym/Deploy-v1"
@@ -53,9 +55,9 @@ def test_both_cameras_stand_side_by_side(tmp_path: Path) -> None:
 @pytest.mark.parametrize(
     ("argv", "message"),
     [
-        (["--video", "{tmp}/a.avi"], "must end in .gif or .mp4"),
+        (["--video", "{tmp}/a.avi"], "must end in one of .gif, .mp4"),
         (["--video", "{tmp}/a.gif", "--policy", "controller:three_phase"], "three_phase"),
-        (["--video", "{tmp}/a.gif", "--frame-skip", "0"], "frame_skip must be a positive integer"),
+        (["--video", "{tmp}/a.gif", "--frame-skip", "0"], "argument --frame-skip: must be an integer from 1"),
     ],
 )
 def test_bad_requests_are_refused_in_one_line(
@@ -72,3 +74,25 @@ def test_bad_requests_are_refused_in_one_line(
 def test_mp4_without_ffmpeg_says_what_to_install(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     code, err = run_cli(["enjoy", "--env", DEPLOY, "--policy", "zero", "--video", str(tmp_path / "a.mp4")], capsys)
     assert code == 2 and "imageio-ffmpeg" in err
+
+
+RED = np.array([200, 0, 0])
+
+
+@pytest.mark.parametrize(("peak", "red"), [(ATTITUDE_TOLERANCE_DEG / 2, False), (ATTITUDE_TOLERANCE_DEG * 2, True)])
+def test_the_deviation_history_is_red_only_once_beyond_the_tolerance(peak: float, red: bool) -> None:
+    panel = enjoy._panel(200, 1.0, [1e-5, peak, 1e-5], [1.0, 0.5, 0.2], "tool_distance_gain_m")
+    assert np.all(panel == RED, axis=-1).any() == red
+
+
+def test_a_video_cut_short_leaves_no_file(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    import imageio.v2 as imageio
+
+    def cut_short(path: Path, *args: object, **kwargs: object) -> None:
+        Path(path).write_bytes(b"GIF89a")  # a part of a file, then a Ctrl-C
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(imageio, "mimsave", cut_short)
+    with pytest.raises(KeyboardInterrupt):
+        record_video(DEPLOY, "zero", tmp_path / "cut.gif", env_kwargs=SHORT, size=(40, 30))
+    assert list(tmp_path.iterdir()) == []

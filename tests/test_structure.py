@@ -24,7 +24,7 @@ ROOT = Path(__file__).resolve().parents[1]
 PACKAGE_DIRS = {"rn_gym": ROOT / "rn_gym", "rn_gym.baselines": ROOT / "baselines", "rn_gym.agents": ROOT / "agents"}
 
 LAYERS: tuple[tuple[str, ...], ...] = (
-    ("rn_gym.validation", "rn_gym.progress", "rn_gym.yaml_text"),
+    ("rn_gym.validation", "rn_gym.progress", "rn_gym.yaml_text", "rn_gym.files", "rn_gym.flags"),
     ("rn_gym.physics", "rn_gym"),  # the package's __init__ exports physics names and registers the envs
     ("rn_gym.control",),
     ("rn_gym.baselines",),

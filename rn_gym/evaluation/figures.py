@@ -5,13 +5,17 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from rn_gym.files import whole_file
+
 
 def save_figures(figures: dict[Any, Path], dpi: int) -> list[Path]:
-    """Lay out, write and close each figure at its path; returns the paths."""
+    """Lay out, write (each file whole or not at all) and close each figure at its path; returns
+    the paths."""
     import matplotlib.pyplot as plt
 
     for fig, path in figures.items():
         fig.tight_layout()
-        fig.savefig(path, dpi=dpi)
+        with whole_file(path) as partial:
+            fig.savefig(partial, dpi=dpi)
         plt.close(fig)
     return list(figures.values())

@@ -1,0 +1,29 @@
+"""Output files written whole or not at all: a reader, or a command run again after a crash or a
+Ctrl-C, finds the old file or none, never part of one."""
+
+from __future__ import annotations
+
+import contextlib
+import os
+from collections.abc import Iterator
+from pathlib import Path
+
+
+@contextlib.contextmanager
+def whole_file(path: Path) -> Iterator[Path]:
+    """A path beside ``path`` (of the same type, for writers that go by it) to write its content
+    to: it becomes ``path`` by a rename when the block ends, and is removed if the block raises
+    (a Ctrl-C included). ``path``'s folder is made if missing."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    partial = path.with_name(f"{path.stem}.partial{path.suffix}")
+    try:
+        yield partial
+        os.replace(partial, path)
+    finally:
+        partial.unlink(missing_ok=True)
+
+
+def write_text_whole(path: Path, text: str) -> None:
+    """``path.write_text(text)``, whole or not at all."""
+    with whole_file(path) as partial:
+        partial.write_text(text)
