@@ -109,6 +109,7 @@ def plot(curves: dict[str, dict[str, Any]], env_id: str, path: Path) -> None:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.ticker import FixedLocator
 
     from rn_gym.evaluation.figures import save_figures
 
@@ -119,8 +120,12 @@ def plot(curves: dict[str, dict[str, Any]], env_id: str, path: Path) -> None:
             line = ax.plot(x, curve[metric]["mean"], label=f"{method}, {seeds_phrase(len(curve['seeds']))}")[0]
             ax.fill_between(x, curve[metric]["min"], curve[metric]["max"], color=line.get_color(), alpha=0.2)
             ax.set(xlabel="env steps (log beyond 1,000)", ylabel=label, yscale=scale)
-            ax.set_xscale("symlog", linthresh=1000)
-            ax.tick_params(axis="x", labelrotation=30, labelsize=8)  # symlog's labels overlap upright
+    end = max(curve["env_steps"][-1] for curve in curves.values())
+    decades = [10.0**k for k in range(3, int(np.log10(max(end, 1))) + 1)]
+    for ax in axes:
+        ax.set_xscale("symlog", linthresh=1000)
+        ax.set_xlim(0, end)
+        ax.xaxis.set_major_locator(FixedLocator([0, *(decades or [end])]))  # symlog's own overlap below 1,000
     axes[0].legend(fontsize=7)
     fig.suptitle(f"{env_id}: mean over seeds, band from the worst to the best seed")
     save_figures({fig: path}, dpi=110)

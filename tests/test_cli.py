@@ -23,6 +23,7 @@ from rn_gym.agents import train as train_module
 from rn_gym.agents.run_folder import saved_timesteps
 from rn_gym.cli import build_parser, main
 from rn_gym.evaluation.episodes import evaluate
+from rn_gym.progress import progress_bar
 
 PPO_TINY = [
     "-params",
@@ -277,3 +278,15 @@ def test_bench_peers_are_found_without_importing_them(
     found = {"panda_gym": installed, "mujoco": installed}
     monkeypatch.setattr(bench.importlib.util, "find_spec", lambda name: object() if found[name] else None)
     assert bench._peer_ids() == peers
+
+
+def test_progress_off_a_terminal_is_plain_lines(capsys: pytest.CaptureFixture[str]) -> None:
+    """Output captured is no terminal: each redraw is a line of its own (no carriage returns); with
+    the default delay, short work prints nothing."""
+    for _ in progress_bar(range(3), desc="work", delay=0, mininterval=0, miniters=1):
+        pass
+    lines = capsys.readouterr().err.splitlines()
+    assert "\r" not in "".join(lines) and lines[0].startswith("work:   0%") and "3/3" in lines[-1]
+    for _ in progress_bar(range(3), desc="short"):
+        pass
+    assert capsys.readouterr().err == ""

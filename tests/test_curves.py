@@ -31,8 +31,11 @@ def test_a_run_records_its_curve_on_the_validation_episodes(runs: list[Path]) ->
     assert all(set(p) >= {"success_rate", "mean_peak_base_deviation_deg", "expert_queries"} for p in points)
 
 
-def test_curves_command_aggregates_seeds(runs: list[Path], tmp_path: Path) -> None:
+def test_curves_command_aggregates_seeds(runs: list[Path], tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["curves", runs[0].as_posix(), "--out", str(tmp_path / "one")]) == 0
+    assert "ppo (joint_velocity): 1 seed, " in capsys.readouterr().out
     assert main(["curves", *map(str, runs), "--out", str(tmp_path)]) == 0
+    assert "ppo (joint_velocity): 2 seeds, " in capsys.readouterr().out
     curves = json.loads((tmp_path / "curves.json").read_text())
     (method,) = curves["rn_gym/Inspect-v1"]
     assert method == "ppo (joint_velocity)" and curves["rn_gym/Inspect-v1"][method]["seeds"] == [0, 1]
