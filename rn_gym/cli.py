@@ -659,6 +659,15 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _parse(argv: list[str] | None) -> argparse.Namespace | int:
+    """The parsed ``argv``, or the exit status where argparse ends the command (a refusal, 2;
+    ``--help`` and ``--version``, 0)."""
+    try:
+        return build_parser().parse_args(argv)
+    except SystemExit as exc:
+        return exc.code if isinstance(exc.code, int) else 0 if exc.code is None else 2
+
+
 def _ignore(unraisable: Any) -> None:
     """An error Python cannot raise (a finalizer's), left unsaid."""
 
@@ -667,7 +676,9 @@ def main(argv: list[str] | None = None) -> int:
     """Run the command of ``argv`` (default: ``sys.argv[1:]``); returns the exit status."""
     prog = "rn-gym"
     try:
-        args = build_parser().parse_args(argv)
+        args = _parse(argv)
+        if isinstance(args, int):
+            return args
         prog = f"rn-gym {args.command}"
         args.command_line = shlex.join(sys.argv if argv is None else ["rn-gym", *argv])
         return args.func(args) or 0

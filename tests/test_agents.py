@@ -177,8 +177,7 @@ def test_evaluate_command_scores_an_analytic_controller(tmp_path: Path) -> None:
 
 
 def test_evaluate_command_needs_exactly_one_policy() -> None:
-    with pytest.raises(SystemExit):
-        main(["evaluate", "--env", "rn_gym/Deploy-v1"])
+    assert main(["evaluate", "--env", "rn_gym/Deploy-v1"]) == 2
 
 
 def test_runs_started_in_the_same_second_get_their_own_folders(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:

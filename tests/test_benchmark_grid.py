@@ -134,7 +134,7 @@ def test_a_grid_is_a_file_or_the_bare_name_of_a_shipped_grid(
         (lambda g: g.update(seeds=0), "seeds of the grid must be a count >= 1"),
         (
             lambda g: g.update(env_kwargs={"no_such_argument": 3}, methods={"zero": {"policy": "zero"}}),
-            "cannot make rn_gym/Inspect-v1 with env_kwargs {'no_such_argument': 3}",
+            "unknown env argument 'no_such_argument' for rn_gym/Inspect-v1",
         ),
         (
             lambda g: g["methods"]["finetune"].update(seeds=[3]),
@@ -180,3 +180,13 @@ def test_a_bad_grid_is_refused_before_any_run(
     code, err = run_cli(["benchmark", write_grid(tmp_path, grid), "--out", str(out)], capsys)
     assert_refused(code, err, message)
     assert not out.exists()
+
+
+def test_a_grid_that_is_not_yaml_is_refused_with_its_line_and_column(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    grid = tmp_path / "grid.yaml"
+    grid.write_text("envs: [rn_gym/Deploy-v1]\nmethods:\n  zero: {policy: zero}\n   ppo: {algo: ppo}\nseeds: 1\n")
+    code, err = run_cli(["benchmark", str(grid), "--out", str(tmp_path / "out")], capsys)
+    assert_refused(code, err, f"{grid} is not valid YAML at line 4, column 4")
+    assert not (tmp_path / "out").exists()

@@ -104,9 +104,7 @@ def null_space_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 def test_version_is_the_package_version(capsys: pytest.CaptureFixture[str]) -> None:
-    with pytest.raises(SystemExit) as exit_info:
-        main(["--version"])
-    assert exit_info.value.code == 0
+    assert main(["--version"]) == 0
     assert capsys.readouterr().out.strip() == f"rn-gym {__version__}"
 
 

@@ -102,8 +102,8 @@ def test_bc_from_a_dataset_id_trains_a_run(minari_root: Path, tmp_path: Path) ->
         (["demos", "--env", DEPLOY, "--dataset-id", "rn_gym/ptp/x-v0"], "names task 'ptp'"),
         (["demos", "--env", DEPLOY, "--dataset-id", "deploy-v0"], "must read rn_gym/deploy/<name>-v<version>"),
         (["demos", "--env", DEPLOY, "--controller", "three_phase"], "three_phase"),
-        (["demos", "--env", DEPLOY, "--episodes", "0"], "episodes must be a positive integer"),
-        (["demos", "--env", DEPLOY, "--noise", "-1"], "noise must be"),
+        (["demos", "--env", DEPLOY, "--episodes", "0"], "argument --episodes: must be an integer from 1"),
+        (["demos", "--env", DEPLOY, "--noise", "-1"], "argument --noise: must be a number from 0"),
         (
             ["train", "--algo", "bc", "--env", DEPLOY, "--dataset", "rn_gym/deploy/none-v0"],
             "no dataset rn_gym/deploy/none-v0",

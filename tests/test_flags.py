@@ -128,10 +128,7 @@ def test_a_bad_flag_value_is_one_line_exit_2_and_nothing_written(
     monkeypatch.chdir(tmp_path)  # default output folders land here, where a write would show
     (tmp_path / FILE).write_text("mine\n")
     before = folder_state(tmp_path)
-    try:
-        code = main(argv)
-    except SystemExit as exc:
-        code = exc.code
+    code = main(argv)
     captured = capsys.readouterr()
     lines = captured.err.strip().splitlines()
     assert code == 2 and len(lines) == 1, captured.err
