@@ -35,6 +35,7 @@ import numpy as np
 
 from rn_gym.agents.benchmark_grid import Grid
 from rn_gym.envs import task_of
+from rn_gym.files import write_text_whole
 
 PRIMARY: dict[str, tuple[str, bool]] = {
     "inspect": ("success rate", True),
@@ -305,8 +306,8 @@ def write_results(results: Mapping[str, Any], out: Path) -> list[Path]:
     """``results.json``, ``results.md`` and ``figures/<env>.png`` in ``out``; the paths."""
     out.mkdir(parents=True, exist_ok=True)
     paths = [out / RESULTS, out / "results.md"]
-    paths[0].write_text(json.dumps(results, indent=1))
-    paths[1].write_text(results_table(results) + "\n")
+    write_text_whole(paths[0], json.dumps(results, indent=1))
+    write_text_whole(paths[1], results_table(results) + "\n")
     for env_id, env in results["envs"].items():
         if any("iqm" in row for row in env["methods"].values()):
             paths.append(out / "figures" / f"{env_id.split('/')[-1]}.png")

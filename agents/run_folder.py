@@ -3,7 +3,8 @@
 
 A run folder ``runs/<env>_<algo>_seed<seed>_<time>/`` holds:
 
-- ``config.yaml``: the resolved configuration, seed and package versions;
+- ``config.yaml``: the resolved configuration, seed and package versions, and once trained the
+  steps the final model took (``trained_timesteps``, beside the ``n_timesteps`` asked for);
 - ``command.txt``: the command line of each invocation (the first, then each resume), one a line;
 - ``monitor/``: SB3 Monitor CSVs of the first invocation, ``monitor/resume<k>/`` those of the
   k-th resume (Monitor overwrites its file, so each invocation writes its own);
@@ -40,7 +41,7 @@ from typing import TYPE_CHECKING, Any
 import yaml
 
 from rn_gym.agents.signals import handled
-from rn_gym.files import whole_file
+from rn_gym.files import whole_file, write_text_whole
 from rn_gym.yaml_text import load_yaml
 
 if TYPE_CHECKING:
@@ -128,7 +129,7 @@ def read_record(run_dir: Path) -> dict[str, Any]:
 
 def write_record(run_dir: Path, record: dict[str, Any]) -> None:
     """Write ``record`` as the ``config.yaml`` of ``run_dir``."""
-    (run_dir / CONFIG).write_text(yaml.safe_dump(record, sort_keys=False))
+    write_text_whole(run_dir / CONFIG, yaml.safe_dump(record, sort_keys=False))
 
 
 def append_command(run_dir: Path, command: str | None = None) -> None:

@@ -13,8 +13,6 @@ policies).
 
 from __future__ import annotations
 
-import csv
-import io
 import json
 from collections.abc import Sequence
 from pathlib import Path
@@ -25,7 +23,7 @@ import numpy as np
 from rn_gym.agents.config import make_env
 from rn_gym.agents.policy_spec import resolve_policy
 from rn_gym.evaluation.trajectory import METRICS, Trajectory, metrics_with_intervals, record_trajectory
-from rn_gym.files import write_text_whole
+from rn_gym.files import write_csv_whole, write_text_whole
 from rn_gym.progress import progress_bar
 from rn_gym.validation import check_integer
 
@@ -93,13 +91,10 @@ def write_side_by_side(results: dict[str, list[Trajectory]], out: Path, env_id: 
     """``metrics.json``, ``metrics.csv`` and the first episode's figure in ``out``; the metrics."""
     metrics = side_by_side_metrics(results)
     write_text_whole(out / "metrics.json", json.dumps(metrics, indent=2))
-    rows = io.StringIO(newline="")
-    writer = csv.writer(rows)
-    writer.writerow(["policy", "metric", "mean", "ci95_low", "ci95_high"])
-    for name, values in metrics.items():
-        for key, _ in METRICS:
-            writer.writerow([name, key, values[key]["mean"], *values[key]["ci95"]])
-    write_text_whole(out / "metrics.csv", rows.getvalue())
+    rows = [
+        [name, key, values[key]["mean"], *values[key]["ci95"]] for name, values in metrics.items() for key, _ in METRICS
+    ]
+    write_csv_whole(out / "metrics.csv", [["policy", "metric", "mean", "ci95_low", "ci95_high"], *rows])
     _plot_first_episode(results, out, env_id)
     return metrics
 

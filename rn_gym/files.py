@@ -4,9 +4,12 @@ Ctrl-C, finds the old file or none, never part of one."""
 from __future__ import annotations
 
 import contextlib
+import csv
+import io
 import os
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from pathlib import Path
+from typing import Any
 
 
 @contextlib.contextmanager
@@ -27,3 +30,10 @@ def write_text_whole(path: Path, text: str) -> None:
     """``path.write_text(text)``, whole or not at all."""
     with whole_file(path) as partial:
         partial.write_text(text)
+
+
+def write_csv_whole(path: Path, rows: Sequence[Sequence[Any]]) -> None:
+    """``rows``, the header first, as a CSV file, whole or not at all."""
+    text = io.StringIO(newline="")
+    csv.writer(text).writerows(rows)
+    write_text_whole(path, text.getvalue())

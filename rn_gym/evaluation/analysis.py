@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from rn_gym.evaluation.figures import save_figures
+from rn_gym.files import write_text_whole
 from rn_gym.physics.model import SpaceRobotModel
 
 N_DEPENDENT = 3  # eq. (5) needs at least 3 dependent joints to cancel a 3-D reaction
@@ -138,8 +139,8 @@ def run(out: Path) -> ReactionAnalysis:
     result = analyze(SpaceRobotModel.default())
     print(format_table(result))
     record = asdict(result) | {"translational_to_rotational": result.translational_to_rotational}
-    (out / "analysis.json").write_text(json.dumps(record, indent=2))
-    (out / "analysis.md").write_text(markdown_summary(result) + "\n")
+    write_text_whole(out / "analysis.json", json.dumps(record, indent=2))
+    write_text_whole(out / "analysis.md", markdown_summary(result) + "\n")
     for path in plot(result, out):
         print(f"wrote {path}")
     print(f"wrote {out / 'analysis.json'} and {out / 'analysis.md'}")

@@ -14,7 +14,6 @@ Both write a CSV of their rows, a JSON summary, a markdown table and a figure in
 
 from __future__ import annotations
 
-import csv
 import json
 import multiprocessing
 from collections.abc import Callable, Iterable, Sequence
@@ -31,6 +30,7 @@ from rn_gym.evaluation.figures import save_figures
 from rn_gym.evaluation.paper_bounds import OPTIMIZED_TO_THREE_PHASE_MAX
 from rn_gym.evaluation.scenario_runner import common_metrics, run_scenario
 from rn_gym.evaluation.trajectory import episode_metrics, record_trajectory
+from rn_gym.files import write_csv_whole, write_text_whole
 from rn_gym.physics.model import SpaceRobotModel
 from rn_gym.physics.simulator import FreeFloatingSimulator
 from rn_gym.policies import ControllerPolicy
@@ -334,14 +334,11 @@ def plot_limits(rows: Sequence[dict[str, Any]], out: Path) -> list[Path]:
 # ---------------------------------------------------------------------- writing
 def write_study(rows: Sequence[dict[str, Any]], summary: Any, table: str, out: Path, name: str) -> list[Path]:
     """``<name>.csv`` (the rows), ``<name>.json`` (the summary) and ``<name>.md`` (the table)."""
-    out.mkdir(parents=True, exist_ok=True)
     paths = [out / f"{name}.csv", out / f"{name}.json", out / f"{name}.md"]
-    with paths[0].open("w", newline="") as file:
-        writer = csv.DictWriter(file, fieldnames=list(rows[0]))
-        writer.writeheader()
-        writer.writerows(rows)
-    paths[1].write_text(json.dumps(summary, indent=2) + "\n")
-    paths[2].write_text(table + "\n")
+    fields = list(rows[0])
+    write_csv_whole(paths[0], [fields, *([row[field] for field in fields] for row in rows)])
+    write_text_whole(paths[1], json.dumps(summary, indent=2) + "\n")
+    write_text_whole(paths[2], table + "\n")
     return paths
 
 

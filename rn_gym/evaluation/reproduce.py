@@ -38,6 +38,7 @@ from rn_gym.evaluation.scenario_runner import (
     tool_distance_gain_m,
     wrist_displacement_m,
 )
+from rn_gym.files import write_text_whole
 from rn_gym.physics.model import SpaceRobotModel
 from rn_gym.physics.params import ARM_JOINTS
 from rn_gym.physics.rotations import rotation_vector
@@ -303,8 +304,8 @@ def run(out: Path) -> Metrics:
             *plot_deployment(sim, recordings["deploy", "rns_deploy"], out),
             *plot_ptp(recordings, metrics["ptp"], out),
         ]
-    (out / "metrics.json").write_text(json.dumps(metrics, indent=2))
-    (out / "results.md").write_text(results_table(metrics, recordings))
+    write_text_whole(out / "metrics.json", json.dumps(metrics, indent=2))
+    write_text_whole(out / "results.md", results_table(metrics, recordings))
     for path in [*figures, out / "metrics.json", out / "results.md"]:
         print(f"wrote {path}")
     print(f"reproduce finished in {time.perf_counter() - start:.1f} s")
