@@ -175,7 +175,7 @@ MOMENTS: dict[str, Callable[[int, Path], bool]] = {
 @pytest.mark.parametrize("moment", list(MOMENTS))
 def test_a_ctrl_c_exits_130_with_one_line(moment: str, tmp_path: Path) -> None:
     runs = tmp_path / "runs"
-    process = rn_gym(["train", "--runs", str(runs), "--timesteps", "100000"], tmp_path)
+    process = rn_gym(["train", "--runs", str(runs), "--timesteps", "100000", "-params", "n_envs:1"], tmp_path)
     wait_until(lambda: MOMENTS[moment](process.pid, runs), process)
     process.send_signal(signal.SIGINT)
     _, err = process.communicate(timeout=120)
