@@ -3,7 +3,8 @@
 
 A run folder ``runs/<env>_<algo>_seed<seed>_<time>/`` holds:
 
-- ``config.yaml``: the resolved configuration, seed and package versions;
+- ``config.yaml``: the resolved configuration, seed and package versions, and once trained the
+  steps the final model took (``trained_timesteps``, beside the ``n_timesteps`` asked for);
 - ``command.txt``: the command line of each invocation (the first, then each resume), one a line;
 - ``monitor/``: SB3 Monitor CSVs of the first invocation, ``monitor/resume<k>/`` those of the
   k-th resume (Monitor overwrites its file, so each invocation writes its own);
@@ -28,7 +29,6 @@ import contextlib
 import io
 import itertools
 import json
-import os
 import shlex
 import signal
 import sys
@@ -41,6 +41,7 @@ from typing import TYPE_CHECKING, Any
 import yaml
 
 from rn_gym.agents.signals import handled
+from rn_gym.files import whole_file, write_text_whole
 from rn_gym.yaml_text import load_yaml
 
 if TYPE_CHECKING:
@@ -78,11 +79,9 @@ def write_whole(path: Path, write: Callable[[io.BytesIO], object]) -> None:
     a rename once written (a crash leaves the old one or none, never part of one), and a Ctrl-C
     meanwhile waits until it is written."""
     buffer = io.BytesIO()
-    partial = path.with_name(path.name + ".partial")
-    with _interrupts_deferred():
+    with _interrupts_deferred(), whole_file(path) as partial:
         write(buffer)
         partial.write_bytes(buffer.getvalue())
-        os.replace(partial, path)
 
 
 def save_model(model: BaseAlgorithm, path: Path) -> None:
@@ -130,7 +129,7 @@ def read_record(run_dir: Path) -> dict[str, Any]:
 
 def write_record(run_dir: Path, record: dict[str, Any]) -> None:
     """Write ``record`` as the ``config.yaml`` of ``run_dir``."""
-    (run_dir / CONFIG).write_text(yaml.safe_dump(record, sort_keys=False))
+    write_text_whole(run_dir / CONFIG, yaml.safe_dump(record, sort_keys=False))
 
 
 def append_command(run_dir: Path, command: str | None = None) -> None:

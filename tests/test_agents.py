@@ -133,7 +133,7 @@ def test_a_second_ctrl_c_while_the_interrupted_model_is_saved_does_not_cut_it(
         train(load_config("ppo", "rn_gym/Deploy-v1", TINY), seed=0, root=tmp_path)
     (run_dir,) = tmp_path.iterdir()
     assert saved_timesteps(run_dir / "interrupted_model.zip") >= 64
-    assert not list(run_dir.glob("*.partial"))
+    assert not list(run_dir.glob("*.partial*"))
 
 
 def test_a_file_written_whole_keeps_the_old_one_when_writing_fails(tmp_path: Path) -> None:
@@ -177,8 +177,7 @@ def test_evaluate_command_scores_an_analytic_controller(tmp_path: Path) -> None:
 
 
 def test_evaluate_command_needs_exactly_one_policy() -> None:
-    with pytest.raises(SystemExit):
-        main(["evaluate", "--env", "rn_gym/Deploy-v1"])
+    assert main(["evaluate", "--env", "rn_gym/Deploy-v1"]) == 2
 
 
 def test_runs_started_in_the_same_second_get_their_own_folders(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
