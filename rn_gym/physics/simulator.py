@@ -78,13 +78,9 @@ class FreeFloatingSimulator:
         self.velocity_limit = np.array(params.joint_velocity_limit, dtype=float)
         self.torque_limit = np.array(params.joint_torque_limit, dtype=float)
         self._torque_limit_list = self.torque_limit.tolist()
-        with _silenced(1):
-            self._client: BulletClient | None = BulletClient(p.GUI if mode == "gui" else p.DIRECT)
-        self._cid: int = self._client._client
-        self._client.setGravity(0, 0, 0)
-        self._client.setTimeStep(self.dt)
-        # sorted overlapping pairs, so the solver's order does not follow heap addresses
-        self._client.setPhysicsEngineParameter(deterministicOverlappingPairs=1)
+        self._mode = p.GUI if mode == "gui" else p.DIRECT
+        self._client: BulletClient | None = None
+        self._cid: int = -1
         self._joints = list(range(self.dof))
         self.body = self._load(params)
         self._clearance_pairs = self._non_adjacent_pairs()
@@ -107,6 +103,15 @@ class FreeFloatingSimulator:
         return self._cid
 
     def _load(self, params: RobotParams) -> int:
+        """The robot of ``params`` in a new pybullet world of its own (see :meth:`rebuild`)."""
+        self.close()
+        with _silenced(1):
+            self._client = BulletClient(self._mode)
+        self._cid = self._client._client
+        self._client.setGravity(0, 0, 0)
+        self._client.setTimeStep(self.dt)
+        # sorted overlapping pairs, so the solver's order does not follow heap addresses
+        self._client.setPhysicsEngineParameter(deterministicOverlappingPairs=1)
         flags = p.URDF_USE_INERTIA_FROM_FILE | p.URDF_USE_SELF_COLLISION
         with urdf_file(params) as path:
             body = self.client.loadURDF(str(path), useFixedBase=False, flags=flags)
@@ -296,8 +301,13 @@ class FreeFloatingSimulator:
     # ------------------------------------------------------------------ added for the envs
     def rebuild(self, params: RobotParams) -> None:
         """Replace the robot by one with other inertial parameters, same joints and limits (the
-        envs' model error: pybullet cannot move a CoM in place)."""
-        self.client.removeBody(self.body)
+        envs' model error: pybullet cannot move a CoM in place), in a new pybullet world.
+
+        Not ``removeBody`` and a new load in the same world: pybullet keeps the inverse-dynamics
+        tree behind ``calculateMassMatrix`` per body, keyed on the body's memory address, and
+        never drops it, so a robot allocated where a removed one lived was served the removed
+        robot's mass matrix (hence its servo's H*): an episode then depended on the robots
+        before it. A new world keeps nothing of them."""
         self.body = self._load(params)
         self.params = params
 
