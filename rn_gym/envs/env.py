@@ -15,7 +15,7 @@ Frames: the base starts unrotated at the origin, so the world frame *is* the ini
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from typing import Any, ClassVar
+from typing import Any, ClassVar, NoReturn
 
 import gymnasium as gym
 import numpy as np
@@ -235,6 +235,15 @@ class SpaceRobotEnv(gym.Env[np.ndarray, np.ndarray]):
 
     def close(self) -> None:
         self.sim.close()
+
+    def __reduce_ex__(self, protocol: object) -> NoReturn:
+        """Refuse ``copy.copy``, ``copy.deepcopy`` and ``pickle`` (of the env and of any wrapper
+        holding it): a copy would drive the same pybullet client as the original, and a copy of
+        the client closes it when dropped. A second env is made, not copied."""
+        raise TypeError(
+            f"an rn-gym env ({type(self).__name__}) owns a pybullet client and cannot be copied or pickled: "
+            "make another with gym.make(env.spec) and reset it with the same seed"
+        )
 
     # ------------------------------------------------------------------ reward
     def _get_rew(

@@ -20,7 +20,7 @@ import os
 import sys
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
-from typing import Literal
+from typing import Literal, NoReturn
 
 import numpy as np
 
@@ -291,6 +291,11 @@ class FreeFloatingSimulator:
             self._client.disconnect()
             self._client = None
             self._cid = -1
+
+    def __reduce_ex__(self, protocol: object) -> NoReturn:
+        """Refuse ``copy`` and ``pickle``: a copy would drive this world's client, and dropping
+        a copy of the client disconnects it."""
+        raise TypeError("a FreeFloatingSimulator owns a pybullet client and cannot be copied or pickled: make another")
 
     def __enter__(self) -> FreeFloatingSimulator:
         return self
