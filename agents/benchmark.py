@@ -9,8 +9,8 @@ are on the driver's disk wherever the runs executed; run folders (``<runs>/<run 
 datasets imitation runs write are on the workers' disk, which must be storage they all share
 when runs start from others.
 
-What is finished is kept: a run with a summary is skipped (run again only when a run still to do
-starts from it and its run folder is gone), an interrupted one goes on (see
+What is finished is kept: a run with a summary is skipped (run again when its summary does not
+parse, or when a run still to do starts from it and its run folder is gone), an interrupted one goes on (see
 :mod:`~rn_gym.agents.benchmark_run`). Runs start after the runs they start from; a run that
 fails is reported with its error (its traceback in ``<runs>/<run id>.error.txt``), those that
 start from it are not run, and the others go on.
@@ -63,20 +63,34 @@ def summary_path(out: Path, run_id: str) -> Path:
     return out / f"{run_id}.json"
 
 
+def _summary(path: Path) -> dict[str, Any] | None:
+    """The summary at ``path``; ``None`` when there is none or it does not parse as one (a file
+    damaged after it was written whole: its run is run again)."""
+    try:
+        summary = json.loads(path.read_bytes())
+    except (OSError, ValueError):
+        return None
+    return summary if isinstance(summary, dict) else None
+
+
 def read_summaries(grid: Grid, out: Path) -> dict[str, dict[str, Any]]:
-    """The summaries in ``out`` of the grid's runs (summaries of other grids or of edited methods
-    are left out)."""
-    return {
-        run.run_id: json.loads(summary_path(out, run.run_id).read_text())
-        for run in grid.runs
-        if summary_path(out, run.run_id).is_file()
-    }
+    """The summaries in ``out`` of the grid's runs that parse (summaries of other grids or of
+    edited methods are left out)."""
+    summaries = {run.run_id: _summary(summary_path(out, run.run_id)) for run in grid.runs}
+    return {run_id: summary for run_id, summary in summaries.items() if summary is not None}
+
+
+def damaged_summaries(grid: Grid, out: Path) -> list[Path]:
+    """The summaries in ``out`` of the grid's runs that exist but do not parse."""
+    paths = [summary_path(out, run.run_id) for run in grid.runs]
+    return [path for path in paths if path.is_file() and _summary(path) is None]
 
 
 def runs_to_do(grid: Grid, out: Path, runs: Path) -> list[RunSpec]:
-    """The grid's runs without a summary, and the finished ones that a run to do starts from but
-    whose run folder is gone; seed by seed (every method's first seed first), in grid order."""
-    done = {run.run_id for run in grid.runs if summary_path(out, run.run_id).is_file()}
+    """The grid's runs without a summary that parses, and the finished ones that a run to do
+    starts from but whose run folder is gone; seed by seed (every method's first seed first), in
+    grid order."""
+    done = set(read_summaries(grid, out))
     todo = {run.run_id for run in grid.runs if run.run_id not in done}
     while True:
         again = {
@@ -272,6 +286,8 @@ def run_grid(
     todo = runs_to_do(grid, out, runs)
     if not todo:
         return Outcome(skipped=len(grid.runs))
+    for path in damaged_summaries(grid, out):
+        print(f"{path} does not parse as a run summary: its run runs again", file=sys.stderr)
     check_address(address)  # before any folder is made
     start = time.time()
     started = _connect(address, max_concurrent or os.cpu_count() or 1)
@@ -315,7 +331,7 @@ def list_runs(config: str, out: Path | None = None, runs: Path | None = None) ->
     grid = load_grid(config)
     out, runs = _folders(grid, out, runs)
     todo = {run.run_id for run in runs_to_do(grid, out, runs.resolve())}
-    done = {run.run_id for run in grid.runs if summary_path(out, run.run_id).is_file()}
+    done = set(read_summaries(grid, out))
 
     def status(run_id: str) -> str:
         return ("again" if run_id in done else "to do") if run_id in todo else "done"
@@ -344,6 +360,9 @@ def benchmark(
     grid = load_grid(config)
     out, runs = _folders(grid, out, runs)
     if aggregate_only:
+        damaged = damaged_summaries(grid, out)
+        if damaged:
+            raise ValueError(f"{damaged[0]} does not parse as a run summary: run the grid without --aggregate-only")
         outcome = Outcome(skipped=len(read_summaries(grid, out)))
     else:
         outcome = run_grid(grid, out, runs, address, max_concurrent)

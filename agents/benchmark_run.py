@@ -27,7 +27,7 @@ import numpy as np
 
 from rn_gym.agents.benchmark_grid import Evaluation, RunSpec
 from rn_gym.agents.curve import read_curve
-from rn_gym.agents.run_folder import CHECKPOINTS, CURVE, latest_model, model_file, read_record, saved_timesteps
+from rn_gym.agents.run_folder import CURVE, latest_model, model_file, read_record, saved_models, saved_timesteps
 from rn_gym.agents.signals import handled
 
 CPU_SPENT = "benchmark_cpu_s.txt"
@@ -66,9 +66,7 @@ def _sources(spec: RunSpec, runs: Path) -> Any:
 def _trained_steps(run_dir: Path) -> int | None:
     """The timesteps of the run's latest model; ``None`` when it holds none, ``ValueError`` when
     a model file there cannot be read (the folder is then left as it is, for its owner to see)."""
-    saved = [model_file(run_dir, "interrupted"), model_file(run_dir, "final")]  # not best_model.zip: no resume
-    has_model = any(path.is_file() for path in saved) or any((run_dir / CHECKPOINTS).glob("*_steps.zip"))
-    return saved_timesteps(latest_model(run_dir)) if has_model else None
+    return saved_timesteps(latest_model(run_dir)) if saved_models(run_dir) else None
 
 
 def _start_clean(spec: RunSpec, run_dir: Path) -> None:

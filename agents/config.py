@@ -23,7 +23,7 @@ from typing import TYPE_CHECKING, Any
 
 import gymnasium as gym
 
-from rn_gym.validation import check_integer
+from rn_gym.validation import check_integer, check_positive
 from rn_gym.yaml_text import load_yaml, parse_yaml
 
 if TYPE_CHECKING:
@@ -39,12 +39,13 @@ RUN_KEYS = (
     "eval_freq",
     "n_eval_episodes",
     "checkpoint_freq",
+    "checkpoint_s",
     "env_kwargs",
     "torch_threads",
     "curve_freq",
     *START_KEYS,
 )
-_COUNTS = tuple(key for key in RUN_KEYS if key not in ("env_kwargs", "curve_freq", *START_KEYS))
+_COUNTS = tuple(key for key in RUN_KEYS if key not in ("env_kwargs", "curve_freq", "checkpoint_s", *START_KEYS))
 
 #: Constructor arguments the trainer sets (the run's env, --seed, --verbose, the run's tb/ folder).
 TRAINER_ARGUMENTS = ("self", "env", "seed", "verbose", "tensorboard_log", "_init_setup_model")
@@ -62,6 +63,7 @@ class TrainConfig:
     n_eval_episodes: int
     checkpoint_freq: int
     torch_threads: int
+    checkpoint_s: float = 300.0  # wall seconds of training between checkpoints at most: what a crash can cost
     curve_freq: int = 0  # env steps between learning-curve points (agents/curve.py); 0: no curve
     init: str | None = None  # the run whose policy this one starts from (--init)
     init_log_std: float = -3.0  # the started policy's log standard deviation
@@ -81,6 +83,7 @@ class TrainConfig:
             "eval_freq": self.eval_freq,
             "n_eval_episodes": self.n_eval_episodes,
             "checkpoint_freq": self.checkpoint_freq,
+            "checkpoint_s": self.checkpoint_s,
             "torch_threads": self.torch_threads,
             "curve_freq": self.curve_freq,
             **{key: getattr(self, key) for key in START_KEYS},
@@ -155,6 +158,8 @@ def _check_counts(run: Mapping[str, Any]) -> None:
     """Every count of the trainer a positive integer (``True`` is not a count)."""
     for key in _COUNTS:
         check_integer(run.get(key), key)
+    if "checkpoint_s" in run:
+        check_positive(run["checkpoint_s"], "checkpoint_s")
     curve_freq = run.get("curve_freq", 0)
     if isinstance(curve_freq, bool) or not isinstance(curve_freq, int) or curve_freq < 0:
         raise ValueError(f"curve_freq must be an integer >= 0 (0: no learning curve), got {curve_freq!r}")

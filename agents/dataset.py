@@ -17,6 +17,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from rn_gym.agents.run_folder import NPZ_ERRORS, write_whole
 from rn_gym.evaluation.episodes import Predictor
 
 DATASET = "dataset.npz"
@@ -116,13 +117,19 @@ class Dataset:
         return np.concatenate(self.observations), np.concatenate(self.actions)
 
     def save(self, path: Path) -> None:
+        """Write the dataset to ``path`` (``.npz``), whole or not at all."""
         observations, actions = self.arrays()
         starts = np.zeros(len(observations), bool)
         starts[np.cumsum([0, *(len(obs) for obs in self.observations[:-1])])] = True
         rounds = np.concatenate(
             [np.full(len(obs), r, np.int16) for obs, r in zip(self.observations, self.rounds, strict=True)]
         )
-        np.savez_compressed(path, observations=observations, actions=actions, episode_starts=starts, rounds=rounds)
+        write_whole(
+            path,
+            lambda buffer: np.savez_compressed(
+                buffer, observations=observations, actions=actions, episode_starts=starts, rounds=rounds
+            ),
+        )
 
     def check_fits(self, env: gym.Env, source: str) -> None:
         """``ValueError`` unless the observations and actions have ``env``'s shapes."""
@@ -143,7 +150,7 @@ class Dataset:
             with np.load(path) as saved:
                 observations, actions, starts = saved["observations"], saved["actions"], saved["episode_starts"]
                 rounds = saved["rounds"] if "rounds" in saved else np.zeros(len(observations), np.int16)
-        except (OSError, KeyError, ValueError) as exc:
+        except NPZ_ERRORS as exc:
             raise ValueError(f"{path} is not a dataset of an imitation run: {exc}") from exc
         dataset = cls()
         bounds = [*np.flatnonzero(starts), len(observations)]

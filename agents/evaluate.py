@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Any
 import gymnasium as gym
 
 from rn_gym.agents.config import algo_class, check_env_kwargs, make_env
-from rn_gym.agents.run_folder import BEST_MODEL, CONFIG, latest_model, read_record
+from rn_gym.agents.run_folder import BEST_MODEL, CONFIG, latest_model, load_model, read_record
 from rn_gym.evaluation.episodes import EVALUATION_SEED, Evaluation, Predictor, evaluate
 
 if TYPE_CHECKING:
@@ -45,7 +45,7 @@ def load_agent(path: Path) -> TrainedAgent:
     env_id, env_kwargs = record.get("env_id"), check_env_kwargs(record.get("env_kwargs"), "env_kwargs")
     if not isinstance(env_id, str):
         raise ValueError(f"{run_dir / CONFIG} records no env_id")
-    return TrainedAgent(algo_class(record.get("algo")).load(path, device="cpu"), path, env_id, env_kwargs)
+    return TrainedAgent(load_model(algo_class(record.get("algo")), path, device="cpu"), path, env_id, env_kwargs)
 
 
 def check_spaces(policy: Predictor, env: gym.Env) -> None:

@@ -75,6 +75,7 @@ from rn_gym.agents.run_folder import (
     new_run_dir,
     save_model,
     write_record,
+    write_whole,
 )
 from rn_gym.agents.train import _versions
 from rn_gym.baselines import check_controller_task, expert_for
@@ -517,7 +518,7 @@ class _Imitation:
         self.data.save(self.run_dir / DATASET)
         if self.best is None or _score(point) >= self.best:
             self.best = _score(point)
-            self.model.save(self.run_dir / BEST_MODEL)
+            write_whole(self.run_dir / BEST_MODEL, self.model.save)
         return point
 
 

@@ -14,12 +14,14 @@ A run folder ``runs/<env>_<algo>_seed<seed>_<time>/`` holds:
 - ``curve.jsonl``: the learning curve, one line per point: the run's env steps and its scores on
   the same fixed validation episodes (appended, a resume goes on with it);
 - ``checkpoints/``: ``<algo>_<steps>_steps.zip``, with ``<algo>_replay_buffer_<steps>_steps.pkl``
-  for off-policy algorithms (SAC, TD3);
+  for off-policy algorithms (SAC, TD3), every ``checkpoint_freq`` steps or ``checkpoint_s``
+  seconds, whichever comes first;
 - ``final_model.zip`` at the end, ``interrupted_model.zip`` when training stopped early (a Ctrl-C
   or an error), each with ``<name>_replay_buffer.pkl`` for off-policy algorithms.
 
-Models and replay buffers are written whole or not at all (:func:`write_whole`): a crash while
-saving leaves no half file for a resume to trip on, and a Ctrl-C while saving waits for it.
+Models, replay buffers, checkpoints and ``config.yaml`` are written whole or not at all
+(:func:`write_whole`): a crash while saving leaves no half file for a resume to trip on, and a
+Ctrl-C while saving waits for it.
 """
 
 from __future__ import annotations
@@ -30,10 +32,12 @@ import itertools
 import json
 import os
 import shlex
+import shutil
 import signal
 import sys
 import time
 import zipfile
+import zlib
 from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -54,6 +58,9 @@ MONITOR = "monitor"
 CHECKPOINTS = "checkpoints"
 BEST_MODEL = "best_model.zip"
 CURVE = "curve.jsonl"
+NPZ_ERRORS = (OSError, KeyError, ValueError, EOFError, zipfile.BadZipFile, zlib.error)
+"""What reading a damaged ``.npz`` (evaluations, an imitation run's dataset) raises, from NumPy's
+loader, ``zipfile`` or ``zlib``."""
 
 
 def model_file(run_dir: Path, name: str) -> Path:
@@ -95,6 +102,15 @@ def save_model(model: BaseAlgorithm, path: Path) -> None:
         write_whole(replay_buffer_file(path), model.save_replay_buffer)
 
 
+def load_model(cls: type[BaseAlgorithm], path: Path, **kwargs: Any) -> BaseAlgorithm:
+    """``cls.load(path, **kwargs)``; ``ValueError`` naming ``path`` when it cannot be read as
+    such a model (a damaged zip fails in zipfile, torch or pickle, each its own way)."""
+    try:
+        return cls.load(path, **kwargs)
+    except Exception as exc:
+        raise ValueError(f"{path} cannot be loaded as a {cls.__name__} model: {exc}") from exc
+
+
 def new_run_dir(root: Path, config: TrainConfig, seed: int, name: str | None = None) -> Path:
     """A fresh run folder under ``root``: ``name`` when given (``FileExistsError`` if it exists),
     else named by env, algorithm, seed and start time (with ``-2``, ``-3``, ... when a run of the
@@ -129,8 +145,18 @@ def read_record(run_dir: Path) -> dict[str, Any]:
 
 
 def write_record(run_dir: Path, record: dict[str, Any]) -> None:
-    """Write ``record`` as the ``config.yaml`` of ``run_dir``."""
-    (run_dir / CONFIG).write_text(yaml.safe_dump(record, sort_keys=False))
+    """Write ``record`` as the ``config.yaml`` of ``run_dir``, whole or not at all."""
+    write_whole(run_dir / CONFIG, lambda buffer: buffer.write(yaml.safe_dump(record, sort_keys=False).encode()))
+
+
+def clear_run(run_dir: Path) -> None:
+    """Remove everything training wrote in ``run_dir`` but its ``config.yaml`` and ``command.txt``,
+    for a run that starts again from its first step."""
+    for path in run_dir.iterdir():
+        if path.is_dir():
+            shutil.rmtree(path)
+        elif path.name not in (CONFIG, COMMAND):
+            path.unlink()
 
 
 def append_command(run_dir: Path, command: str | None = None) -> None:
@@ -161,13 +187,23 @@ def saved_timesteps(model_path: Path) -> int:
         raise ValueError(f"{model_path} is not a Stable-Baselines3 model: {exc}") from exc
 
 
-def latest_model(run_dir: Path) -> Path:
-    """The model of ``run_dir`` saved at the most timesteps, among ``interrupted_model.zip``,
-    ``final_model.zip`` and ``checkpoints/`` (the first of these on a tie): after an
-    interruption the interrupted model, after a finished run its final model, after a crash
-    (no model saved at the end) the newest checkpoint."""
+def checkpoint_file(run_dir: Path, algo: str, timesteps: int) -> Path:
+    """The checkpoint ``checkpoints/<algo>_<timesteps>_steps.zip`` of ``run_dir`` (SB3's naming)."""
+    return run_dir / CHECKPOINTS / f"{algo}_{timesteps}_steps.zip"
+
+
+def saved_models(run_dir: Path) -> list[Path]:
+    """The models of ``run_dir`` a resume can go on from: ``interrupted_model.zip``,
+    ``final_model.zip`` and the checkpoints, those that exist (not ``best_model.zip``)."""
     candidates = [path for path in (model_file(run_dir, "interrupted"), model_file(run_dir, "final")) if path.is_file()]
-    candidates += sorted((run_dir / CHECKPOINTS).glob("*_steps.zip"))
+    return candidates + sorted((run_dir / CHECKPOINTS).glob("*_steps.zip"))
+
+
+def latest_model(run_dir: Path) -> Path:
+    """The model of ``run_dir`` saved at the most timesteps among :func:`saved_models` (the
+    first of them on a tie): after an interruption the interrupted model, after a finished run
+    its final model, after a crash (no model saved at the end) the newest checkpoint."""
+    candidates = saved_models(run_dir)
     if not candidates:
         raise ValueError(
             f"{run_dir} holds no model: no interrupted_model.zip, final_model.zip or {CHECKPOINTS}/*_steps.zip"

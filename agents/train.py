@@ -4,20 +4,24 @@ with a run that stopped or needs more steps (`rn-gym train --resume`).
 The files of a run folder are listed in :mod:`rn_gym.agents.run_folder`. Nothing is lost: a run
 that fails or is interrupted saves the model it had (and its replay buffer), evaluations and
 monitor logs of a resumed run are added to those before, and a resume continues the timestep
-counter of the latest model to the run's ``n_timesteps``.
+counter of the latest model to the run's ``n_timesteps``. A crash that saves nothing (SIGKILL)
+loses what was trained since the last checkpoint, at most ``checkpoint_freq`` steps or
+``checkpoint_s`` seconds; a run that crashed before its first checkpoint starts again on resume.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import sys
+import time
 from importlib import metadata
 from pathlib import Path
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
 from stable_baselines3.common.base_class import BaseAlgorithm
-from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback, EvalCallback
+from stable_baselines3.common.callbacks import BaseCallback, EvalCallback
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from stable_baselines3.common.vec_env import VecEnv
@@ -27,11 +31,16 @@ from rn_gym.agents.config import TrainConfig, algo_class, config_from_record
 from rn_gym.agents.curve import CurveCallback
 from rn_gym.agents.expert_start import CriticWarmup, preload_demos, start_from
 from rn_gym.agents.run_folder import (
+    BEST_MODEL,
     CHECKPOINTS,
     CONFIG,
     CURVE,
+    NPZ_ERRORS,
     append_command,
+    checkpoint_file,
+    clear_run,
     latest_model,
+    load_model,
     model_file,
     monitor_dir,
     new_run_dir,
@@ -39,8 +48,10 @@ from rn_gym.agents.run_folder import (
     read_record,
     replay_buffer_file,
     save_model,
+    saved_models,
     saved_timesteps,
     write_record,
+    write_whole,
 )
 from rn_gym.progress import progress_bar
 
@@ -71,6 +82,29 @@ class ProgressBar(BaseCallback):
         self.bar.close()
 
 
+class Checkpoints(BaseCallback):
+    """A checkpoint of the model (with its replay buffer) once ``steps`` timesteps or ``seconds``
+    of wall time have passed since the last one or since training started, whichever comes
+    first: a crash (a SIGKILL, a lost node) costs at most that much. Each is written whole
+    (:func:`~rn_gym.agents.run_folder.save_model`), so the newest is always one to go on from."""
+
+    def __init__(self, run_dir: Path, algo: str, steps: int, seconds: float) -> None:
+        super().__init__()
+        self.run_dir, self.algo, self.steps, self.seconds = run_dir, algo, steps, seconds
+        self._last = (0, 0.0)
+
+    def _on_training_start(self) -> None:
+        (self.run_dir / CHECKPOINTS).mkdir(exist_ok=True)
+        self._last = (self.num_timesteps, time.monotonic())
+
+    def _on_step(self) -> bool:
+        steps, started = self._last
+        if self.num_timesteps - steps >= self.steps or time.monotonic() - started >= self.seconds:
+            save_model(self.model, checkpoint_file(self.run_dir, self.algo, self.num_timesteps))
+            self._last = (self.num_timesteps, time.monotonic())
+        return True
+
+
 class TaskMetrics(BaseCallback):
     """Logs each finished episode's ``info["peak_base_deviation_deg"]`` (mean per log interval) as
     ``rollout/peak_base_deviation_deg``, the benchmark's score next to SB3's own
@@ -90,20 +124,32 @@ class ResumableEval(EvalCallback):
     would overwrite the evaluations before it, and its first evaluation would replace
     ``best_model.zip`` whatever its score. This one starts from the saved arrays and their best
     mean reward. It also evaluates at the end of training when the last evaluation is older, so
-    every finished run, however short, has evaluations of its final model."""
+    every finished run, however short, has evaluations of its final model. Its best model is
+    written whole (:func:`~rn_gym.agents.run_folder.write_whole`), unlike SB3's."""
 
-    def _init_callback(self) -> None:
-        super()._init_callback()
+    def __init__(self, eval_env: VecEnv, run_dir: Path, **kwargs: Any) -> None:
+        super().__init__(eval_env, log_path=str(run_dir), best_model_save_path=None, **kwargs)
+        self.run_dir = run_dir
         path = Path(f"{self.log_path}.npz")
         if not path.exists():
             return
-        with np.load(path) as saved:
-            self.evaluations_timesteps = saved["timesteps"].tolist()
-            self.evaluations_results = saved["results"].tolist()
-            self.evaluations_length = saved["ep_lengths"].tolist()
-            if "successes" in saved:
-                self.evaluations_successes = saved["successes"].tolist()
-            self.best_mean_reward = float(np.max(np.mean(saved["results"], axis=1)))
+        try:
+            with np.load(path) as saved:
+                self.evaluations_timesteps = saved["timesteps"].tolist()
+                self.evaluations_results = saved["results"].tolist()
+                self.evaluations_length = saved["ep_lengths"].tolist()
+                if "successes" in saved:
+                    self.evaluations_successes = saved["successes"].tolist()
+                self.best_mean_reward = float(np.max(np.mean(saved["results"], axis=1)))
+        except NPZ_ERRORS as exc:
+            raise ValueError(f"{path} is not the evaluations of a run: {exc}") from exc
+
+    def _on_step(self) -> bool:
+        best = self.best_mean_reward
+        go_on = super()._on_step()
+        if self.best_mean_reward > best:
+            write_whole(self.run_dir / BEST_MODEL, self.model.save)
+        return go_on
 
     def _on_training_end(self) -> None:
         if self.evaluations_timesteps[-1:] != [self.num_timesteps]:
@@ -139,9 +185,12 @@ def _load_model(config: TrainConfig, model_path: Path, verbose: int) -> BaseAlgo
         raise ValueError(
             f"{buffer} is missing: {cls.__name__} cannot go on from {model_path} without its replay buffer"
         )
-    model = cls.load(model_path, verbose=verbose)
+    model = load_model(cls, model_path, verbose=verbose)
     if isinstance(model, OffPolicyAlgorithm):
-        model.load_replay_buffer(buffer)
+        try:
+            model.load_replay_buffer(buffer)
+        except Exception as exc:
+            raise ValueError(f"{buffer} cannot be loaded as a replay buffer: {exc}") from exc
     return model
 
 
@@ -156,8 +205,9 @@ def _callbacks(
     run_dir: Path, config: TrainConfig, eval_env: VecEnv, curve_env: gym.Env, verbose: int
 ) -> list[BaseCallback]:
     """Evaluation, learning curve (its env steps counting an ``--init`` source's), checkpoints
-    (with the replay buffer), progress bar, task metrics and the critic's warm-up; SB3 counts
-    callback periods in calls, each of which is ``n_envs`` steps."""
+    (with the replay buffer, on a step or time budget), progress bar, task metrics and the
+    critic's warm-up; SB3 counts the evaluation's period in calls, each of which is ``n_envs``
+    steps."""
     steps_before = int(read_record(run_dir).get(INIT_ENV_STEPS, 0))
 
     def calls(steps: int) -> int:
@@ -166,15 +216,12 @@ def _callbacks(
     return [
         ResumableEval(
             eval_env,
+            run_dir,
             n_eval_episodes=config.n_eval_episodes,
             eval_freq=calls(config.eval_freq),
-            log_path=str(run_dir),
-            best_model_save_path=str(run_dir),
             verbose=verbose,
         ),
-        CheckpointCallback(
-            calls(config.checkpoint_freq), str(run_dir / CHECKPOINTS), name_prefix=config.algo, save_replay_buffer=True
-        ),
+        Checkpoints(run_dir, config.algo, config.checkpoint_freq, config.checkpoint_s),
         ProgressBar(config.n_timesteps),
         TaskMetrics(),
         *([CriticWarmup(config.critic_warmup_steps)] if config.critic_warmup_steps else []),
@@ -208,12 +255,9 @@ def _learn(model: BaseAlgorithm, run_dir: Path, config: TrainConfig, seed: int) 
     try:
         model.set_env(env)
         model.tensorboard_log = str(run_dir / "tb")
+        callbacks = _callbacks(run_dir, config, eval_env, curve_env, model.verbose)  # they read the folder first
         try:
-            model.learn(
-                config.n_timesteps - model.num_timesteps,
-                reset_num_timesteps=segment == 0,
-                callback=_callbacks(run_dir, config, eval_env, curve_env, model.verbose),
-            )
+            model.learn(config.n_timesteps - model.num_timesteps, reset_num_timesteps=segment == 0, callback=callbacks)
         except BaseException:
             path = _save(model, run_dir, "interrupted")
             print(
@@ -279,20 +323,35 @@ def _resumed_total(run_dir: Path, recorded: int, requested: int | None, done: in
     return total
 
 
+def _start_again(run_dir: Path, config: TrainConfig, seed: int, verbose: int) -> BaseAlgorithm:
+    """A new model for a run that stopped before it saved one (a crash before its first
+    checkpoint), built like the run's first: what the run had written is removed, its
+    ``config.yaml`` and ``command.txt`` kept, and it trains from its first step."""
+    model = _new_model(config, seed, verbose)
+    _start(model, config, seed)
+    clear_run(run_dir)
+    print(f"{run_dir} holds no model: training it again from its first step", file=sys.stderr)
+    return model
+
+
 def resume(run_dir: Path, n_timesteps: int | None = None, verbose: int = 0, command: str | None = None) -> Path:
     """Go on with the run in ``run_dir`` from its latest model (:func:`~rn_gym.agents.run_folder.latest_model`)
     with the configuration of its ``config.yaml``, up to its ``n_timesteps``, or up to
-    ``n_timesteps`` when that raises it (the new total is recorded). Everything is checked before
-    anything is written."""
+    ``n_timesteps`` when that raises it (the new total is recorded); a run that holds no model
+    starts again from its first step. Everything is checked before anything is written."""
     record = read_record(run_dir)
     recorded = config_from_record(record)
     seed = record.get("seed")
     if isinstance(seed, bool) or not isinstance(seed, int):
         raise ValueError(f"{run_dir / CONFIG} records no integer seed")
-    model_path = latest_model(run_dir)
-    total = _resumed_total(run_dir, recorded.n_timesteps, n_timesteps, saved_timesteps(model_path))
+    model_path = latest_model(run_dir) if saved_models(run_dir) else None
+    done = 0 if model_path is None else saved_timesteps(model_path)
+    total = _resumed_total(run_dir, recorded.n_timesteps, n_timesteps, done)
     config = dataclasses.replace(recorded, n_timesteps=total)  # a raise keeps every check of the record
-    model = _load_model(config, model_path, verbose)
+    if model_path is None:
+        model = _start_again(run_dir, config, seed, verbose)
+    else:
+        model = _load_model(config, model_path, verbose)
     if total != recorded.n_timesteps:
         write_record(run_dir, {**record, "n_timesteps": total})
     append_command(run_dir, command)

@@ -1,7 +1,8 @@
 # PPO hyperparameters per env id (rl-baselines3-zoo style). `default` applies to every env;
 # an env's own entries override it; `rn-gym train -params key:value` overrides both.
-# Keys other than n_envs, n_timesteps, eval_freq, n_eval_episodes, checkpoint_freq, env_kwargs
-# and torch_threads go to stable_baselines3.PPO(...); a key that is no argument of it is refused
+# Keys other than n_envs, n_timesteps, eval_freq, n_eval_episodes, checkpoint_freq, checkpoint_s
+# (wall seconds between checkpoints at most), env_kwargs and torch_threads go to
+# stable_baselines3.PPO(...); a key that is no argument of it is refused
 # before the run starts, with the closest names suggested. env_kwargs go to gym.make and are
 # recorded in the run's config.yaml: rn-gym evaluate scores the run on that same env.
 default:
