@@ -242,7 +242,12 @@ def test_a_closed_simulator_cannot_drive_the_world_that_reuses_its_id() -> None:
     closed.close()
     with FreeFloatingSimulator() as other:
         other.reset(Q0)
-        for call in (lambda: closed.step(np.full(7, 0.1), 2), closed.joint_states, closed.joint_space_inertia):
+        for call in (
+            lambda: closed.step(np.full(7, 0.1), 2),
+            closed.joint_states,
+            closed.joint_space_inertia,
+            lambda: closed.rebuild(DEFAULT_ROBOT),
+        ):
             with pytest.raises(RuntimeError, match="closed"):
                 call()
         np.testing.assert_array_equal(other.joint_states()[0], Q0)

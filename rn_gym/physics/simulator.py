@@ -312,7 +312,8 @@ class FreeFloatingSimulator:
         tree behind ``calculateMassMatrix`` per body, keyed on the body's memory address, and
         never drops it, so a robot allocated where a removed one lived was served the removed
         robot's mass matrix (hence its servo's H*): an episode then depended on the robots
-        before it. A new world keeps nothing of them."""
+        before it. A new world keeps nothing of them (in ``gui`` mode, a new window)."""
+        _ = self.client  # a closed simulator stays closed
         self.body = self._load(params)
         self.params = params
 
