@@ -281,13 +281,20 @@ def test_model_error_changes_the_body_pybullet_simulates(rng: np.random.Generato
 
 
 # ---------------------------------------------------------------------- seeding of workers
+class SimulatedBaseMass(gym.Wrapper):
+    """An env that tells the base mass it simulates (the simulator itself cannot be pickled back)."""
+
+    @property
+    def simulated_base_mass(self) -> float:
+        return self.env.unwrapped.sim.params.base.mass
+
+
 def first_observations(env_id: str, seed: int) -> np.ndarray:
-    vec = SubprocVecEnv([lambda: gym.make(f"rn_gym:{env_id}", model_error=0.2)] * 2)
+    vec = SubprocVecEnv([lambda: SimulatedBaseMass(gym.make(f"rn_gym:{env_id}", model_error=0.2))] * 2)
     try:
         vec.seed(seed)
         obs = vec.reset()
-        robots = vec.get_attr("sim")  # pickled back: compare their parameters
-        return np.concatenate([obs.ravel(), [r.params.base.mass for r in robots]])
+        return np.concatenate([obs.ravel(), vec.get_attr("simulated_base_mass")])
     finally:
         vec.close()
 
