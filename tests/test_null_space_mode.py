@@ -187,13 +187,9 @@ def test_a_callable_command_is_evaluated_at_every_substep() -> None:
 
 def test_readme_shows_these_figures() -> None:
     """The README's table of the mode, from the same measurements as the bounds above (to 5%:
-    rounding that follows memory layout can move a chaotic episode's last digits). The model-error
-    case is left out: its worst episode changes by tens of percent with what the process ran
-    before (0.0010 deg in a fresh process, 0.0007 after the other cases), within its bound either way."""
+    rounding that follows memory layout can move a chaotic episode's last digits)."""
     rows = ["| env | actions in | model_error | worst peak (deg) | bound (deg) |", "|---|---|---|---|---|"]
     for env_id, amplitude, model_error, bound_deg in BOUNDS_DEG:
-        if model_error:  # its worst episode moves by tens of percent with what the process ran before
-            continue
         peak_deg, _ = worst_peak(env_id, amplitude, model_error)
         rows.append(
             f"| {env_id} | [-{amplitude:g}, {amplitude:g}] | {model_error:g} | {peak_deg:.2g} | {bound_deg:g} |"
