@@ -157,9 +157,9 @@ def model_error_rows() -> list[dict]:
 
 
 def test_readme_shows_the_model_error_study(model_error_rows: list[dict]) -> None:
-    """To 1%: a perturbed episode or two can end differently in its fourth digit after other work
-    in the same process (rounding that follows memory layout, amplified near a guard's switch)."""
-    check_block("model-error", markdown_table(model_error_rows), page="docs/site/model-error.md", rel=0.01)
+    """Exactly: an episode's figures do not depend on what ran before it in the process
+    (``tests/test_same_episode.py``)."""
+    check_block("model-error", markdown_table(model_error_rows), page="docs/site/model-error.md")
 
 
 def test_model_error_multiplies_the_reactionless_base_deviation(model_error_rows: list[dict]) -> None:
