@@ -164,14 +164,16 @@ def test_a_constant_reactionless_action_is_executed_at_full_size() -> None:
 
 
 def test_a_callable_command_is_evaluated_at_every_substep() -> None:
-    """``FreeFloatingSimulator.step`` takes ``command(sim) -> qdot``: asked once per substep, it
-    drives the servo as the same array would, speed limit included."""
+    """``FreeFloatingSimulator.step`` takes ``command(q, qdot, w_base) -> qdot``: asked once per
+    substep with the state measured there (Python floats), it drives the servo as the same array would, speed
+    limit included."""
     q = paper_scenarios().inspect.q_start
     qdot = np.array([0.3, -0.2, 0.1, 0.2, -0.1, 0.3, 0.2])
     calls: list[float] = []
 
-    def command(sim: FreeFloatingSimulator) -> np.ndarray:
-        calls.append(sim.joint_states()[0][0])
+    def command(q_measured: list[float], qdot_measured: list[float], w_base: list[float]) -> np.ndarray:
+        assert len(q_measured) == len(qdot_measured) == 7 and len(w_base) == 3
+        calls.append(q_measured[0])
         return 5.0 * qdot
 
     with FreeFloatingSimulator(physics_hz=240.0) as by_array, FreeFloatingSimulator(physics_hz=240.0) as by_call:

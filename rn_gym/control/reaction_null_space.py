@@ -114,6 +114,56 @@ def reaction_null_space_projector(m_wm: np.ndarray) -> tuple[np.ndarray, Guarded
     return np.eye(m_wm.shape[1]) - inverse.matrix @ m_wm, inverse
 
 
+def reactionless_rates(m_wm: np.ndarray, rates: np.ndarray, leftover: np.ndarray) -> np.ndarray:
+    """Eq. (4) handing over a momentum ``h``: ``P_RNS rates + M~wm^+ h``, in closed form, from
+    the momentum that ``rates`` leave over, ``leftover = h - M~wm rates``.
+
+    For a 3xn ``M~wm`` (rows of full rank expected), with the guarded inverse of
+    :func:`reaction_null_space_projector`,
+    ``P_RNS rates + M~wm^+ h = rates + M~wm^T (M~wm M~wm^T + d^2 E)^-1 leftover``: one 3x3
+    solve in place of an SVD. ``V diag(s / (s^2 + d^2)) U^T = A^T (A A^T + d^2 E)^-1``, so
+    ``d = 0`` while ``sigma_min >= INERTIA_GUARD.threshold`` gives the exact pseudo-inverse and
+    ``d = threshold`` below it the same damped least squares as :func:`guarded_pinv`; the guard
+    ``sigma_min^2 >= threshold^2`` is the smallest eigenvalue of ``M~wm M~wm^T`` against it,
+    tested by Sylvester's criterion on ``M~wm M~wm^T - threshold^2 E``. The hot path of the
+    ``null_space`` action mode: Python floats for the 3x3 algebra, where NumPy's per-call cost
+    exceeds the arithmetic, and ``ndarray.dot``, half the cost of ``@`` on matrices this small."""
+    gram = m_wm.dot(m_wm.T).tolist()
+    damping = 0.0 if _positive_definite(gram, INERTIA_GUARD.threshold**2) else INERTIA_GUARD.threshold**2
+    return rates + np.array(_solve_symmetric_3x3(gram, leftover.tolist(), damping)).dot(m_wm)
+
+
+def _shifted(gram: list[list[float]], shift: float) -> tuple[float, float, float, float, float, float]:
+    """The upper entries ``a, b, c, d, e, f`` of the symmetric 3x3 ``gram + shift E``, row by row."""
+    (a, b, c), (_, d, e), (_, _, f) = gram
+    return a + shift, b, c, d + shift, e, f + shift
+
+
+def _cofactors(a: float, b: float, c: float, d: float, e: float, f: float) -> tuple[float, ...]:
+    """Cofactors ``c00, c01, c02, c11, c12, c22`` of the symmetric 3x3 with upper entries ``a..f``."""
+    return d * f - e * e, c * e - b * f, b * e - c * d, a * f - c * c, b * c - a * e, a * d - b * b
+
+
+def _positive_definite(gram: list[list[float]], shift: float) -> bool:
+    """Whether the symmetric 3x3 ``gram - shift E`` is positive definite: its leading minors > 0."""
+    a, b, c, d, e, f = _shifted(gram, -shift)
+    c00, c01, c02, _, _, c22 = _cofactors(a, b, c, d, e, f)
+    return a > 0 and c22 > 0 and a * c00 + b * c01 + c * c02 > 0
+
+
+def _solve_symmetric_3x3(gram: list[list[float]], rhs: list[float], damping: float) -> list[float]:
+    """``(gram + damping E)^-1 rhs`` for a symmetric positive definite 3x3, by its cofactors."""
+    a, b, c, d, e, f = _shifted(gram, damping)
+    c00, c01, c02, c11, c12, c22 = _cofactors(a, b, c, d, e, f)
+    det = a * c00 + b * c01 + c * c02
+    x, y, z = rhs
+    return [
+        (c00 * x + c01 * y + c02 * z) / det,
+        (c01 * x + c11 * y + c12 * z) / det,
+        (c02 * x + c12 * y + c22 * z) / det,
+    ]
+
+
 def compensation_map(m_wm: np.ndarray, split: JointSplit) -> tuple[np.ndarray, GuardedInverse]:
     """Eq. (5) as a matrix: ``qdot_D = K qdot_I`` with ``K = -M~wmD^+ M~wmI``."""
     inverse = guarded_pinv(m_wm[:, list(split.dependent)], "M~wmD (eq. 5)", INERTIA_GUARD)

@@ -21,7 +21,7 @@ import gymnasium as gym
 import numpy as np
 
 from rn_gym.baselines import Controller, expert_for, make_controller
-from rn_gym.control.reaction_null_space import reaction_null_space_projector
+from rn_gym.control.reaction_null_space import reactionless_rates
 from rn_gym.envs.layout import ObservationLayout
 from rn_gym.envs.model_error import perturbed_robot
 from rn_gym.envs.task import ATTITUDE_TOLERANCE_DEG, FULL_TASK_COST, MIN_START_CLEARANCE_M, Task, TaskReading
@@ -64,9 +64,9 @@ def null_space_joint_rates(
     model: SpaceRobotModel,
     actuated: Sequence[int],
     rates: np.ndarray,
-    q: np.ndarray,
-    qdot: np.ndarray,
-    w_base: np.ndarray,
+    q: Sequence[float],
+    qdot: Sequence[float],
+    w_base: Sequence[float],
     absorb_momentum: bool = True,
 ) -> np.ndarray:
     """The ``null_space`` action mode's joint rates (rad/s, all joints) at one measured state, on
@@ -80,14 +80,21 @@ def null_space_joint_rates(
     momentum stays at ``h``, the base rate ``M~w^-1 (h - M~wm qdot_cmd)`` this command leaves is
     zero: whatever momentum the integrator or the model error put into the base is handed to the
     arm instead of turning the base on. ``P rates`` alone keeps any such momentum in the base.
+
+    Called at every physics substep with the package's own measurements: nothing is checked.
     """
-    m_w, m_wm = model.interference_inertia(q)
-    projector, inverse = reaction_null_space_projector(m_wm[:, actuated])
-    rates_actuated = projector @ rates
-    if absorb_momentum:
-        rates_actuated = rates_actuated + inverse.matrix @ (m_w @ w_base + m_wm @ qdot)
+    angular = model.angular_momentum_map(q)  # [M~w M~wm]
+    joints = list(actuated)
+    # h - M~wmA rates in one product: [M~w M~wm] ([w_base; qdot] - [0; rates at the actuated joints])
+    leftover = [*w_base, *qdot] if absorb_momentum else [0.0] * (3 + model.dof)
+    for joint, rate in zip(joints, rates.tolist(), strict=True):
+        leftover[3 + joint] -= rate
+    m_wm_actuated = angular.take([3 + joint for joint in joints], axis=1)  # take: a tenth of [:, list]'s cost
+    rates_actuated = reactionless_rates(m_wm_actuated, rates, angular.dot(leftover))
+    if len(joints) == model.dof:  # every joint, in order
+        return rates_actuated
     qdot_cmd = np.zeros(model.dof)
-    qdot_cmd[list(actuated)] = rates_actuated
+    qdot_cmd.put(joints, rates_actuated)
     return qdot_cmd
 
 
@@ -281,9 +288,8 @@ class SpaceRobotEnv(gym.Env[np.ndarray, np.ndarray]):
         if self.action_mode == "null_space":
             model, actuated = self.model, self._actuated
 
-            def command(sim: FreeFloatingSimulator) -> np.ndarray:
-                q, qdot = sim.joint_states()
-                return null_space_joint_rates(model, actuated, rates, q, qdot, sim.base_angular_velocity_base())
+            def command(q: list[float], qdot: list[float], w_base: list[float]) -> np.ndarray:
+                return null_space_joint_rates(model, actuated, rates, q, qdot, w_base)
 
             return command
         if self.action_mode == "residual":

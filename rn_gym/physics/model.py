@@ -10,6 +10,7 @@ Conventions, kept throughout rn-gym:
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -56,12 +57,20 @@ class SpaceRobotModel:
 
     def interference_inertia(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(M~w 3x3, M~wm 3x7) of eq. (2): l = M~w w_base + M~wm qdot with p = 0, base frame."""
-        mass = self.mass_matrix(q)
-        m_total = mass[0, 0]  # the linear block is m_total * E in the base frame
-        m_wv = mass[_ANG, _LIN]
-        m_w = mass[_ANG, _ANG] - m_wv @ mass[_LIN, _ANG] / m_total
-        m_wm = mass[_ANG, _NB:] - m_wv @ mass[_LIN, _NB:] / m_total
-        return m_w, m_wm
+        angular = self.angular_momentum_map(check_vector(q, self.dof, "q"))
+        return angular[:, :3], angular[:, 3:]
+
+    def angular_momentum_map(self, q: np.ndarray | Sequence[float]) -> np.ndarray:
+        """``[M~w M~wm]`` (3x10) of eq. (2), so that l = [M~w M~wm] [w_base; qdot], base frame:
+        the angular rows of pinocchio's centroidal momentum map with the base at the origin,
+        unrotated. They are the Schur complement of eq. (1)'s linear block (p = 0) without
+        forming it: moving the base at fixed w_base and qdot translates the whole robot, which
+        adds no angular momentum about its CoM, so the base-translation columns are zero.
+
+        The hot path of the ``null_space`` action mode: ``q`` (7 floats) is not checked. A fresh
+        C-ordered array: NumPy's small products are twice as fast on those."""
+        self._q_full[7:] = q
+        return np.array(pin.computeCentroidalMap(self.model, self.data, self._q_full)[_ANG, _ANG.start :], order="C")
 
     def base_angular_velocity(self, q: np.ndarray, qdot: np.ndarray) -> np.ndarray:
         """Base angular velocity in the base frame with zero momentum, eq. (3): -M~w^-1 M~wm qdot."""

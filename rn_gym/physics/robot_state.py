@@ -46,6 +46,5 @@ def read_state(sim: FreeFloatingSimulator, t: float) -> RobotState:
     q, qdot = sim.joint_states()
     base_position, base_rotation = sim.base_pose()
     tool_position, tool_rotation = sim.tool_pose()
-    return RobotState(
-        t, q, qdot, base_position, base_rotation, sim.base_angular_velocity_base(), tool_position, tool_rotation
-    )
+    w_base = base_rotation.T @ sim.base_twist()[1]
+    return RobotState(t, q, qdot, base_position, base_rotation, w_base, tool_position, tool_rotation)

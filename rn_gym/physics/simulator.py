@@ -20,9 +20,12 @@ import os
 import sys
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
+from itertools import chain
+from operator import truediv
 from typing import Literal
 
 import numpy as np
+from scipy.linalg import lapack
 
 from rn_gym.physics.limits import scale_to_limit
 from rn_gym.physics.params import DEFAULT_ROBOT, RobotParams
@@ -32,8 +35,11 @@ from rn_gym.validation import check_rotation, check_vector
 
 BASE = -1  # pybullet's link index of the base
 
-JointRateCommand = Callable[["FreeFloatingSimulator"], np.ndarray]
-"""A joint-rate command evaluated at every physics substep: ``command(sim) -> qdot`` (rad/s)."""
+JointRateCommand = Callable[[list[float], list[float], list[float]], np.ndarray]
+"""A joint-rate command evaluated at every physics substep on the state measured there:
+``command(q, qdot, w_base) -> qdot_cmd``, joint angles (rad) and rates (rad/s), the base angular
+velocity in base-frame coordinates (rad/s), as Python floats (cheaper than arrays to make, at
+every substep), and the commanded joint rates (rad/s)."""
 
 
 @contextmanager
@@ -137,23 +143,32 @@ class FreeFloatingSimulator:
     def joint_space_inertia(self) -> np.ndarray:
         """H* (7x7) of the simulated robot: Schur complement of the base block of pybullet's
         mass matrix (whose velocity order is [w_base, v_base, qdot])."""
-        q, _ = self.joint_states()
-        mass = np.array(p.calculateMassMatrix(self.body, q.tolist(), physicsClientId=self.client_id))
+        return self._joint_space_inertia(self.joint_states()[0].tolist())
+
+    def _joint_space_inertia(self, q: list[float]) -> np.ndarray:
+        """H* at ``q``; LAPACK's gesv called directly is ``np.linalg.solve`` (the same routine,
+        the same result) without its checks, a third of its cost here."""
+        size = 6 + self.dof
+        rows = p.calculateMassMatrix(self.body, q, physicsClientId=self.client_id)
+        mass = np.fromiter(chain.from_iterable(rows), float, size * size).reshape(size, size)
         m_bb, m_bm = mass[:6, :6], mass[:6, 6:]
-        return mass[6:, 6:] - m_bm.T @ np.linalg.solve(m_bb, m_bm)
+        return mass[6:, 6:] - m_bm.T.dot(lapack.dgesv(m_bb, m_bm)[2])
 
     def step(self, qdot_cmd: np.ndarray | JointRateCommand, substeps: int = 1) -> None:
         """Servo the joints to ``qdot_cmd`` (rad/s) for ``substeps`` physics steps.
 
         ``qdot_cmd`` is either an array, held for every substep, or a callable
-        ``command(sim) -> qdot`` evaluated on this simulator at the start of every substep, for
-        commands that follow the state within the hold (e.g. re-projected into the reaction null
-        space as the arm moves). Either way each substep's command is scaled as a whole vector to
-        the speed limit (``last_command_scale``: the smallest scale of the call) and its torque to
-        the torque limit (``last_torque_scale``); H* is refreshed once per call.
+        ``command(q, qdot, w_base) -> qdot_cmd`` evaluated at the start of every substep on the
+        state measured there, for commands that follow the state within the hold (e.g.
+        re-projected into the reaction null space as the arm moves). Either way each substep's
+        command is scaled as a whole vector to the speed limit (``last_command_scale``: the
+        smallest scale of the call) and its torque to the torque limit (``last_torque_scale``);
+        H* is refreshed once per call.
 
         The hot path of every env: raw pybullet calls with the client id (the BulletClient
-        wrapper costs about 1.5 us a call) and the torque limit checked on Python floats.
+        wrapper costs about 1.5 us a call), the joint states read once per substep and shared by
+        the command and the servo, and the torque limit checked on Python floats. A callable
+        command is the package's own and is not checked.
         """
         if not isinstance(substeps, int | np.integer) or substeps < 1:
             raise ValueError(f"substeps must be a positive integer, got {substeps!r}")
@@ -161,27 +176,29 @@ class FreeFloatingSimulator:
         if callable(qdot_cmd):
             command, cmd, self.last_command_scale = qdot_cmd, np.zeros(self.dof), 1.0
         else:
-            cmd, self.last_command_scale = self._limited(qdot_cmd)
-        gain = self.joint_space_inertia() / self.dt
+            cmd, self.last_command_scale = scale_to_limit(
+                check_vector(qdot_cmd, self.dof, "qdot_cmd"), self.velocity_limit
+            )
         body, joints, cid, limits = self.body, self._joints, self.client_id, self._torque_limit_list
+        states = p.getJointStates(body, joints, physicsClientId=cid)
+        gain = self._joint_space_inertia([s[0] for s in states]) / self.dt
         torque_scale = 1.0
-        for _ in range(substeps):
+        for substep in range(substeps):
+            if substep:
+                states = p.getJointStates(body, joints, physicsClientId=cid)
+            qdot = [s[1] for s in states]
             if command is not None:
-                cmd, scale = self._limited(command(self))
+                w_base = self._base_angular_velocity_base()
+                cmd, scale = scale_to_limit(command([s[0] for s in states], qdot, w_base), self.velocity_limit)
                 self.last_command_scale = min(self.last_command_scale, scale)
-            qdot = np.array([s[1] for s in p.getJointStates(body, joints, physicsClientId=cid)])
-            tau = (gain @ (cmd - qdot)).tolist()
-            ratio = max(abs(t) / lim for t, lim in zip(tau, limits, strict=True))
+            tau = gain.dot(cmd - qdot).tolist()  # ndarray.dot: half the cost of @ at this size
+            ratio = max(map(abs, map(truediv, tau, limits)))
             if ratio > 1.0:
                 tau = [t / ratio for t in tau]
                 torque_scale = min(torque_scale, 1.0 / ratio)
             p.setJointMotorControlArray(body, joints, p.TORQUE_CONTROL, forces=tau, physicsClientId=cid)
             p.stepSimulation(physicsClientId=cid)
         self.last_torque_scale = torque_scale
-
-    def _limited(self, qdot_cmd: np.ndarray) -> tuple[np.ndarray, float]:
-        """A checked command scaled as a whole vector to the speed limit, and the scale."""
-        return scale_to_limit(check_vector(qdot_cmd, self.dof, "qdot_cmd"), self.velocity_limit)
 
     # ------------------------------------------------------------------ state readers
     def joint_states(self) -> tuple[np.ndarray, np.ndarray]:
@@ -191,18 +208,24 @@ class FreeFloatingSimulator:
 
     def base_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """Base CoM position (world) and base rotation matrix (base frame to world)."""
-        pos, quat = self.client.getBasePositionAndOrientation(self.body)
+        pos, quat = p.getBasePositionAndOrientation(self.body, physicsClientId=self.client_id)
         return np.array(pos), quaternion_to_matrix(quat)
 
     def base_twist(self) -> tuple[np.ndarray, np.ndarray]:
         """Base CoM linear velocity and base angular velocity, both in world coordinates."""
-        v_world, w_world = self.client.getBaseVelocity(self.body)
+        v_world, w_world = p.getBaseVelocity(self.body, physicsClientId=self.client_id)
         return np.array(v_world), np.array(w_world)
 
     def base_angular_velocity_base(self) -> np.ndarray:
         """Base angular velocity in base-frame coordinates (what eq. 3 predicts)."""
-        _, rot = self.base_pose()
-        return rot.T @ self.base_twist()[1]
+        return np.array(self._base_angular_velocity_base())
+
+    def _base_angular_velocity_base(self) -> list[float]:
+        cid = self.client_id
+        _, quat = p.getBasePositionAndOrientation(self.body, physicsClientId=cid)
+        _, (wx, wy, wz) = p.getBaseVelocity(self.body, physicsClientId=cid)
+        r = p.getMatrixFromQuaternion(quat)  # base frame to world, row-major: w_base = r^T w_world
+        return [r[0] * wx + r[3] * wy + r[6] * wz, r[1] * wx + r[4] * wy + r[7] * wz, r[2] * wx + r[5] * wy + r[8] * wz]
 
     def attitude_deviation(self, rotation_ref: np.ndarray) -> np.ndarray:
         """Base rotation since ``rotation_ref`` as a rotation vector (deg) on the reference base
@@ -212,7 +235,7 @@ class FreeFloatingSimulator:
 
     def tool_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """Tool (hand camera) position and rotation matrix, world coordinates."""
-        state = self.client.getLinkState(self.body, self.dof - 1, computeForwardKinematics=True)
+        state = p.getLinkState(self.body, self.dof - 1, computeForwardKinematics=True, physicsClientId=self.client_id)
         rot = quaternion_to_matrix(state[5])
         return np.array(state[4]) + rot @ np.array(self.params.tool_xyz_link7), rot
 
