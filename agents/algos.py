@@ -9,6 +9,7 @@ analytic expert's actions rather than by reinforcement, are the second map, :dat
 
 from __future__ import annotations
 
+import torch
 from stable_baselines3 import PPO, SAC, TD3
 from stable_baselines3.common.base_class import BaseAlgorithm
 
@@ -18,3 +19,15 @@ IMITATION: dict[str, type[BaseAlgorithm]] = {"bc": PPO, "dagger": PPO}
 """The imitation methods of ``rn-gym train`` (:mod:`rn_gym.agents.imitation`: behaviour cloning
 and DAgger of an analytic expert), each with the SB3 class whose actor it trains and whose stock
 ``.zip`` it saves. Each needs a ``configs/<name>.yaml``."""
+
+POLICY_TORCH_THREADS = 1
+"""Torch threads wherever rn-gym runs a policy it did not train in that process (evaluate, side
+by side, enjoy, the model-error comparison, the benchmark's runs): SB3 predicts one observation at
+a time, where torch's default of a thread per core only adds synchronisation (one ``predict``
+7,423 us against 356 us with one thread, on a loaded 2-core machine). Training sets its run's own
+``torch_threads``."""
+
+
+def use_policy_threads() -> None:
+    """Set torch to :data:`POLICY_TORCH_THREADS` threads for this process."""
+    torch.set_num_threads(POLICY_TORCH_THREADS)

@@ -193,10 +193,10 @@ def execute_run(spec: RunSpec, evaluation: Evaluation, env_kwargs: dict[str, Any
     its metrics over the test episodes (each a mean with its 95% bootstrap interval) and every
     episode's, its learning curve, env steps, wall seconds (this invocation's), CPU seconds (those
     of every invocation that worked on its folder), machine and versions."""
-    import torch
+    from rn_gym.agents.algos import use_policy_threads
 
     root = Path(runs)
-    torch.set_num_threads(1)
+    use_policy_threads()
     wall, cpu = time.perf_counter(), time.process_time()
     root.mkdir(parents=True, exist_ok=True)
     # Ray cancels a run by SIGINT, which a driver started in the background ignores, and its

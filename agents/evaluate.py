@@ -35,7 +35,8 @@ class TrainedAgent:
 def load_agent(path: Path) -> TrainedAgent:
     """The model of a run folder (its ``best_model.zip``, else its latest model: interrupted,
     final or newest checkpoint) or a model ``.zip`` inside a run folder; the algorithm and the env
-    are read from the run's ``config.yaml``."""
+    are read from the run's ``config.yaml``. Torch runs the policy on
+    :data:`~rn_gym.agents.algos.POLICY_TORCH_THREADS` threads from here on."""
     if not path.exists():
         raise ValueError(f"{path} does not exist: give a run folder of rn-gym train or a model .zip in one")
     run_dir = path if path.is_dir() else path.parent
@@ -45,6 +46,9 @@ def load_agent(path: Path) -> TrainedAgent:
     env_id, env_kwargs = record.get("env_id"), check_env_kwargs(record.get("env_kwargs"), "env_kwargs")
     if not isinstance(env_id, str):
         raise ValueError(f"{run_dir / CONFIG} records no env_id")
+    from rn_gym.agents.algos import use_policy_threads
+
+    use_policy_threads()
     return TrainedAgent(algo_class(record.get("algo")).load(path, device="cpu"), path, env_id, env_kwargs)
 
 

@@ -10,9 +10,11 @@ counter of the latest model to the run's ``n_timesteps``.
 from __future__ import annotations
 
 import dataclasses
+import inspect
 import sys
 from importlib import metadata
 from pathlib import Path
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -124,10 +126,22 @@ def _new_model(config: TrainConfig, seed: int, verbose: int) -> BaseAlgorithm:
     cls = algo_class(config.algo)
     env = make_vec_env(config.env_id, config.n_envs, env_kwargs=config.env_kwargs)
     try:
-        return cls(env=env, seed=seed, verbose=verbose, **config.algo_kwargs)
+        return cls(env=env, seed=seed, verbose=verbose, **_sized_to_run(cls, config))
     except (AssertionError, TypeError, ValueError) as exc:
         env.close()
         raise ValueError(f"{cls.__name__} refused the configuration: {exc}") from exc
+
+
+def _sized_to_run(cls: type[BaseAlgorithm], config: TrainConfig) -> dict[str, Any]:
+    """``config.algo_kwargs`` with an off-policy replay buffer no larger than the run's steps,
+    ``min(buffer_size, n_timesteps)``: a buffer never holds more transitions than the run makes,
+    and SB3 allocates the whole buffer up front (SAC's default 1e6, or a 3e5 of a config, for a
+    2e4-step run). Left as configured when demonstrations are preloaded into it (``--demos``)."""
+    if not issubclass(cls, OffPolicyAlgorithm) or config.demos is not None:
+        return config.algo_kwargs
+    default = inspect.signature(cls.__init__).parameters["buffer_size"].default
+    configured = config.algo_kwargs.get("buffer_size", default)
+    return {**config.algo_kwargs, "buffer_size": min(configured, config.n_timesteps)}
 
 
 def _load_model(config: TrainConfig, model_path: Path, verbose: int) -> BaseAlgorithm:

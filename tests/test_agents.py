@@ -48,6 +48,17 @@ def test_an_exponent_without_a_dot_is_a_number() -> None:
     assert config.algo_kwargs["learning_rate"] == 3e-4 and config.algo_kwargs["ent_coef"] == 0.01
 
 
+@pytest.mark.parametrize("algo", ["sac", "td3"])
+def test_a_replay_buffer_is_no_larger_than_the_run(algo: str) -> None:
+    config = load_config(algo, "rn_gym/PTP-v1", {"n_timesteps": 2_000, "learning_starts": 100, "n_envs": 1})
+    model = train_module._new_model(config, seed=0, verbose=0)
+    try:
+        assert model.replay_buffer is not None and model.replay_buffer.buffer_size == 2_000
+        assert config.algo_kwargs.get("buffer_size") != 2_000  # the configuration is left as it was
+    finally:
+        model.get_env().close()
+
+
 @pytest.mark.parametrize(
     "call, match",
     [
