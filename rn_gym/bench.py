@@ -6,12 +6,13 @@ import argparse
 import importlib.util
 import time
 from collections.abc import Callable
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any, cast
 
 import gymnasium as gym
 import numpy as np
 
 from rn_gym.control.scenarios import paper_scenarios
+from rn_gym.envs.env import SpaceRobotEnv
 from rn_gym.evaluation.paper_bounds import REACTIONLESS_PEAK_DEG
 from rn_gym.physics.model import SpaceRobotModel
 from rn_gym.physics.simulator import FreeFloatingSimulator
@@ -29,6 +30,18 @@ def time_per_call(fn: Callable[[], object], seconds: float) -> float:
             fn()
         calls += 50
     return elapsed / calls * 1e6
+
+
+def interleaved_costs(fns: dict[str, Callable[[], object]], seconds: float, rounds: int = 10) -> dict[str, float]:
+    """Wall time per call of each of ``fns`` in microseconds, measured in ``rounds`` interleaved
+    rounds of about ``seconds / rounds`` each and taken as the fastest round: on a shared machine
+    the load moves between rounds, and interleaving exposes every candidate to the same load, so
+    their ratios hold where one-after-the-other timings do not."""
+    best = dict.fromkeys(fns, float("inf"))
+    for _ in range(rounds):
+        for name, fn in fns.items():
+            best[name] = min(best[name], time_per_call(fn, seconds / rounds))
+    return best
 
 
 def bench_model(args: argparse.Namespace) -> None:
@@ -111,30 +124,51 @@ def _peer_ids() -> list[str]:
     return peers
 
 
-def _steps_per_second(env_id: str, seconds: float, n_workers: int) -> tuple[float, float]:
-    """Env steps/s of ``env_id`` at its defaults: one env in this process, and ``n_workers``
-    in a ``SubprocVecEnv`` (steps of all workers counted)."""
+def _single_rates(env_ids: list[str], seconds: float) -> dict[str, float]:
+    """Env steps/s of each of ``env_ids`` at its defaults, one env each in this process, measured
+    interleaved (about ``seconds`` each)."""
+    envs = {env_id: gym.make(env_id) for env_id in env_ids}
+    try:
+        costs = interleaved_costs({env_id: _env_stepper(env) for env_id, env in envs.items()}, seconds)
+    finally:
+        for env in envs.values():
+            env.close()
+    return {env_id: 1e6 / cost for env_id, cost in costs.items()}
+
+
+def _parallel_rate(env_id: str, seconds: float, n_workers: int) -> float:
+    """Env steps/s of ``env_id`` at its defaults in a ``SubprocVecEnv`` of ``n_workers`` (steps
+    of all workers counted)."""
     from stable_baselines3.common.vec_env import SubprocVecEnv  # the bench, train or test extra
 
-    with gym.make(env_id) as env:
-        single = 1e6 / time_per_call(_env_stepper(env), seconds)
     vec = SubprocVecEnv([lambda: gym.make(env_id)] * n_workers)
     try:
-        parallel = n_workers * 1e6 / time_per_call(_vec_stepper(vec), seconds)
+        return n_workers * 1e6 / time_per_call(_vec_stepper(vec), seconds)
     finally:
         vec.close()
-    return single, parallel
 
 
-def _null_space_cost(env_id: str, seconds: float) -> tuple[float, float]:
-    """us per step of ``env_id`` with random actions in ``joint_velocity`` and in ``null_space``
-    mode, measured one after the other in this process (the held null-space mode re-projects the
-    action and absorbs the measured momentum at every physics substep)."""
-    costs = []
-    for mode in ("joint_velocity", "null_space"):
-        with gym.make(env_id, action_mode=mode) as env:
-            costs.append(time_per_call(_env_stepper(env), seconds))
-    return costs[0], costs[1]
+def _mode_costs(env_id: str, seconds: float) -> tuple[float, float, float]:
+    """us per control step of ``env_id`` with random actions in ``joint_velocity`` and in
+    ``null_space`` mode (the held mode re-projects the action and absorbs the measured momentum
+    at every physics substep), and pybullet's own floor under them: one bare ``stepSimulation``
+    of the env's robot with the arm moving, times the substeps of a control step. Measured
+    interleaved, each for about ``3 * seconds`` in all."""
+    plain, held = (gym.make(env_id, action_mode=mode) for mode in ("joint_velocity", "null_space"))
+    env = cast(SpaceRobotEnv, plain.unwrapped)
+    floor_sim = FreeFloatingSimulator(env.robot_params, physics_hz=1.0 / env.sim.dt)
+    try:
+        q = paper_scenarios().inspect.q_start
+        fns = {
+            "plain": _env_stepper(plain),
+            "held": _env_stepper(held),
+            "physics": _moving(floor_sim, q, np.full(floor_sim.dof, 0.1), 0),
+        }
+        costs = interleaved_costs(fns, 3 * seconds)
+    finally:
+        for closing in (plain, held, floor_sim):
+            closing.close()
+    return costs["plain"], costs["held"], costs["physics"] * env.substeps
 
 
 def _inspection_peak_deg() -> float:
@@ -149,12 +183,16 @@ def _inspection_peak_deg() -> float:
 
 def bench_env(args: argparse.Namespace) -> None:
     """Env steps/s of every rn-gym env and of the installed peers, in the same run, with the
-    ratios to PandaReach-v3 (random actions, defaults, one process and SubprocVecEnv)."""
+    ratios to PandaReach-v3 (random actions, defaults, one process and SubprocVecEnv); each
+    env's held mode against its plain mode and both against pybullet's own stepping floor."""
     from rn_gym import ENV_IDS
 
     n_workers = 2
     env_ids = [f"rn_gym:{env_id}" for env_id in ENV_IDS] + _peer_ids()
-    rates = {env_id.split(":")[-1]: _steps_per_second(env_id, args.seconds, n_workers) for env_id in env_ids}
+    singles = _single_rates(env_ids, args.seconds)
+    rates = {
+        env_id.split(":")[-1]: (singles[env_id], _parallel_rate(env_id, args.seconds, n_workers)) for env_id in env_ids
+    }
     reference = rates.get(PANDA_REACH)
     print(f"{'env':22s} {'steps/s':>9s} {'x Reach':>8s} {f'{n_workers} procs':>9s} {'x Reach':>8s}")
     for env_id, (single, parallel) in rates.items():
@@ -167,11 +205,89 @@ def bench_env(args: argparse.Namespace) -> None:
     ]
     if missing:
         print(f"(skipped {', '.join(missing)}: pip install 'rn-gym[bench]' for the peers)")
-    print(f"\n{'action mode cost':22s} {'joint_velocity':>15s} {'null_space':>11s} {'ratio':>6s}  (us per step)")
+    print(
+        f"\n{'action mode cost':22s} {'joint_velocity':>15s} {'null_space':>11s} {'ratio':>6s} "
+        f"{'physics':>8s} {'x floor':>8s} {'x floor':>8s}  (us per step)"
+    )
     for env_id in ENV_IDS:
-        plain, held = _null_space_cost(env_id, args.seconds)
-        print(f"{env_id:22s} {plain:15.0f} {held:11.0f} {held / plain:6.2f}")
+        plain, held, floor = _mode_costs(env_id, args.seconds)
+        print(
+            f"{env_id:22s} {plain:15.0f} {held:11.0f} {held / plain:6.2f} {floor:8.0f} "
+            f"{plain / floor:8.2f} {held / floor:8.2f}"
+        )
+    print(
+        "physics: pybullet's own floor, one stepSimulation with the arm moving times the substeps "
+        "of a control step; x floor: each mode's cost over it"
+    )
     print(
         f"rns_inspection on the paper's case through Inspect-v1 at these settings: peak base deviation "
         f"{_inspection_peak_deg():.4f} deg (bound {REACTIONLESS_PEAK_DEG})"
     )
+
+
+class ZeroCostEnv(gym.Env[np.ndarray, np.ndarray]):
+    """An env with the spaces and episode length of the rn-gym env ``like`` that computes nothing:
+    zero observations and rewards. Trained beside the env itself, it measures the learner's own
+    share of training time."""
+
+    def __init__(self, like: SpaceRobotEnv) -> None:
+        self.observation_space, self.action_space = like.observation_space, like.action_space
+        self._observation = np.zeros(like.layout.high.shape, dtype=np.float32)
+        self._episode_steps = like.steps_per_episode
+        self._steps = 0
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, object] | None = None
+    ) -> tuple[np.ndarray, dict[str, object]]:
+        super().reset(seed=seed)
+        self._steps = 0
+        return self._observation, {}
+
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, object]]:
+        self._steps += 1
+        return self._observation, 0.0, False, self._steps >= self._episode_steps, {}
+
+
+def _ppo_rate(env_id: str, env_kwargs: dict[str, Any], zero_cost: bool, rollouts: int) -> float:
+    """SB3 PPO's env steps/s over ``rollouts`` rollouts and updates, through rn-gym's training
+    stack: the PPO configuration of ``env_id`` (its ``n_envs``, ``n_steps``, network, torch
+    threads), its envs made as ``rn-gym train`` makes them (``make_vec_env``) with
+    ``env_kwargs``, or :class:`ZeroCostEnv` copies of their spaces."""
+    import torch
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.env_util import make_vec_env
+
+    from rn_gym.agents.config import load_config, make_env
+
+    config = load_config("ppo", env_id, {"env_kwargs": env_kwargs})
+    torch.set_num_threads(config.torch_threads)
+
+    def factory() -> gym.Env:
+        env = make_env(env_id, env_kwargs)
+        return ZeroCostEnv(cast(SpaceRobotEnv, env.unwrapped)) if zero_cost else env
+
+    vec = make_vec_env(factory, config.n_envs, seed=0)
+    try:
+        model = PPO(env=vec, seed=0, **config.algo_kwargs)
+        steps = rollouts * config.n_envs * model.n_steps
+        start = time.perf_counter()
+        model.learn(steps)
+        return steps / (time.perf_counter() - start)
+    finally:
+        vec.close()
+
+
+def bench_train(args: argparse.Namespace) -> None:
+    """SB3 PPO's training throughput on every rn-gym env in the plain and the held mode, beside a
+    zero-cost env of the same spaces: the env's share of training time is what the zero-cost
+    env does not spend."""
+    from rn_gym import ENV_IDS
+
+    rollouts = 2
+    print(f"SB3 PPO through rn-gym's training stack (configs/ppo.yaml), {rollouts} rollouts and updates each")
+    print(f"{'env':22s} {'action_mode':15s} {'steps/s':>8s} {'zero-cost':>10s} {'env share':>10s}")
+    for env_id in ENV_IDS:
+        zero = _ppo_rate(env_id, {}, zero_cost=True, rollouts=rollouts)
+        for mode in ("joint_velocity", "null_space"):
+            rate = _ppo_rate(env_id, {"action_mode": mode}, zero_cost=False, rollouts=rollouts)
+            print(f"{env_id:22s} {mode:15s} {rate:8.0f} {zero:10.0f} {1.0 - rate / zero:10.0%}")

@@ -278,7 +278,7 @@ def _benchmark(args: argparse.Namespace) -> int:
 def _bench(args: argparse.Namespace) -> None:
     from rn_gym import bench
 
-    {"model": bench.bench_model, "env": bench.bench_env}[args.what](args)
+    {"model": bench.bench_model, "env": bench.bench_env, "train": bench.bench_train}[args.what](args)
 
 
 class _AlgoNames:
@@ -564,7 +564,11 @@ def _add_tools(sub: _Subparsers) -> None:
     curves.add_argument("--out", type=Path, default=Path("out/curves"), help="output folder")
     _add_benchmark(sub)
     bench = _command(sub, "bench", "micro-benchmarks (figures printed, nothing asserted)", _bench)
-    bench.add_argument("what", choices=["model", "env"], help="model: per-call costs; env: env steps/s")
+    bench.add_argument(
+        "what",
+        choices=["model", "env", "train"],
+        help="model: per-call costs; env: env steps/s, the held mode, the physics floor; train: PPO steps/s",
+    )
     bench.add_argument("--seconds", type=float, default=3.0, help="time spent on each measurement")
 
 

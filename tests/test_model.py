@@ -50,6 +50,15 @@ def test_eq6_split_adds_up_to_the_interference_inertia(model: SpaceRobotModel, r
         np.testing.assert_allclose(rotational + translational, m_wm, atol=1e-9 * np.abs(m_wm).max())
 
 
+def test_the_centroidal_momentum_map_is_the_interference_inertia(
+    model: SpaceRobotModel, rng: np.random.Generator
+) -> None:
+    for _ in range(20):
+        q = random_q(rng)
+        m_w, m_wm = model.interference_inertia(q)
+        np.testing.assert_allclose(model.angular_momentum_map(q), np.hstack([m_w, m_wm]), rtol=0, atol=1e-11)
+
+
 def test_eq6_parts_match_the_links_momenta_in_pybullet(
     model: SpaceRobotModel, sim_240: FreeFloatingSimulator, rng: np.random.Generator
 ) -> None:

@@ -91,6 +91,7 @@ def test_readme_shows_the_saved_benchmark_outputs() -> None:
     files are the record, the README shows them as they are)."""
     check_block("bench-model", saved_output("bench_model"))
     check_block("bench-env", saved_output("bench_env"))
+    check_block("bench-train", saved_output("bench_train"))
 
 
 def test_readme_shows_the_model_error_comparison() -> None:

@@ -57,15 +57,22 @@ class SpaceRobotModel:
 
     def interference_inertia(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(M~w 3x3, M~wm 3x7) of eq. (2): l = M~w w_base + M~wm qdot with p = 0, base frame."""
-        angular = self.angular_momentum_map(check_vector(q, self.dof, "q"))
-        return angular[:, :3], angular[:, 3:]
+        mass = self.mass_matrix(q)
+        m_total = mass[0, 0]  # the linear block is m_total * E in the base frame
+        m_wv = mass[_ANG, _LIN]
+        m_w = mass[_ANG, _ANG] - m_wv @ mass[_LIN, _ANG] / m_total
+        m_wm = mass[_ANG, _NB:] - m_wv @ mass[_LIN, _NB:] / m_total
+        return m_w, m_wm
 
     def angular_momentum_map(self, q: np.ndarray | Sequence[float]) -> np.ndarray:
         """``[M~w M~wm]`` (3x10) of eq. (2), so that l = [M~w M~wm] [w_base; qdot], base frame:
         the angular rows of pinocchio's centroidal momentum map with the base at the origin,
         unrotated. They are the Schur complement of eq. (1)'s linear block (p = 0) without
         forming it: moving the base at fixed w_base and qdot translates the whole robot, which
-        adds no angular momentum about its CoM, so the base-translation columns are zero.
+        adds no angular momentum about its CoM, so the base-translation columns are zero. Equal
+        to :meth:`interference_inertia` to rounding (1e-13 on entries up to 2,500), not to the
+        last bit: that one, from the CRBA, stays what the controllers and the planner read,
+        whose figures follow the last bit.
 
         The hot path of the ``null_space`` action mode: ``q`` (7 floats) is not checked. A fresh
         C-ordered array: NumPy's small products are twice as fast on those."""

@@ -4,6 +4,7 @@ reader of it (the envs' observation, reward and info; the scenario runner's reco
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -25,10 +26,16 @@ class RobotState:
     tool_position_world: np.ndarray
     tool_rotation_world: np.ndarray
 
-    @property
+    @cached_property
     def base_deviation_deg_xyz(self) -> np.ndarray:
-        """Base rotation since the start: rotation vector (deg) on the initial base axes."""
+        """Base rotation since the start: rotation vector (deg) on the initial base axes
+        (computed once: the observation, the reward and the info all read it)."""
         return np.degrees(rotation_vector(self.base_rotation_world))
+
+    @cached_property
+    def base_deviation_deg(self) -> float:
+        """The total base rotation since the start (deg): the norm of :attr:`base_deviation_deg_xyz`."""
+        return float(np.linalg.norm(self.base_deviation_deg_xyz))
 
     @property
     def tool_position_base(self) -> np.ndarray:

@@ -275,7 +275,8 @@ class FreeFloatingSimulator:
 
     def in_contact(self) -> bool:
         """Whether the last physics step found contact between non-adjacent parts of the robot."""
-        return any(abs(c[3] - c[4]) > 1 for c in self.client.getContactPoints(self.body, self.body))
+        points = p.getContactPoints(self.body, self.body, physicsClientId=self.client_id)
+        return any(abs(c[3] - c[4]) > 1 for c in points)
 
     # ------------------------------------------------------------------ rendering, closing
     def render(
