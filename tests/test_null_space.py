@@ -23,6 +23,7 @@ from rn_gym.control.reaction_null_space import (
     null_space_direction,
     partitioned_compensation,
     reaction_null_space_projector,
+    reactionless_rates,
 )
 from rn_gym.control.scenarios import paper_scenarios
 from rn_gym.physics.model import SpaceRobotModel
@@ -373,3 +374,19 @@ def test_readme_states_the_guards() -> None:
             ]
         ),
     )
+
+
+@pytest.mark.parametrize("sigma_min", [30.0, 0.6, 0.4, 1e-3], ids=["regular", "above", "below", "singular"])
+def test_the_closed_form_is_the_guarded_projection_handing_over_a_momentum(sigma_min: float) -> None:
+    """``reactionless_rates`` (one 3x3 solve) is ``P rates + M~wm^+ h`` with the SVD inverse of
+    eq. (4), on either side of the guard: exact above it, the same damped least squares below."""
+    rng = np.random.default_rng(0)
+    u, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+    v, _ = np.linalg.qr(rng.normal(size=(7, 3)))
+    m_wm = u @ np.diag([400.0, 40.0, sigma_min]) @ v.T
+    rates, momentum = rng.uniform(-1, 1, 7), rng.uniform(-5, 5, 3)
+    projector, inverse = reaction_null_space_projector(m_wm)
+    assert (inverse.fallback is None) == (sigma_min >= INERTIA_GUARD.threshold)
+    expected = projector @ rates + inverse.matrix @ momentum
+    got = reactionless_rates(m_wm, rates, momentum - m_wm @ rates)
+    np.testing.assert_allclose(got, expected, rtol=0, atol=1e-9 * max(1.0, np.abs(expected).max()))
