@@ -1,4 +1,4 @@
-"""Benchmarks that print figures (`rn-gym bench model|env`); nothing here asserts a speed."""
+"""Benchmarks that print figures (`rn-gym bench model|env|train`); nothing here asserts a speed."""
 
 from __future__ import annotations
 
