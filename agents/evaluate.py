@@ -36,7 +36,8 @@ class TrainedAgent:
 def load_agent(path: Path) -> TrainedAgent:
     """The model of a run folder (its ``best_model.zip``, else its latest model: interrupted,
     final or newest checkpoint) or a model ``.zip`` inside a run folder; the algorithm and the env
-    are read from the run's ``config.yaml``."""
+    are read from the run's ``config.yaml``. Torch runs the policy on
+    :data:`~rn_gym.agents.algos.POLICY_TORCH_THREADS` threads from here on."""
     if not path.exists() or (path.is_file() and path.suffix != ".zip"):
         problem = "does not exist" if not path.exists() else "is neither a run folder nor a model .zip"
         raise UsageError(f"{path} {problem}: give a run folder of rn-gym train or a model .zip in one")
@@ -47,6 +48,9 @@ def load_agent(path: Path) -> TrainedAgent:
     env_id, env_kwargs = record.get("env_id"), check_env_kwargs(record.get("env_kwargs"), "env_kwargs")
     if not isinstance(env_id, str):
         raise ValueError(f"{run_dir / CONFIG} records no env_id")
+    from rn_gym.agents.algos import use_policy_threads
+
+    use_policy_threads()
     return TrainedAgent(load_model(algo_class(record.get("algo")), path, device="cpu"), path, env_id, env_kwargs)
 
 

@@ -97,6 +97,7 @@ def test_readme_shows_the_saved_benchmark_outputs() -> None:
     files are the record, the README shows them as they are)."""
     check_block("bench-model", saved_output("bench_model"), page="docs/site/speed.md")
     check_block("bench-env", saved_output("bench_env"), page="docs/site/speed.md")
+    check_block("bench-train", saved_output("bench_train"), page="docs/site/speed.md")
 
 
 def test_readme_shows_the_model_error_comparison() -> None:

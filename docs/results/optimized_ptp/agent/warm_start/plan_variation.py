@@ -29,7 +29,7 @@ from rn_gym.control.ptp_planner import three_phase_knots
 from rn_gym.evaluation.episodes import TRAINING_POOL_SEED
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.pyplot as plt
 
 DURATION = 25.0
 EXPERTS = {
