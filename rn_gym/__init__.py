@@ -6,11 +6,15 @@ Importing the package registers the Gymnasium environments listed in :data:`ENV_
 entry-point strings: no env module is imported until an env is made.
 """
 
-from gymnasium.envs.registration import register
+from rn_gym import startup
 
-from rn_gym.physics.model import SpaceRobotModel
-from rn_gym.physics.params import DEFAULT_ROBOT, RobotParams
-from rn_gym.physics.simulator import FreeFloatingSimulator
+startup.guard()  # before the heavy imports below
+
+from gymnasium.envs.registration import register  # noqa: E402
+
+from rn_gym.physics.model import SpaceRobotModel  # noqa: E402
+from rn_gym.physics.params import DEFAULT_ROBOT, RobotParams  # noqa: E402
+from rn_gym.physics.simulator import FreeFloatingSimulator  # noqa: E402
 
 __version__ = "0.1.0"
 

@@ -17,7 +17,7 @@ from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
-from rn_gym import ENV_IDS, __version__, flags
+from rn_gym import ENV_IDS, __version__, flags, startup
 from rn_gym.evaluation.episodes import EVALUATION_SEED
 from rn_gym.files import whole_file, write_text_whole
 from rn_gym.validation import UsageError
@@ -679,6 +679,7 @@ def _ignore(unraisable: Any) -> None:
 def main(argv: list[str] | None = None) -> int:
     """Run the command of ``argv`` (default: ``sys.argv[1:]``); returns the exit status."""
     prog = "rn-gym"
+    startup.release()
     try:
         args = _parse(argv)
         if isinstance(args, int):

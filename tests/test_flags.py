@@ -165,6 +165,7 @@ def wait_until(condition: Callable[[], bool], process: subprocess.Popen[str]) ->
 
 
 MOMENTS: dict[str, Callable[[int, Path], bool]] = {
+    "importing the physics": lambda pid, runs: "pinocchio" in Path(f"/proc/{pid}/maps").read_text(),
     "parsing, torch half imported": lambda pid, runs: "libtorch" in Path(f"/proc/{pid}/maps").read_text(),
     "making the run's envs": lambda pid, runs: any(runs.glob("*/monitor")),
     "training": lambda pid, runs: any(runs.glob("*/tb")),
