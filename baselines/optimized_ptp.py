@@ -8,6 +8,7 @@ on disk (:mod:`rn_gym.control.plan_cache`), so the same episode is planned once.
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any
 
 import numpy as np
@@ -25,6 +26,10 @@ rotation a plan leaves is that of its exact path (measured on the paper's case t
 env: 2.12 deg at 2/s, 2.08 at 10/s for a plan predicting 1.94, before smoothing)."""
 
 
+PACES = ("even", "uniform")
+"""How a plan's knots are timed along the task (see :class:`OptimizedPTP`'s ``pace``)."""
+
+
 class OptimizedPTP(PathTracker):
     """PTP along a planned path of least peak base rotation, tracked with joint feedback.
 
@@ -32,6 +37,10 @@ class OptimizedPTP(PathTracker):
         duration: the task's duration (s); the plan ends ``settle_s`` before it.
         gain, settle_gain: as every path tracker's.
         cache: keep plans on disk (the folder of :func:`rn_gym.control.plan_cache.cache_folder`).
+        pace: ``"even"``, the plan's own timing (the whole path at one fraction of the speed
+            limits), or ``"uniform"``, its knots at the optimiser's equal segment times (within
+            the speed limits too; the same path, so the same base rotation, its loops at the same
+            times in every episode). Not a planner option: the same cached plan serves both.
         **planner: :class:`rn_gym.control.ptp_planner.PlannerOptions` fields.
 
     After :meth:`reset`, ``plan_info`` holds the plan's predicted peak (deg), its clearance (m),
@@ -48,9 +57,13 @@ class OptimizedPTP(PathTracker):
         gain: float = TRACKING_GAIN,
         settle_gain: float | None = None,
         cache: bool = True,
+        pace: str = "even",
         **planner: Any,
     ) -> None:
         super().__init__(model, duration, gain, settle_gain)
+        if pace not in PACES:
+            raise ValueError(f"pace must be one of {', '.join(PACES)}, got {pace!r}")
+        self.pace = pace
         options = PlannerOptions(**planner)
         self.cache = cache
         self.planner = PTPPlanner(model, options, self.reference_plan if options.warm_start else None)
@@ -64,6 +77,8 @@ class OptimizedPTP(PathTracker):
             "plan_cpu_s": planned.cpu_s,
             "cached": hit,
         }
+        if self.pace == "uniform":
+            planned = dataclasses.replace(planned, times=np.linspace(0.0, planned.times[-1], len(planned.times)))
         return [planned.joint_path()]
 
     def planned(self, q_start: np.ndarray, q_goal: np.ndarray) -> tuple[PlannedPath, bool]:

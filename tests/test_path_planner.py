@@ -222,6 +222,7 @@ def test_a_segment_watched_densely_is_sampled_at_every_dense_share(collision: Co
         ({"betas": ()}, "betas"),
         ({"margin": -0.01}, "margin"),
         ({"iterations": 0}, "iterations"),
+        ({"pace": "fast"}, "pace must be one of even, uniform"),
     ],
 )
 def test_bad_planner_options_are_refused_when_the_controller_is_built(
@@ -256,3 +257,19 @@ def test_a_warm_start_refines_the_reference_plans_loops(model: SpaceRobotModel) 
     assert "warm_start" not in PlannerOptions().to_dict()  # the keys of cold plans made before it stay
     with pytest.raises(ValueError, match="reference"):
         PTPPlanner(model, warm_options)
+
+
+def test_a_uniform_pace_puts_the_same_knots_at_equal_times(
+    model: SpaceRobotModel, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setenv("RN_GYM_PLAN_CACHE", str(tmp_path))
+    q_start, q_goal, duration = short_case()
+    paths = {pace: OptimizedPTP(model, duration, pace=pace, **SHORT_OPTIONS) for pace in ("even", "uniform")}
+    plan, _ = paths["even"].planned(q_start, q_goal)
+    (even,), (uniform,) = (tracker.plan(q_start, q_goal) for tracker in paths.values())
+    equal_times = np.linspace(0.0, plan.times[-1], len(plan.knots))
+    assert not np.allclose(plan.times, equal_times)  # the even pace retimes this plan
+    for path, times in ((even, plan.times), (uniform, equal_times)):
+        at_knots = np.array([path.q[np.argmin(np.abs(path.t - t))] for t in times])
+        np.testing.assert_allclose(at_knots, plan.knots, atol=0.02)  # within one 0.01 s sample's motion
+    assert len(list(tmp_path.glob("*.npz"))) == 1  # one plan serves both paces
