@@ -45,6 +45,7 @@ from typing import Any
 
 from rn_gym import ENV_IDS
 from rn_gym.agents.config import (
+    KEEPING_KEYS,
     TrainConfig,
     algo_class,
     build_config,
@@ -105,7 +106,8 @@ class RunSpec:
         """What decides the run's result, as plain data (hashed into its id, kept in its summary)."""
         if self.kind == "policy":
             return {"policy": self.policy}
-        return {"config": self.config.as_dict(), "init": self.init, "demos": self.demos}
+        config = {key: value for key, value in self.config.as_dict().items() if key not in KEEPING_KEYS}
+        return {"config": config, "init": self.init, "demos": self.demos}
 
 
 @dataclass(frozen=True)

@@ -44,6 +44,8 @@ RUN_KEYS = (
     "curve_freq",
     *START_KEYS,
 )
+#: Keys that decide how a run is kept, not what it learns: left out of a benchmark run's id.
+KEEPING_KEYS = ("checkpoint_s",)
 _COUNTS = tuple(key for key in RUN_KEYS if key not in ("env_kwargs", "curve_freq", "checkpoint_s", *START_KEYS))
 
 #: Constructor arguments the trainer sets (the run's env, --seed, --verbose, the run's tb/ folder).

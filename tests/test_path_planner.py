@@ -27,7 +27,7 @@ from rn_gym.control.path_reaction import (
     rotation_angle_axis,
     so3_exp,
 )
-from rn_gym.control.plan_cache import cached_plan
+from rn_gym.control.plan_cache import cached_plan, plan_key
 from rn_gym.control.ptp_planner import PlannedPath, PlannerOptions, PTPPlanner
 from rn_gym.control.references import GoalReference
 from rn_gym.control.scenarios import paper_scenarios
@@ -273,3 +273,13 @@ def test_a_uniform_pace_puts_the_same_knots_at_equal_times(
         at_knots = np.array([path.q[np.argmin(np.abs(path.t - t))] for t in times])
         np.testing.assert_allclose(at_knots, plan.knots, atol=0.02)  # within one 0.01 s sample's motion
     assert len(list(tmp_path.glob("*.npz"))) == 1  # one plan serves both paces
+
+
+def test_starts_a_rounding_apart_get_plans_of_their_own(model: SpaceRobotModel) -> None:
+    """The optimiser's path depends on its inputs' last bits: a cached plan made from a start
+    that differs in them must not serve another, or a result would depend on what ran first."""
+    q_start, q_goal, duration = short_case()
+    robot, options = model.params.to_dict(), PlannerOptions().to_dict()
+    key = plan_key(q_start, q_goal, duration, robot, options)
+    assert key == plan_key(q_start.copy(), q_goal.copy(), duration, robot, options)
+    assert key != plan_key(np.nextafter(q_start, np.inf), q_goal, duration, robot, options)

@@ -1,8 +1,9 @@
 """Plans kept on disk, so that scoring the same episodes again plans nothing.
 
-A plan is stored under a key made of everything it depends on: the start and goal (rounded to
-1e-6 rad, below the observations' float32 resolution of the angles), the duration, the robot's
-parameters, the planner's version and its options. The cache is a plain folder of ``.npz``
+A plan is stored under a key made of everything it depends on: the start and goal (exactly: the
+optimiser's path is sensitive to its inputs' last bits, so two starts a rounding apart get plans
+of their own, and a result never depends on which of them was planned first), the duration, the
+robot's parameters, the planner's version and its options. The cache is a plain folder of ``.npz``
 files, ``$RN_GYM_PLAN_CACHE`` or else ``~/.cache/rn-gym/plans``: deleting it loses nothing but
 planning time. Each file is written whole or not at all.
 """
@@ -39,8 +40,8 @@ def plan_key(
     """The cache key of one plan: a digest of everything the plan depends on."""
     content = {
         "version": PLANNER_VERSION,
-        "q_start": np.round(q_start, 6).tolist(),
-        "q_goal": np.round(q_goal, 6).tolist(),
+        "q_start": np.asarray(q_start, dtype=float).tolist(),
+        "q_goal": np.asarray(q_goal, dtype=float).tolist(),
         "duration": round(float(duration), 9),
         "robot": robot,
         "options": options,
