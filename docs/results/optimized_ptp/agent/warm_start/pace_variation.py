@@ -6,6 +6,10 @@ predicted by a 5-fold ridge regression on the 8 varied angles (joints 1-4 of sta
 prints the held-out RMS, beside that of predicting the training folds' mean, and the RMS rate.
 
     python docs/results/optimized_ptp/agent/warm_start/pace_variation.py 60
+
+It plans nothing: plan the pool first (``rn-gym ptp-study plans --seed 3000000 --episodes 60
+--options '{duration: 25.0, margin: 0.05, warm_start: true, betas: [10.0, 30.0]}'``), or run the
+imitation with that expert. ``pace_variation.txt`` read the 55 of 60 plans an imitation run had made.
 """
 
 from __future__ import annotations
