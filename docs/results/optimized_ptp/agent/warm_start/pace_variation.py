@@ -18,6 +18,7 @@ import sys
 
 import gymnasium as gym
 import numpy as np
+from plan_variation import heldout_rms  # this folder's: the same regression
 
 import rn_gym  # noqa: F401  (registers the envs)
 from rn_gym.baselines import OptimizedPTP
@@ -31,19 +32,6 @@ EXPERT = {"margin": 0.05, "warm_start": True, "betas": (10.0, 30.0)}
 def rates(knots: np.ndarray, times: np.ndarray, at: np.ndarray) -> np.ndarray:
     segment = np.clip(np.searchsorted(times, at, side="right") - 1, 0, len(times) - 2)
     return (np.diff(knots, axis=0) / np.diff(times)[:, None])[segment]
-
-
-def heldout_rms(features: np.ndarray, targets: np.ndarray, folds: int = 5) -> tuple[float, float]:
-    design = np.hstack([np.ones((len(features), 1)), (features - features.mean(0)) / features.std(0)])
-    fold = np.arange(len(targets)) % folds
-    linear, mean = [], []
-    for k in range(folds):
-        test, train = fold == k, fold != k
-        a = design[train]
-        weights = np.linalg.solve(a.T @ a + 1e-2 * np.eye(a.shape[1]), a.T @ targets[train])
-        linear.append(((design[test] @ weights - targets[test]) ** 2).mean())
-        mean.append(((targets[test] - targets[train].mean(0)) ** 2).mean())
-    return float(np.sqrt(np.mean(linear))), float(np.sqrt(np.mean(mean)))
 
 
 def main() -> None:
