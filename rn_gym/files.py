@@ -6,6 +6,7 @@ from __future__ import annotations
 import contextlib
 import csv
 import io
+import json
 import os
 from collections.abc import Iterator, Sequence
 from pathlib import Path
@@ -37,3 +38,17 @@ def write_csv_whole(path: Path, rows: Sequence[Sequence[Any]]) -> None:
     text = io.StringIO(newline="")
     csv.writer(text).writerows(rows)
     write_text_whole(path, text.getvalue())
+
+
+def write_json_whole(path: Path, data: Any) -> None:
+    """``data`` as indented JSON, whole or not at all."""
+    write_text_whole(path, json.dumps(data, indent=2))
+
+
+def write_report(stem: Path, rows: Any, table: str) -> tuple[Path, Path]:
+    """A study's ``rows`` as ``<stem>.json`` and their markdown ``table`` as ``<stem>.md``, each
+    whole or not at all; returns the two paths."""
+    json_path, table_path = stem.with_name(f"{stem.name}.json"), stem.with_name(f"{stem.name}.md")
+    write_json_whole(json_path, rows)
+    write_text_whole(table_path, table + "\n")
+    return json_path, table_path

@@ -206,6 +206,17 @@ def test_a_mistake_is_one_line_on_stderr_and_leaves_nothing(
     assert folder_state(null_space_run) == run_before
 
 
+def test_a_bug_keeps_its_traceback(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Only a usage error is one line: a ``ValueError`` of a bug in the work goes up as itself."""
+
+    def broken(args: argparse.Namespace) -> None:
+        raise ValueError("a bug, not a mistake")
+
+    monkeypatch.setattr(bench, "bench_model", broken)
+    with pytest.raises(ValueError, match="a bug"):
+        main(["bench", "model"])
+
+
 def test_a_short_run_ends_on_an_evaluation(null_space_run: Path) -> None:
     evaluations = np.load(null_space_run / "evaluations.npz")
     assert list(evaluations["timesteps"]) == [256]
