@@ -47,7 +47,7 @@ def _ptp_study(args: argparse.Namespace) -> None:
     from rn_gym.evaluation.ptp_study import run_episodes_study, run_limits_study, run_plans
 
     if args.study in ("episodes", "plans"):
-        from rn_gym.agents.config import parse_env_kwargs
+        from rn_gym.agents.training.config import parse_env_kwargs
         from rn_gym.yaml_text import parse_yaml
 
         env_kwargs = parse_env_kwargs(args.env_kwargs)
@@ -69,7 +69,7 @@ def _model_error(args: argparse.Namespace) -> None:
     import json
 
     if args.compare:
-        from rn_gym.agents.model_error_comparison import compare_under_model_error, comparison_table
+        from rn_gym.agents.scoring.model_error_comparison import compare_under_model_error, comparison_table
 
         rows = compare_under_model_error(
             args.model_error,
@@ -92,8 +92,8 @@ def _train(args: argparse.Namespace) -> None:
     """A new run from ``configs/<algo>.yaml`` and the flags, or ``--resume`` of a run with its own
     configuration: the flags that would set another are refused, not silently ignored."""
     from rn_gym.agents.algos import IMITATION
-    from rn_gym.agents.config import load_config, parse_overrides
-    from rn_gym.agents.train import resume, train
+    from rn_gym.agents.training.config import load_config, parse_overrides
+    from rn_gym.agents.training.train import resume, train
 
     if args.resume is not None:
         if args.config_flags:
@@ -111,7 +111,7 @@ def _train(args: argparse.Namespace) -> None:
         if args.timesteps is not None:
             overrides["n_timesteps"] = args.timesteps
         if args.init is not None:
-            from rn_gym.agents.expert_start import check_init_source
+            from rn_gym.agents.training.expert_start import check_init_source
 
             overrides["init"] = check_init_source(args.init)
         if args.demos is not None:
@@ -123,7 +123,8 @@ def _train(args: argparse.Namespace) -> None:
 
 def _train_imitation(args: argparse.Namespace, overrides: dict[str, Any]) -> Path:
     """A new imitation run from ``configs/<algo>.yaml``, ``-params``, ``--expert`` and ``--dataset``."""
-    from rn_gym.agents.imitation import load_imitation_config, train_imitation
+    from rn_gym.agents.imitation.config import load_imitation_config
+    from rn_gym.agents.imitation.rounds import train_imitation
 
     if args.init is not None or args.demos is not None or args.config is not None:
         raise ValueError(f"--init, --demos and --config go with an RL run (ppo, sac, td3), not {args.algo}")
@@ -146,8 +147,8 @@ def _policy_and_env(args: argparse.Namespace, env_kwargs: dict[str, Any]) -> tup
         if args.env is None:
             raise ValueError("--controller needs --env, an env of the controller's task")
         return args.controller, args.controller, args.env, env_kwargs
-    from rn_gym.agents.evaluate import load_agent
     from rn_gym.agents.pretrained import PREFIX, resolve_model
+    from rn_gym.agents.scoring.evaluate import load_agent
 
     agent = load_agent(resolve_model(args.model))
     name = args.model if args.model.startswith(PREFIX) else str(agent.path)
@@ -158,8 +159,8 @@ def _evaluate(args: argparse.Namespace) -> None:
     """Score the policy with the one evaluator; the summary names the env and arguments it ran on."""
     import json
 
-    from rn_gym.agents.config import parse_env_kwargs
-    from rn_gym.agents.evaluate import evaluate_policy_on
+    from rn_gym.agents.scoring.evaluate import evaluate_policy_on
+    from rn_gym.agents.training.config import parse_env_kwargs
 
     if args.out is not None and EVALUATE_OUT.is_file(args.out) == (args.policy is not None):
         needed = "an output folder with --policy" if args.policy is not None else "a .json file"
@@ -186,8 +187,8 @@ def _evaluate(args: argparse.Namespace) -> None:
 
 
 def _demos(args: argparse.Namespace) -> None:
-    from rn_gym.agents.config import parse_env_kwargs
-    from rn_gym.agents.demos import record_demos
+    from rn_gym.agents.datasets.minari_demos import record_demos
+    from rn_gym.agents.training.config import parse_env_kwargs
 
     dataset = record_demos(
         args.env,
@@ -207,7 +208,7 @@ def _demos(args: argparse.Namespace) -> None:
 
 
 def _evaluate_side_by_side(args: argparse.Namespace, env_kwargs: dict[str, Any]) -> None:
-    from rn_gym.agents.side_by_side import evaluate_side_by_side, table, write_side_by_side
+    from rn_gym.agents.scoring.side_by_side import evaluate_side_by_side, table, write_side_by_side
 
     if args.env is None:
         raise ValueError("--policy needs --env: every policy is scored on the same episodes of that env")
@@ -220,8 +221,8 @@ def _evaluate_side_by_side(args: argparse.Namespace, env_kwargs: dict[str, Any])
 
 
 def _enjoy(args: argparse.Namespace) -> None:
-    from rn_gym.agents.config import parse_env_kwargs
-    from rn_gym.agents.enjoy import record_video
+    from rn_gym.agents.scoring.enjoy import record_video
+    from rn_gym.agents.training.config import parse_env_kwargs
 
     frames = record_video(
         args.env,
@@ -255,7 +256,7 @@ def _render(args: argparse.Namespace) -> None:
 
 
 def _curves(args: argparse.Namespace) -> None:
-    from rn_gym.agents.curves import seeds_phrase, write_curves
+    from rn_gym.agents.training.curve_figure import seeds_phrase, write_curves
 
     curves = write_curves(args.runs, args.out)
     for env_id, methods in curves.items():
@@ -272,11 +273,11 @@ def _curves(args: argparse.Namespace) -> None:
 def _benchmark(args: argparse.Namespace) -> int:
     """Run a grid (unless ``--aggregate-only``), then write its aggregates; exit 1 when a run failed."""
     if args.address is not None and not (args.list or args.aggregate_only):
-        from rn_gym.agents.ray_cluster import check_address, connect
+        from rn_gym.agents.benchmark.ray_cluster import check_address, connect
 
         check_address(args.address)  # in seconds, before the grid's imports (torch) take theirs
         connect(args.address, 1)
-    from rn_gym.agents.benchmark import benchmark, list_runs
+    from rn_gym.agents.benchmark.driver import benchmark, list_runs
 
     if args.list:
         print(list_runs(args.config, args.out, args.runs))

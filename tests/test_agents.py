@@ -12,12 +12,12 @@ import pytest
 import yaml
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
-from rn_gym.agents import train as train_module
-from rn_gym.agents.config import load_config, parse_overrides
-from rn_gym.agents.evaluate import evaluate_policy_on, load_agent
-from rn_gym.agents.run_folder import saved_timesteps, write_whole
+from rn_gym.agents.scoring.evaluate import evaluate_policy_on, load_agent
 from rn_gym.agents.signals import handled
-from rn_gym.agents.train import train
+from rn_gym.agents.training import train as train_module
+from rn_gym.agents.training.config import load_config, parse_overrides
+from rn_gym.agents.training.run_folder import saved_timesteps, write_whole
+from rn_gym.agents.training.train import train
 from rn_gym.cli import main
 
 TINY = {
@@ -192,7 +192,7 @@ def test_evaluate_command_needs_exactly_one_policy() -> None:
 
 
 def test_runs_started_in_the_same_second_get_their_own_folders(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    from rn_gym.agents import run_folder
+    from rn_gym.agents.training import run_folder
 
     monkeypatch.setattr(run_folder.time, "strftime", lambda _: "20261214-080000")
     config = load_config("ppo", "rn_gym/Deploy-v1")

@@ -14,13 +14,14 @@ from pathlib import Path
 
 import pytest
 
-from rn_gym.agents import benchmark as benchmark_module
-from rn_gym.agents import ray_cluster
-from rn_gym.agents import train as train_module
-from rn_gym.agents.benchmark import benchmark, summary_path
-from rn_gym.agents.benchmark_grid import load_grid
-from rn_gym.agents.benchmark_run import CPU_SPENT, execute_run
-from rn_gym.agents.run_folder import latest_model, saved_timesteps
+from rn_gym.agents.benchmark import driver as benchmark_module
+from rn_gym.agents.benchmark import ray_cluster
+from rn_gym.agents.benchmark.driver import benchmark
+from rn_gym.agents.benchmark.grid import load_grid
+from rn_gym.agents.benchmark.run import CPU_SPENT, execute_run
+from rn_gym.agents.benchmark.store import summary_path
+from rn_gym.agents.training import train as train_module
+from rn_gym.agents.training.run_folder import latest_model, saved_timesteps
 from rn_gym.cli import main
 from tests.test_benchmark_grid import TINY_PPO, write_grid
 from tests.test_cli import assert_refused
@@ -187,7 +188,7 @@ def test_a_sigterm_stops_the_grid_and_the_run_in_flight_saves_its_model(tmp_path
 def test_a_run_killed_with_only_its_best_model_starts_again(tmp_path: Path) -> None:
     """best_model.zip is no model to go on from: a run killed before it saved any other starts
     cleanly rather than failing on "holds no model"."""
-    from rn_gym.agents.benchmark_run import _trained_steps
+    from rn_gym.agents.benchmark.run import _trained_steps
 
     (tmp_path / "checkpoints").mkdir()
     (tmp_path / "best_model.zip").write_bytes(b"evaluated, not resumable")

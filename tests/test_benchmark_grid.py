@@ -1,5 +1,5 @@
 """The benchmark grid: what a grid file expands to, the run ids that name its runs, and every
-refusal before any run starts (``rn-gym benchmark``, :mod:`rn_gym.agents.benchmark_grid`)."""
+refusal before any run starts (``rn-gym benchmark``, :mod:`rn_gym.agents.benchmark.grid`)."""
 
 from __future__ import annotations
 
@@ -9,8 +9,9 @@ from pathlib import Path
 import pytest
 import yaml
 
-from rn_gym.agents.benchmark import list_runs, runs_to_do, summary_path
-from rn_gym.agents.benchmark_grid import load_grid
+from rn_gym.agents.benchmark.driver import list_runs, runs_to_do
+from rn_gym.agents.benchmark.grid import load_grid
+from rn_gym.agents.benchmark.store import summary_path
 from rn_gym.baselines import controllers_for
 from tests.test_cli import assert_refused, run_cli
 

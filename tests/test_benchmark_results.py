@@ -12,9 +12,9 @@ from typing import Any
 import numpy as np
 import pytest
 
-from rn_gym.agents.benchmark import read_summaries
-from rn_gym.agents.benchmark_grid import Grid, load_grid
-from rn_gym.agents.benchmark_results import aggregate, primary_score, results_table, write_results
+from rn_gym.agents.benchmark.grid import Grid, load_grid
+from rn_gym.agents.benchmark.results import aggregate, primary_score, results_table, write_results
+from rn_gym.agents.benchmark.store import read_summaries
 from tests.readme_blocks import check_block
 from tests.test_benchmark_grid import write_grid
 

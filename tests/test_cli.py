@@ -19,8 +19,8 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.save_util import load_from_pkl
 
 from rn_gym import __version__, bench
-from rn_gym.agents import train as train_module
-from rn_gym.agents.run_folder import saved_timesteps
+from rn_gym.agents.training import train as train_module
+from rn_gym.agents.training.run_folder import saved_timesteps
 from rn_gym.cli import build_parser, main
 from rn_gym.evaluation.episodes import evaluate
 from rn_gym.progress import progress_bar

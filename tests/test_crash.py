@@ -18,11 +18,12 @@ from pathlib import Path
 import gymnasium as gym
 import pytest
 
-from rn_gym.agents.benchmark import benchmark, damaged_summaries, list_runs, runs_to_do, summary_path
-from rn_gym.agents.benchmark_grid import load_grid
-from rn_gym.agents.dataset import Dataset
-from rn_gym.agents.run_folder import CHECKPOINTS, latest_model, saved_models, saved_timesteps
-from rn_gym.agents.train import resume
+from rn_gym.agents.benchmark.driver import benchmark, list_runs, runs_to_do
+from rn_gym.agents.benchmark.grid import load_grid
+from rn_gym.agents.benchmark.store import damaged_summaries, summary_path
+from rn_gym.agents.datasets.aggregate import Dataset
+from rn_gym.agents.training.run_folder import CHECKPOINTS, latest_model, saved_models, saved_timesteps
+from rn_gym.agents.training.train import resume
 from rn_gym.cli import main
 from tests.test_benchmark_grid import GRID, write_grid
 from tests.test_cli import run_cli

@@ -8,10 +8,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from rn_gym.agents.config import load_config
-from rn_gym.agents.curve import read_curve
-from rn_gym.agents.curves import aggregate, steps_to_reach
-from rn_gym.agents.train import train
+from rn_gym.agents.training.config import load_config
+from rn_gym.agents.training.curve_figure import aggregate, steps_to_reach
+from rn_gym.agents.training.learning_curve import read_curve
+from rn_gym.agents.training.train import train
 from rn_gym.cli import main
 from tests.test_agents import TINY as AGENTS_TINY
 
@@ -77,7 +77,7 @@ def test_a_folder_without_a_curve_is_refused(tmp_path: Path, capsys: pytest.Capt
 
 def test_readme_shows_the_committed_learning_results(tmp_path: Path) -> None:
     """The README's table is `rn-gym curves` on the committed run summaries."""
-    from rn_gym.agents.curves import markdown_table, write_curves
+    from rn_gym.agents.training.curve_figure import markdown_table, write_curves
     from tests.readme_blocks import check_block
 
     runs = sorted((Path(__file__).resolve().parents[1] / "docs/results/runs").iterdir())

@@ -1,4 +1,4 @@
-"""Demonstration datasets in Minari's format (rn_gym.agents.demos, ``rn-gym demos``): the round
+"""Demonstration datasets in Minari's format (rn_gym.agents.datasets.minari_demos, ``rn-gym demos``): the round
 trip, the metadata, and imitation from a dataset id."""
 
 from __future__ import annotations
@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from rn_gym.agents.demos import EXPERT_ACTION, default_dataset_id, record_demos
+from rn_gym.agents.datasets.minari_demos import EXPERT_ACTION, default_dataset_id, record_demos
 from rn_gym.cli import main
 from tests.test_cli import assert_refused, folder_state, run_cli
 

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from rn_gym.agents import enjoy
-from rn_gym.agents.enjoy import record_video
+from rn_gym.agents.scoring import enjoy
+from rn_gym.agents.scoring.enjoy import record_video
 from rn_gym.envs.task import ATTITUDE_TOLERANCE_DEG
 from tests.test_cli import assert_refused, run_cli
 

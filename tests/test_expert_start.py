@@ -1,4 +1,4 @@
-"""Expert-started RL (rn_gym.agents.expert_start): PPO, SAC and TD3 started from an imitation
+"""Expert-started RL (rn_gym.agents.training.expert_start): PPO, SAC and TD3 started from an imitation
 run's policy, the critic warmed up first, and a replay buffer preloaded with demonstrations."""
 
 from __future__ import annotations
@@ -12,11 +12,11 @@ import torch
 import yaml
 from stable_baselines3 import PPO, SAC, TD3
 
-from rn_gym.agents.config import load_config
-from rn_gym.agents.curve import read_curve
-from rn_gym.agents.curves import method_of
-from rn_gym.agents.expert_start import actor_parameters, copy_ppo_actor, distill_actor, preload_demos
-from rn_gym.agents.train import train
+from rn_gym.agents.training.config import load_config
+from rn_gym.agents.training.curve_figure import method_of
+from rn_gym.agents.training.expert_start import actor_parameters, copy_ppo_actor, distill_actor, preload_demos
+from rn_gym.agents.training.learning_curve import read_curve
+from rn_gym.agents.training.train import train
 from rn_gym.cli import main
 from tests.test_cli import assert_refused, run_cli
 
@@ -129,7 +129,7 @@ def test_demos_fill_the_replay_buffer_and_a_truncation_is_not_terminal(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     minari = pytest.importorskip("minari")
-    from rn_gym.agents.demos import record_demos
+    from rn_gym.agents.datasets.minari_demos import record_demos
 
     monkeypatch.setenv("MINARI_DATASETS_PATH", str(tmp_path))
     dataset_id = "rn_gym/deploy/short-v0"

@@ -1,4 +1,4 @@
-"""Imitation of the analytic experts (rn_gym.agents.imitation): behaviour cloning and DAgger into
+"""Imitation of the analytic experts (rn_gym.agents.imitation.rounds): behaviour cloning and DAgger into
 stock SB3 policies, on tiny budgets."""
 
 from __future__ import annotations
@@ -15,15 +15,9 @@ import torch
 import yaml
 from stable_baselines3 import PPO
 
-from rn_gym.agents.dataset import DATASET, Dataset, collect_episode
-from rn_gym.agents.imitation import (
-    Normalization,
-    actor_mean,
-    bc_loss,
-    fit_actor,
-    fold_normalization,
-    load_imitation_config,
-)
+from rn_gym.agents.datasets.aggregate import DATASET, Dataset, collect_episode
+from rn_gym.agents.imitation.config import load_imitation_config
+from rn_gym.agents.imitation.regression import Normalization, actor_mean, bc_loss, fit_actor, fold_normalization
 from rn_gym.cli import main
 from rn_gym.evaluation.episodes import TRAINING_POOL_SEED
 from rn_gym.policies import ControllerPolicy
@@ -195,7 +189,7 @@ def test_the_normalization_folds_into_a_stock_policy_that_reads_raw_observations
 
 
 def test_a_decayed_fit_ends_at_the_final_rate_and_the_next_starts_from_the_first() -> None:
-    from rn_gym.agents.imitation import _cosine
+    from rn_gym.agents.imitation.regression import _cosine
 
     with gym.make(DEPLOY) as env:
         model = PPO("MlpPolicy", env, policy_kwargs={"net_arch": [8]}, seed=0, device="cpu")

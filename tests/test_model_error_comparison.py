@@ -1,4 +1,4 @@
-"""The model-error comparison (rn_gym.agents.model_error_comparison): controllers feedforward and
+"""The model-error comparison (rn_gym.agents.scoring.model_error_comparison): controllers feedforward and
 through the held null_space mode, and the shipped agents, on the same perturbed episodes."""
 
 from __future__ import annotations
@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from rn_gym.agents.model_error_comparison import FEEDFORWARD, HELD, compare_under_model_error, comparison_table
+from rn_gym.agents.scoring.model_error_comparison import FEEDFORWARD, HELD, compare_under_model_error, comparison_table
 
 DEPLOY = "rn_gym/Deploy-v1"
 

@@ -102,7 +102,7 @@ def test_readme_shows_the_saved_benchmark_outputs() -> None:
 
 def test_readme_shows_the_model_error_comparison() -> None:
     """The table of ``rn-gym model-error --compare``, written from its committed JSON."""
-    from rn_gym.agents.model_error_comparison import comparison_table
+    from rn_gym.agents.scoring.model_error_comparison import comparison_table
 
     rows = json.loads((ROOT / "docs/results/model_error_comparison/model_error_comparison.json").read_text())
     check_block("model-error-comparison", comparison_table(rows), page="docs/site/model-error.md")

@@ -126,7 +126,8 @@ PUBLIC_NAMES = [
     ("rn_gym.physics.params", "DEFAULT_ROBOT"),
     ("rn_gym.physics.simulator", "FreeFloatingSimulator"),
     ("rn_gym.control.reaction_null_space", "reaction_null_space_projector"),
-    ("rn_gym.agents.train", "train"),
+    ("rn_gym.agents.training.train", "train"),
+    ("rn_gym.agents.pretrained", "load_pretrained"),
     ("rn_gym.cli", "main"),
 ]
 
@@ -143,6 +144,65 @@ def test_readme_imports_resolve() -> None:
     assert statements
     for statement in statements:
         exec(statement.split("#")[0], {})
+
+
+# ---------------------------------------------------------------------- the rooms of agents/
+AGENTS = ROOT / "agents"
+MAX_LOOSE_MODULES = 8
+MAX_LINES = 450
+
+
+def is_shim(path: Path) -> bool:
+    """A module kept at an old flat path of ``agents/`` for one version (it warns on import)."""
+    return path.parent == AGENTS and "warn_moved(__name__" in path.read_text()
+
+
+SHIMS = sorted(path for path in AGENTS.glob("*.py") if is_shim(path))
+ROOMS = sorted({path.parent for path in AGENTS.rglob("*.py")})
+
+
+def one_letter_apart(a: str, b: str) -> bool:
+    """Whether ``b`` is ``a`` with one letter changed, added or removed."""
+    if len(a) > len(b):
+        a, b = b, a
+    if len(a) == len(b):
+        return sum(x != y for x, y in zip(a, b, strict=True)) == 1
+    return len(b) == len(a) + 1 and any(b[:i] + b[i + 1 :] == a for i in range(len(b)))
+
+
+@pytest.mark.parametrize("room", ROOMS, ids=lambda room: str(room.relative_to(ROOT)))
+def test_a_room_has_at_most_eight_loose_modules(room: Path) -> None:
+    loose = [path for path in room.glob("*.py") if path.name != "__init__.py" and not is_shim(path)]
+    assert len(loose) <= MAX_LOOSE_MODULES, sorted(path.name for path in loose)
+
+
+@pytest.mark.parametrize("path", sorted(AGENTS.rglob("*.py")), ids=lambda path: str(path.relative_to(ROOT)))
+def test_no_module_of_agents_is_over_450_lines(path: Path) -> None:
+    assert len(path.read_text().splitlines()) <= MAX_LINES
+
+
+def test_no_module_of_agents_is_named_a_letter_away_from_another() -> None:
+    def name(path: Path) -> str:
+        return path.parent.name if path.name == "__init__.py" else path.stem
+
+    ours = {name(path) for path in AGENTS.rglob("*.py") if not is_shim(path)}
+    others = {name(path) for path in MODULES.values() if not is_shim(path)}
+    close = sorted({tuple(sorted((a, b))) for a in ours for b in others if one_letter_apart(a, b)})
+    assert not close
+
+
+def test_the_letter_check_finds_curve_and_curves() -> None:
+    assert one_letter_apart("curve", "curves") and one_letter_apart("curves", "curve")
+    assert one_letter_apart("demos", "demo") and not one_letter_apart("train", "training")
+
+
+@pytest.mark.parametrize(("package", "name"), [("imitation", "train_imitation"), ("benchmark", "read_summaries")])
+def test_an_old_module_now_a_room_serves_its_names_with_a_warning(package: str, name: str) -> None:
+    room = importlib.import_module(f"rn_gym.agents.{package}")
+    with pytest.warns(DeprecationWarning, match=name):
+        assert callable(getattr(room, name))
+    with pytest.raises(AttributeError):
+        room.no_such_name  # noqa: B018
 
 
 # ---------------------------------------------------------------------- one owner per fact

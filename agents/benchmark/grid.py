@@ -44,7 +44,7 @@ from pathlib import Path
 from typing import Any
 
 from rn_gym import ENV_IDS
-from rn_gym.agents.config import (
+from rn_gym.agents.training.config import (
     TrainConfig,
     algo_class,
     build_config,
@@ -73,7 +73,7 @@ NAME = re.compile(r"[A-Za-z0-9][-\w]*")
 @dataclass(frozen=True)
 class Evaluation:
     """The test episodes of every run: ``episodes`` reset with ``seed``, ``seed + 1``, ... in
-    ``scenario`` (item 1 of the side-by-side protocol, :mod:`rn_gym.agents.side_by_side`)."""
+    ``scenario`` (item 1 of the side-by-side protocol, :mod:`rn_gym.agents.scoring.side_by_side`)."""
 
     episodes: int = 50
     seed: int = EVALUATION_SEED
@@ -293,7 +293,7 @@ def _trained_config(
     for key, run_id in sources.items():
         values[key] = f"benchmark:{run_id}"
     if algo in IMITATION:
-        from rn_gym.agents.imitation import build_imitation_config
+        from rn_gym.agents.imitation.config import build_imitation_config
 
         return build_imitation_config(algo, env_id, values)
     return build_config(algo, env_id, values)
@@ -308,7 +308,7 @@ def _policy_runs(name: str, policy: str, seeds: tuple[int, ...], env_id: str, gr
             for c in controllers_for(task_of(env_id))
         ]
     if policy.startswith("pretrained:"):
-        from rn_gym.agents.policy_spec import resolve_policy
+        from rn_gym.agents.scoring.resolver import resolve_policy
 
         resolve_policy(policy, env_id)  # a shipped agent of another env is refused here
     return [
@@ -346,7 +346,7 @@ def _check_sources(name: str, config: Any, sources: Mapping[str, RunSpec]) -> No
     hidden layers; ``demos`` recorded on an env made otherwise."""
     from stable_baselines3 import PPO
 
-    from rn_gym.agents.config import action_mode_of
+    from rn_gym.agents.training.config import action_mode_of
 
     init, demos = sources.get("init"), sources.get("demos")
     if init is not None:

@@ -17,7 +17,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from rn_gym.agents.run_folder import NPZ_ERRORS, write_whole
+from rn_gym.agents.training.run_folder import NPZ_ERRORS, write_whole
 from rn_gym.evaluation.episodes import Predictor
 
 DATASET = "dataset.npz"

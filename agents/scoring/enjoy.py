@@ -16,8 +16,8 @@ from typing import Any
 
 import numpy as np
 
-from rn_gym.agents.config import make_env
-from rn_gym.agents.policy_spec import resolve_policy
+from rn_gym.agents.scoring.resolver import resolve_policy
+from rn_gym.agents.training.config import make_env
 from rn_gym.envs.task import ATTITUDE_TOLERANCE_DEG
 from rn_gym.evaluation.episodes import task_error_key
 from rn_gym.files import whole_file

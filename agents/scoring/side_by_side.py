@@ -3,7 +3,7 @@
 Every policy meets the same episodes: episode ``i`` is reset with ``seed + i`` on an env made
 with the same episode-defining kwargs, so starts, goals and perturbed robots are the same (each
 trajectory records its reset observation and a digest of the simulated robot); each policy adds
-only its own action kwargs (:mod:`rn_gym.agents.policy_spec`). Per policy, every metric of
+only its own action kwargs (:mod:`rn_gym.agents.scoring.resolver`). Per policy, every metric of
 :data:`~rn_gym.evaluation.trajectory.METRICS` is a mean over the episodes with its 95% bootstrap
 interval. :func:`write_side_by_side` writes ``metrics.json`` (``{SPEC: {metric: {"mean": m,
 "ci95": [lo, hi]}}}``), ``metrics.csv`` and ``episode_<seed>.png``: base deviation and task error
@@ -20,8 +20,8 @@ from typing import Any
 
 import numpy as np
 
-from rn_gym.agents.config import make_env
-from rn_gym.agents.policy_spec import resolve_policy
+from rn_gym.agents.scoring.resolver import resolve_policy
+from rn_gym.agents.training.config import make_env
 from rn_gym.evaluation.trajectory import METRICS, Trajectory, metrics_with_intervals, record_trajectory
 from rn_gym.files import write_csv_whole, write_text_whole
 from rn_gym.progress import progress_bar

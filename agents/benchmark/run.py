@@ -1,5 +1,5 @@
 """One run of a benchmark grid, start to summary: train (or go on with an interrupted run), then
-evaluate with the side-by-side protocol (:mod:`rn_gym.agents.side_by_side`) on the grid's test
+evaluate with the side-by-side protocol (:mod:`rn_gym.agents.scoring.side_by_side`) on the grid's test
 episodes. :func:`execute_run` is what a Ray worker executes; it needs only the run's spec and the
 folder of the grid's run folders.
 
@@ -25,10 +25,17 @@ from typing import Any
 
 import numpy as np
 
-from rn_gym.agents.benchmark_grid import Evaluation, RunSpec
-from rn_gym.agents.curve import read_curve
-from rn_gym.agents.run_folder import CURVE, latest_model, model_file, read_record, saved_models, saved_timesteps
+from rn_gym.agents.benchmark.grid import Evaluation, RunSpec
 from rn_gym.agents.signals import handled
+from rn_gym.agents.training.learning_curve import read_curve
+from rn_gym.agents.training.run_folder import (
+    CURVE,
+    latest_model,
+    model_file,
+    read_record,
+    saved_models,
+    saved_timesteps,
+)
 
 CPU_SPENT = "benchmark_cpu_s.txt"
 """In a trained run's folder: the CPU seconds of each invocation that worked on it, one a line, so
@@ -47,7 +54,7 @@ def finished_training(run_dir: Path) -> bool:
 def _sources(spec: RunSpec, runs: Path) -> Any:
     """The run's configuration with its ``init`` the run folder it starts from and its ``demos``
     the Minari dataset that run wrote."""
-    from rn_gym.agents.imitation import MINARI_ID
+    from rn_gym.agents.imitation.rounds import MINARI_ID
 
     for run_id in spec.needs:
         if not finished_training(runs / run_id):
@@ -74,7 +81,7 @@ def _start_clean(spec: RunSpec, run_dir: Path) -> None:
     dataset it may have written (Minari refuses to write an id that exists)."""
     shutil.rmtree(run_dir)
     if spec.kind == "imitation":
-        from rn_gym.agents.imitation import run_dataset_id
+        from rn_gym.agents.imitation.rounds import run_dataset_id
 
         with contextlib.suppress(ImportError, FileNotFoundError, ValueError):
             import minari
@@ -84,7 +91,7 @@ def _start_clean(spec: RunSpec, run_dir: Path) -> None:
 
 def _train(spec: RunSpec, runs: Path) -> Path:
     """The run's folder with its final model: trained, gone on with, or found finished."""
-    from rn_gym.agents.train import resume, train
+    from rn_gym.agents.training.train import resume, train
 
     run_dir = runs / spec.run_id
     command = f"rn-gym benchmark (run {spec.run_id})"
@@ -100,7 +107,7 @@ def _train(spec: RunSpec, runs: Path) -> Path:
     config = _sources(spec, runs)
     if spec.kind == "rl":
         return train(config, spec.seed, runs, command=command, name=spec.run_id)
-    from rn_gym.agents.imitation import train_imitation
+    from rn_gym.agents.imitation.rounds import train_imitation
 
     return train_imitation(config, spec.seed, runs, command=command, name=spec.run_id)
 
@@ -136,7 +143,7 @@ def _evaluations(run_dir: Path) -> dict[str, list[float]]:
 
 
 def _evaluate(spec: RunSpec, policy: str, evaluation: Evaluation, env_kwargs: dict[str, Any]) -> dict[str, Any]:
-    from rn_gym.agents.side_by_side import evaluate_side_by_side
+    from rn_gym.agents.scoring.side_by_side import evaluate_side_by_side
     from rn_gym.evaluation.trajectory import episode_metrics, metrics_with_intervals
 
     results = evaluate_side_by_side(

@@ -1,7 +1,7 @@
 """Train a Stable-Baselines3 agent on an rn-gym env into a run folder (`rn-gym train`), and go on
 with a run that stopped or needs more steps (`rn-gym train --resume`).
 
-The files of a run folder are listed in :mod:`rn_gym.agents.run_folder`. Nothing is lost: a run
+The files of a run folder are listed in :mod:`rn_gym.agents.training.run_folder`. Nothing is lost: a run
 that fails or is interrupted saves the model it had (and its replay buffer), evaluations and
 monitor logs of a resumed run are added to those before, and a resume continues the timestep
 counter of the latest model to the run's ``n_timesteps``. A crash that saves nothing (SIGKILL)
@@ -28,10 +28,11 @@ from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from stable_baselines3.common.vec_env import VecEnv
 from tqdm import tqdm
 
-from rn_gym.agents.config import TrainConfig, algo_class, config_from_record
-from rn_gym.agents.curve import CurveCallback
-from rn_gym.agents.expert_start import CriticWarmup, preload_demos, start_from
-from rn_gym.agents.run_folder import (
+from rn_gym.agents.signals import stopped
+from rn_gym.agents.training.config import TrainConfig, algo_class, config_from_record
+from rn_gym.agents.training.expert_start import CriticWarmup, preload_demos, start_from
+from rn_gym.agents.training.learning_curve import CurveCallback
+from rn_gym.agents.training.run_folder import (
     BEST_MODEL,
     CHECKPOINTS,
     CONFIG,
@@ -54,7 +55,6 @@ from rn_gym.agents.run_folder import (
     write_record,
     write_whole,
 )
-from rn_gym.agents.signals import stopped
 from rn_gym.progress import progress_bar
 
 EVAL_SEED_OFFSET = 10_000  # the evaluation env's seeds stay clear of the training envs'
@@ -91,7 +91,7 @@ class Checkpoints(BaseCallback):
     """A checkpoint of the model (with its replay buffer) once ``steps`` timesteps or ``seconds``
     of wall time have passed since the last one or since training started, whichever comes
     first: a crash (a SIGKILL, a lost node) costs at most that much. Each is written whole
-    (:func:`~rn_gym.agents.run_folder.save_model`), so the newest is always one to go on from."""
+    (:func:`~rn_gym.agents.training.run_folder.save_model`), so the newest is always one to go on from."""
 
     def __init__(self, run_dir: Path, algo: str, steps: int, seconds: float) -> None:
         super().__init__()
@@ -130,7 +130,7 @@ class ResumableEval(EvalCallback):
     ``best_model.zip`` whatever its score. This one starts from the saved arrays and their best
     mean reward. It also evaluates at the end of training when the last evaluation is older, so
     every finished run, however short, has evaluations of its final model. Its best model is
-    written whole (:func:`~rn_gym.agents.run_folder.write_whole`), unlike SB3's."""
+    written whole (:func:`~rn_gym.agents.training.run_folder.write_whole`), unlike SB3's."""
 
     def __init__(self, eval_env: VecEnv, run_dir: Path, **kwargs: Any) -> None:
         super().__init__(eval_env, log_path=str(run_dir), best_model_save_path=None, **kwargs)
@@ -291,7 +291,7 @@ def _learn(model: BaseAlgorithm, run_dir: Path, config: TrainConfig, seed: int) 
 
 
 def _start(model: BaseAlgorithm, config: TrainConfig, seed: int) -> dict[str, int]:
-    """An expert start (:mod:`rn_gym.agents.expert_start`): the ``init`` policy, the ``demos``
+    """An expert start (:mod:`rn_gym.agents.training.expert_start`): the ``init`` policy, the ``demos``
     in the replay buffer; before the run folder exists, so a refused source leaves none. Returns
     what the run records of it: the env steps spent before it (the source's, ``init_env_steps``),
     which its learning curve counts."""
@@ -352,7 +352,7 @@ def _start_again(run_dir: Path, config: TrainConfig, seed: int, verbose: int) ->
 
 
 def resume(run_dir: Path, n_timesteps: int | None = None, verbose: int = 0, command: str | None = None) -> Path:
-    """Go on with the run in ``run_dir`` from its latest model (:func:`~rn_gym.agents.run_folder.latest_model`)
+    """Go on with the run in ``run_dir`` from its latest model (:func:`~rn_gym.agents.training.run_folder.latest_model`)
     with the configuration of its ``config.yaml``, up to its ``n_timesteps``, or up to
     ``n_timesteps`` when that raises it (the new total is recorded); a run that holds no model
     starts again from its first step. Everything is checked before anything is written."""

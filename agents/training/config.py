@@ -28,7 +28,7 @@ from rn_gym.yaml_text import load_yaml, parse_yaml
 if TYPE_CHECKING:
     from stable_baselines3.common.base_class import BaseAlgorithm
 
-#: Keys of an expert-started run (:mod:`rn_gym.agents.expert_start`), optional.
+#: Keys of an expert-started run (:mod:`rn_gym.agents.training.expert_start`), optional.
 START_KEYS = ("init", "init_log_std", "init_episodes", "critic_warmup_steps", "demos")
 
 #: Keys the trainer reads itself; every other key goes to the SB3 algorithm's constructor.
@@ -228,7 +228,7 @@ def _refuse_imitation(algo: object) -> None:
 
     if isinstance(algo, str) and algo in IMITATION:
         raise ValueError(
-            f"{algo} imitates an analytic expert (rn_gym.agents.imitation): its runs are configured by "
+            f"{algo} imitates an analytic expert (rn_gym.agents.imitation.rounds): its runs are configured by "
             f"configs/{algo}.yaml through load_imitation_config and trained whole, so they cannot be resumed"
         )
 

@@ -33,7 +33,8 @@ from typing import Any
 
 import numpy as np
 
-from rn_gym.agents.benchmark_grid import Grid
+from rn_gym.agents.benchmark.grid import Grid
+from rn_gym.agents.benchmark.store import wall_s
 from rn_gym.envs import task_of
 from rn_gym.files import write_text_whole
 
@@ -187,12 +188,6 @@ def _commit() -> str | None:
     return result.stdout.strip()
 
 
-def _wall_s(out: Path) -> float:
-    from rn_gym.agents.benchmark import INVOCATIONS
-
-    return float(sum(json.loads(path.read_text())["wall_s"] for path in (out / INVOCATIONS).glob("*.json")))
-
-
 def aggregate(grid: Grid, summaries: Mapping[str, dict[str, Any]], out: Path, command: str) -> dict[str, Any]:
     """The grid's results from ``summaries`` (those of its runs that finished)."""
     missing = [run.run_id for run in grid.runs if run.run_id not in summaries]
@@ -210,7 +205,7 @@ def aggregate(grid: Grid, summaries: Mapping[str, dict[str, Any]], out: Path, co
         "env_kwargs": grid.env_kwargs,
         "runs": {"expected": len(grid.runs), "finished": len(grid.runs) - len(missing), "missing": missing},
         "cpu_s": float(sum(summary["cpu_s"] for summary in summaries.values())),
-        "wall_s": _wall_s(out),
+        "wall_s": wall_s(out),
         "envs": {env_id: _env_results(grid, summaries, env_id) for env_id in grid.envs},
     }
 

@@ -1,7 +1,7 @@
 """The agents shipped inside the distribution, loaded by name: ``load_pretrained("inspect")`` or
 ``rn-gym evaluate --model pretrained:inspect``.
 
-Each lives in ``agents/pretrained/<name>/`` (installed as package data of ``rn_gym.agents``) as a
+Each lives in ``agents/pretrained/<name>/`` (package data of ``rn_gym.agents.pretrained``) as a
 small run folder: ``config.yaml`` (algorithm, env id, env kwargs with the action mode, seed),
 ``model.zip`` (a stock SB3 zip: ``PPO.load`` opens it without ``custom_objects``) and
 ``evaluation.json`` (its scores, how it was picked). Which run became which agent, and on what
@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING, Any
 
 import gymnasium as gym
 
-from rn_gym.agents.evaluate import load_agent
+from rn_gym.agents.scoring.evaluate import load_agent
 
 if TYPE_CHECKING:
     from stable_baselines3.common.base_class import BaseAlgorithm
@@ -29,7 +29,7 @@ MODEL_FILE = "model.zip"
 
 def pretrained_root() -> Path:
     """The folder of the shipped agents (inside the installed package)."""
-    return Path(str(resources.files("rn_gym.agents").joinpath("pretrained")))
+    return Path(str(resources.files("rn_gym.agents.pretrained")))
 
 
 def pretrained_names() -> list[str]:

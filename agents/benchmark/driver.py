@@ -1,6 +1,6 @@
-"""``rn-gym benchmark CONFIG.yaml``: every run of a grid (:mod:`rn_gym.agents.benchmark_grid`) on
-Ray, each trained and evaluated by :func:`~rn_gym.agents.benchmark_run.execute_run` with one CPU,
-then the aggregates (:mod:`rn_gym.agents.benchmark_results`).
+"""``rn-gym benchmark CONFIG.yaml``: every run of a grid (:mod:`rn_gym.agents.benchmark.grid`) on
+Ray, each trained and evaluated by :func:`~rn_gym.agents.benchmark.run.execute_run` with one CPU,
+then the aggregates (:mod:`rn_gym.agents.benchmark.results`).
 
 Ray is a local one by default (started and stopped by the command, nothing to set up);
 ``address`` ``auto`` or ``ray://host:10001`` runs the same grid on a cluster. A run's summary
@@ -11,14 +11,13 @@ when runs start from others.
 
 What is finished is kept: a run with a summary is skipped (run again when its summary does not
 parse, or when a run still to do starts from it and its run folder is gone), an interrupted one goes on (see
-:mod:`~rn_gym.agents.benchmark_run`). Runs start after the runs they start from; a run that
+:mod:`~rn_gym.agents.benchmark.run`). Runs start after the runs they start from; a run that
 fails is reported with its error (its traceback in ``<runs>/<run id>.error.txt``), those that
 start from it are not run, and the others go on.
 """
 
 from __future__ import annotations
 
-import json
 import os
 import shlex
 import signal
@@ -29,19 +28,16 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from rn_gym.agents import ray_cluster
-from rn_gym.agents.benchmark_grid import Grid, RunSpec
-from rn_gym.agents.benchmark_run import execute_run, finished_training
-from rn_gym.agents.run_folder import write_whole
+from rn_gym.agents.benchmark import ray_cluster
+from rn_gym.agents.benchmark.grid import Grid, RunSpec
+from rn_gym.agents.benchmark.run import execute_run, finished_training
+from rn_gym.agents.benchmark.store import damaged_summaries, read_summaries, write_invocation, write_summary
 from rn_gym.agents.signals import handled, stopped
 from rn_gym.progress import progress_bar
 from rn_gym.validation import check_integer
 
 CANCEL_WAIT_S = 30.0
 """How long a Ctrl-C waits for the runs in flight to save their models."""
-INVOCATIONS = "invocations"
-"""``<out>/invocations/<start>.json``: per invocation that ran something, its start, wall and runs,
-rewritten as each run returns (an invocation cut short keeps what it did)."""
 
 
 @dataclass
@@ -53,34 +49,6 @@ class Outcome:
     finished: list[str] = field(default_factory=list)
     failed: dict[str, str] = field(default_factory=dict)
     blocked: dict[str, str] = field(default_factory=dict)
-
-
-def summary_path(out: Path, run_id: str) -> Path:
-    """Where the summary of run ``run_id`` is kept."""
-    return out / f"{run_id}.json"
-
-
-def _summary(path: Path) -> dict[str, Any] | None:
-    """The summary at ``path``; ``None`` when there is none or it does not parse as one (a file
-    damaged after it was written whole: its run is run again)."""
-    try:
-        summary = json.loads(path.read_bytes())
-    except (OSError, ValueError):
-        return None
-    return summary if isinstance(summary, dict) else None
-
-
-def read_summaries(grid: Grid, out: Path) -> dict[str, dict[str, Any]]:
-    """The summaries in ``out`` of the grid's runs that parse (summaries of other grids or of
-    edited methods are left out)."""
-    summaries = {run.run_id: _summary(summary_path(out, run.run_id)) for run in grid.runs}
-    return {run_id: summary for run_id, summary in summaries.items() if summary is not None}
-
-
-def damaged_summaries(grid: Grid, out: Path) -> list[Path]:
-    """The summaries in ``out`` of the grid's runs that exist but do not parse."""
-    paths = [summary_path(out, run.run_id) for run in grid.runs]
-    return [path for path in paths if path.is_file() and _summary(path) is None]
 
 
 def runs_to_do(grid: Grid, out: Path, runs: Path) -> list[RunSpec]:
@@ -167,9 +135,7 @@ class _Scheduler:
             self.outcome.failed[run.run_id] = _error(exc)
             (self.runs / f"{run.run_id}.error.txt").write_text(str(exc))
             return run
-        write_whole(
-            summary_path(self.out, run.run_id), lambda buffer: buffer.write(json.dumps(summary, indent=1).encode())
-        )
+        write_summary(self.out, run.run_id, summary)
         (self.runs / f"{run.run_id}.error.txt").unlink(missing_ok=True)  # a failure before, since fixed
         self.done.add(run.run_id)
         self.outcome.finished.append(run.run_id)
@@ -186,8 +152,7 @@ def _log_invocation(out: Path, start: float, outcome: Outcome, address: str | No
         "address": address or "local",
         "max_concurrent": limit,
     }
-    (out / INVOCATIONS).mkdir(exist_ok=True)
-    (out / INVOCATIONS / f"{started}.json").write_text(json.dumps(record) + "\n")
+    write_invocation(out, started, record)
 
 
 def _interrupt(signum: int, frame: object) -> None:
@@ -278,7 +243,7 @@ def list_runs(config: str, out: Path | None = None, runs: Path | None = None) ->
     """Each run of the grid ``config``, one a line: ``done`` (its summary in ``out``), ``to do``,
     or ``again`` (done, but a run to do starts from it and its folder is gone), with the runs it
     starts from; then the counts."""
-    from rn_gym.agents.benchmark_grid import load_grid
+    from rn_gym.agents.benchmark.grid import load_grid
 
     grid = load_grid(config)
     out, runs = _folders(grid, out, runs)
@@ -305,8 +270,8 @@ def benchmark(
 ) -> tuple[Outcome, list[Path]]:
     """``rn-gym benchmark``: the grid ``config`` checked whole, its runs not yet finished run
     (unless ``aggregate_only``), then its results written in ``out``; the outcome and the paths."""
-    from rn_gym.agents.benchmark_grid import load_grid
-    from rn_gym.agents.benchmark_results import aggregate, write_results
+    from rn_gym.agents.benchmark.grid import load_grid
+    from rn_gym.agents.benchmark.results import aggregate, write_results
 
     _require_extra("rliable", *(() if aggregate_only else ("ray",)))
     grid = load_grid(config)

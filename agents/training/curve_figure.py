@@ -4,7 +4,7 @@ over seeds.
 A run's method is its algorithm and action mode (with its ``model_error``, and where it started
 from, when a run records them); runs of one env and method are its seeds. Each run's
 ``curve.jsonl`` points (the same fixed validation episodes at every point, see
-:mod:`rn_gym.agents.curve`) are put on a common grid of env steps (each run's curve held at its
+:mod:`rn_gym.agents.training.learning_curve`) are put on a common grid of env steps (each run's curve held at its
 last point beyond its end, none before its first), and the grid's mean, minimum and maximum over
 seeds are written to ``DIR/curves.json`` and drawn, per env, in ``DIR/<env>_curves.png``: success
 rate and peak base deviation against env steps.
@@ -19,10 +19,10 @@ from typing import Any
 
 import numpy as np
 
-from rn_gym.agents.config import action_mode_of
-from rn_gym.agents.curve import read_curve
 from rn_gym.agents.pretrained import PREFIX
-from rn_gym.agents.run_folder import CURVE, read_record
+from rn_gym.agents.training.config import action_mode_of
+from rn_gym.agents.training.learning_curve import read_curve
+from rn_gym.agents.training.run_folder import CURVE, read_record
 from rn_gym.files import write_text_whole
 
 GRID_POINTS = 50

@@ -16,8 +16,8 @@ from typing import Any
 
 import gymnasium as gym
 
-from rn_gym.agents.evaluate import check_spaces, load_agent
 from rn_gym.agents.pretrained import PREFIX, resolve_model
+from rn_gym.agents.scoring.evaluate import check_spaces, load_agent
 from rn_gym.baselines import check_controller_task
 from rn_gym.envs import task_of
 from rn_gym.evaluation.episodes import Predictor

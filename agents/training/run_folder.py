@@ -51,7 +51,7 @@ from rn_gym.yaml_text import load_yaml
 if TYPE_CHECKING:
     from stable_baselines3.common.base_class import BaseAlgorithm
 
-    from rn_gym.agents.config import TrainConfig
+    from rn_gym.agents.training.config import TrainConfig
 
 CONFIG = "config.yaml"
 COMMAND = "command.txt"

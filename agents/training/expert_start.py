@@ -36,10 +36,10 @@ from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 
-from rn_gym.agents.config import TrainConfig, action_mode_of, make_env
-from rn_gym.agents.dataset import collect_episode
-from rn_gym.agents.evaluate import load_agent
+from rn_gym.agents.datasets.aggregate import collect_episode
 from rn_gym.agents.pretrained import PREFIX, resolve_model
+from rn_gym.agents.scoring.evaluate import load_agent
+from rn_gym.agents.training.config import TrainConfig, action_mode_of, make_env
 
 DISTILL_EPOCHS = 30
 """Passes over the source's episodes when fitting a squashed actor (SAC, TD3)."""
@@ -173,7 +173,7 @@ class CriticWarmup(BaseCallback):
 def preload_demos(model: BaseAlgorithm, dataset_id: str, env: gym.Env) -> int:
     """Add every transition of Minari dataset ``dataset_id`` (of ``env``) to ``model``'s replay
     buffer; returns their number."""
-    from rn_gym.agents.demos import check_dataset_of, open_dataset
+    from rn_gym.agents.datasets.minari_demos import check_dataset_of, open_dataset
 
     if not isinstance(model, OffPolicyAlgorithm):
         raise ValueError(f"--demos fills a replay buffer: {type(model).__name__} has none (use sac or td3)")
