@@ -170,6 +170,14 @@ def one_letter_apart(a: str, b: str) -> bool:
     return len(b) == len(a) + 1 and any(b[:i] + b[i + 1 :] == a for i in range(len(b)))
 
 
+def test_the_shims_are_the_old_flat_modules() -> None:
+    assert [path.stem for path in SHIMS] == sorted(
+        ["config", "run_folder", "train", "expert_start", "curve", "curves", "dataset", "demos", "benchmark_grid",
+         "benchmark_run", "benchmark_results", "ray_cluster", "evaluate", "side_by_side", "policy_spec", "enjoy",
+         "model_error_comparison"]
+    )  # fmt: skip
+
+
 @pytest.mark.parametrize("room", ROOMS, ids=lambda room: str(room.relative_to(ROOT)))
 def test_a_room_has_at_most_eight_loose_modules(room: Path) -> None:
     loose = [path for path in room.glob("*.py") if path.name != "__init__.py" and not is_shim(path)]
@@ -194,6 +202,25 @@ def test_no_module_of_agents_is_named_a_letter_away_from_another() -> None:
 def test_the_letter_check_finds_curve_and_curves() -> None:
     assert one_letter_apart("curve", "curves") and one_letter_apart("curves", "curve")
     assert one_letter_apart("demos", "demo") and not one_letter_apart("train", "training")
+
+
+def test_the_package_imports_no_old_flat_path() -> None:
+    """Only the shims import from where a module was before; the package imports where it is."""
+    old = {f"rn_gym.agents.{path.stem}" for path in SHIMS}
+    for module, path in MODULES.items():
+        if not is_shim(path):
+            assert not imported_modules(path) & old, module
+
+
+@pytest.mark.parametrize("shim", SHIMS, ids=lambda path: path.stem)
+def test_an_old_flat_path_warns_and_serves_the_new_names(shim: Path) -> None:
+    name = f"rn_gym.agents.{shim.stem}"
+    sys.modules.pop(name, None)  # imported afresh, so that it warns again
+    with pytest.warns(DeprecationWarning, match=name):
+        old = importlib.import_module(name)
+    new = importlib.import_module(old.__doc__.split("`")[1])
+    public = [name for name in vars(new) if not name.startswith("_")]
+    assert public and all(getattr(old, name) is getattr(new, name) for name in public)
 
 
 @pytest.mark.parametrize(("package", "name"), [("imitation", "train_imitation"), ("benchmark", "read_summaries")])
