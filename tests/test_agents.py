@@ -196,7 +196,7 @@ def test_runs_started_in_the_same_second_get_their_own_folders(tmp_path: Path, m
 
     monkeypatch.setattr(run_folder.time, "strftime", lambda _: "20261214-080000")
     config = load_config("ppo", "rn_gym/Deploy-v1")
-    folders = [run_folder.new_run_dir(tmp_path, config, 0) for _ in range(3)]
+    folders = [run_folder.new_run_dir(tmp_path, config.env_id, config.algo, 0) for _ in range(3)]
     assert [f.name for f in folders] == [
         "Deploy-v1_ppo_seed0_20261214-080000",
         "Deploy-v1_ppo_seed0_20261214-080000-2",

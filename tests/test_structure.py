@@ -262,6 +262,7 @@ ONE_OWNER = [
     "EVALUATION_SEED",
     "INSPECTION_SPLIT",
     "FOLD_SPLIT",
+    "LOG_STD_BOUNDS",
 ]
 
 

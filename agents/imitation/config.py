@@ -10,7 +10,7 @@ from typing import Any
 
 from rn_gym.agents.algos import IMITATION
 from rn_gym.agents.datasets.minari_demos import check_dataset_source, load_dataset
-from rn_gym.agents.training.config import check_env_kwargs, config_values, make_env
+from rn_gym.agents.training.config import LOG_STD_BOUNDS, check_env_kwargs, config_values, make_env
 from rn_gym.baselines import check_controller_task, expert_for
 from rn_gym.envs import task_of
 from rn_gym.evaluation.episodes import TRAINING_POOL_SEED
@@ -66,7 +66,7 @@ _RULES: dict[str, tuple[str, Callable[[Any], bool]]] = {
     "n_demos": _integer(0),
     "demo_noise": _number(0.0),
     "torch_threads": _integer(1),
-    "log_std": _number(-20.0, 2.0),
+    "log_std": _number(*LOG_STD_BOUNDS),
     "n_rounds": _integer(1),
     "episodes_per_round": _integer(1),
     "beta0": _number(0.0, 1.0),

@@ -7,7 +7,7 @@ import sys
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, cast
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -28,18 +28,14 @@ from rn_gym.agents.training.run_folder import (
     append_command,
     model_file,
     new_run_dir,
+    run_versions,
     save_model,
     write_record,
-    write_whole,
 )
-from rn_gym.agents.training.train import _versions
 from rn_gym.envs import task_of
 from rn_gym.evaluation.episodes import Predictor
 from rn_gym.policies import ControllerPolicy
 from rn_gym.progress import progress_bar
-
-if TYPE_CHECKING:
-    from rn_gym.agents.training.config import TrainConfig
 
 MINARI_ID = "minari_dataset.txt"
 """The run folder's note of the Minari dataset id of its episodes."""
@@ -137,7 +133,7 @@ class _Imitation:
         self.data.save(self.run_dir / DATASET)
         if self.best is None or _score(point) >= self.best:
             self.best = _score(point)
-            write_whole(self.run_dir / BEST_MODEL, self.model.save)
+            save_model(self.model, self.run_dir / BEST_MODEL)
         return point
 
 
@@ -223,8 +219,8 @@ def train_imitation(
     curve_env = make_env(config.env_id, config.env_kwargs)
     try:
         model = _new_model(config, env, seed)
-        run_dir = new_run_dir(root, cast("TrainConfig", config), seed, name)  # it reads env_id and algo
-        write_record(run_dir, {**config.as_dict(), "seed": seed, "versions": _versions()})
+        run_dir = new_run_dir(root, config.env_id, config.algo, seed, name)
+        write_record(run_dir, {**config.as_dict(), "seed": seed, "versions": run_versions()})
         append_command(run_dir, command)
         _imitate(_Imitation(config, seed, env, model, run_dir), curve_env, verbose)
     finally:

@@ -29,6 +29,9 @@ if TYPE_CHECKING:
     from stable_baselines3.common.base_class import BaseAlgorithm
 
 #: Keys of an expert-started run (:mod:`rn_gym.agents.training.expert_start`), optional.
+LOG_STD_BOUNDS = (-20.0, 2.0)
+"""The range of a policy's log standard deviation that a run may set (SB3 clips SAC's to it)."""
+
 START_KEYS = ("init", "init_log_std", "init_episodes", "critic_warmup_steps", "demos")
 
 #: Keys the trainer reads itself; every other key goes to the SB3 algorithm's constructor.
@@ -184,8 +187,9 @@ def _check_start(cls: type[BaseAlgorithm], run: Mapping[str, Any]) -> None:
         if run.get(key) is not None and not isinstance(run[key], str):
             raise ValueError(f"{key} must name a run, a model or a dataset, got {run[key]!r}")
     log_std = run.get("init_log_std", -3.0)
-    if isinstance(log_std, bool) or not isinstance(log_std, int | float) or not -20.0 <= log_std <= 2.0:
-        raise ValueError(f"init_log_std must be a number in [-20, 2], got {log_std!r}")
+    low, high = LOG_STD_BOUNDS
+    if isinstance(log_std, bool) or not isinstance(log_std, int | float) or not low <= log_std <= high:
+        raise ValueError(f"init_log_std must be a number in [{low:g}, {high:g}], got {log_std!r}")
     for key, low in (("init_episodes", 1), ("critic_warmup_steps", 0)):
         check_integer(run.get(key, low), key, low)
     if run.get("demos") is not None and "replay_buffer_class" not in inspect.signature(cls.__init__).parameters:

@@ -39,6 +39,7 @@ import time
 import zipfile
 import zlib
 from collections.abc import Callable, Iterator
+from importlib import metadata
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -51,7 +52,6 @@ from rn_gym.yaml_text import load_yaml
 if TYPE_CHECKING:
     from stable_baselines3.common.base_class import BaseAlgorithm
 
-    from rn_gym.agents.training.config import TrainConfig
 
 CONFIG = "config.yaml"
 COMMAND = "command.txt"
@@ -110,7 +110,7 @@ def load_model(cls: type[BaseAlgorithm], path: Path, **kwargs: Any) -> BaseAlgor
         raise ValueError(f"{path} cannot be loaded as a {cls.__name__} model: {exc}") from exc
 
 
-def new_run_dir(root: Path, config: TrainConfig, seed: int, name: str | None = None) -> Path:
+def new_run_dir(root: Path, env_id: str, algo: str, seed: int, name: str | None = None) -> Path:
     """A fresh run folder under ``root``: ``name`` when given (``FileExistsError`` if it exists),
     else named by env, algorithm, seed and start time (with ``-2``, ``-3``, ... when a run of the
     same name started in the same second)."""
@@ -118,8 +118,8 @@ def new_run_dir(root: Path, config: TrainConfig, seed: int, name: str | None = N
     if name is not None:
         (root / name).mkdir()
         return root / name
-    env_name = config.env_id.split("/")[-1]
-    base = root / f"{env_name}_{config.algo}_seed{seed}_{time.strftime('%Y%m%d-%H%M%S')}"
+    env_name = env_id.split("/")[-1]
+    base = root / f"{env_name}_{algo}_seed{seed}_{time.strftime('%Y%m%d-%H%M%S')}"
     for suffix in itertools.count(1):
         run_dir = base if suffix == 1 else base.with_name(f"{base.name}-{suffix}")
         try:
@@ -128,6 +128,11 @@ def new_run_dir(root: Path, config: TrainConfig, seed: int, name: str | None = N
             continue
         return run_dir
     raise AssertionError("unreachable")
+
+
+def run_versions() -> dict[str, str]:
+    """The versions that decide what a run computes, recorded with its configuration."""
+    return {pkg: metadata.version(pkg) for pkg in ("rn-gym", "stable-baselines3", "torch", "gymnasium", "pybullet")}
 
 
 def read_record(run_dir: Path) -> dict[str, Any]:

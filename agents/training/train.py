@@ -15,7 +15,6 @@ import dataclasses
 import inspect
 import sys
 import time
-from importlib import metadata
 from pathlib import Path
 from typing import Any
 
@@ -49,6 +48,7 @@ from rn_gym.agents.training.run_folder import (
     next_segment,
     read_record,
     replay_buffer_file,
+    run_versions,
     save_model,
     saved_models,
     saved_timesteps,
@@ -161,11 +161,6 @@ class ResumableEval(EvalCallback):
             self.eval_freq, period = 1, self.eval_freq  # every call is an evaluation call
             self._on_step()
             self.eval_freq = period
-
-
-def _versions() -> dict[str, str]:
-    """The versions that decide what a run computes, recorded with its configuration."""
-    return {pkg: metadata.version(pkg) for pkg in ("rn-gym", "stable-baselines3", "torch", "gymnasium", "pybullet")}
 
 
 def _new_model(config: TrainConfig, seed: int, verbose: int) -> BaseAlgorithm:
@@ -320,8 +315,8 @@ def train(
     process's ``sys.argv``) goes to its ``command.txt``, as each resume's does."""
     model = _new_model(config, seed, verbose)
     spent = _start(model, config, seed)
-    run_dir = new_run_dir(root, config, seed, name)
-    write_record(run_dir, {**config.as_dict(), **spent, "seed": seed, "versions": _versions()})
+    run_dir = new_run_dir(root, config.env_id, config.algo, seed, name)
+    write_record(run_dir, {**config.as_dict(), **spent, "seed": seed, "versions": run_versions()})
     append_command(run_dir, command)
     _learn(model, run_dir, config, seed)
     return run_dir
