@@ -16,7 +16,7 @@ from stable_baselines3.common.base_class import BaseAlgorithm
 ALGOS: dict[str, type[BaseAlgorithm]] = {"ppo": PPO, "sac": SAC, "td3": TD3}
 
 IMITATION: dict[str, type[BaseAlgorithm]] = {"bc": PPO, "dagger": PPO}
-"""The imitation methods of ``rn-gym train`` (:mod:`rn_gym.agents.imitation.rounds`: behaviour cloning
+"""The imitation methods of ``rn-gym train`` (:mod:`rn_gym.agents.imitation`: behaviour cloning
 and DAgger of an analytic expert), each with the SB3 class whose actor it trains and whose stock
 ``.zip`` it saves. Each needs a ``configs/<name>.yaml``."""
 

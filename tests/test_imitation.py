@@ -1,4 +1,4 @@
-"""Imitation of the analytic experts (rn_gym.agents.imitation.rounds): behaviour cloning and DAgger into
+"""Imitation of the analytic experts (rn_gym.agents.imitation): behaviour cloning and DAgger into
 stock SB3 policies, on tiny budgets."""
 
 from __future__ import annotations

@@ -232,7 +232,7 @@ def _refuse_imitation(algo: object) -> None:
 
     if isinstance(algo, str) and algo in IMITATION:
         raise ValueError(
-            f"{algo} imitates an analytic expert (rn_gym.agents.imitation.rounds): its runs are configured by "
+            f"{algo} imitates an analytic expert (rn_gym.agents.imitation): its runs are configured by "
             f"configs/{algo}.yaml through load_imitation_config and trained whole, so they cannot be resumed"
         )
 
