@@ -12,11 +12,11 @@ def _benchmark(args: argparse.Namespace) -> int:
     """Run a grid (unless ``--aggregate-only``), then write its aggregates; exit 1 when a run failed."""
     with refusing():
         if args.address is not None and not (args.list or args.aggregate_only):
-            from rn_gym.agents.ray_cluster import check_address, connect
+            from rn_gym.agents.benchmark.ray_cluster import check_address, connect
 
             check_address(args.address)  # in seconds, before the grid's imports (torch) take theirs
             connect(args.address, 1)
-        from rn_gym.agents.benchmark import benchmark, list_runs
+        from rn_gym.agents.benchmark.driver import benchmark, list_runs
 
         if args.list:
             print(list_runs(args.config, args.out, args.runs))

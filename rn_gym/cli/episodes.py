@@ -33,7 +33,7 @@ def _policy_and_env(args: argparse.Namespace, env_kwargs: dict[str, Any]) -> tup
         if args.env is None:
             raise UsageError("--controller needs --env, an env of the controller's task")
         return args.controller, args.controller, args.env, env_kwargs
-    from rn_gym.agents.evaluate import load_agent
+    from rn_gym.agents.scoring.evaluate import load_agent
     from rn_gym.agents.pretrained import PREFIX, resolve_model
 
     with refusing():
@@ -57,7 +57,7 @@ def _evaluate_one(args: argparse.Namespace, env_kwargs: dict[str, Any]) -> None:
     """``--model`` or ``--controller``: the summary printed, and written to ``--out`` if given."""
     import json
 
-    from rn_gym.agents.evaluate import evaluate_policy_on
+    from rn_gym.agents.scoring.evaluate import evaluate_policy_on
     from rn_gym.files import write_json_whole
 
     policy, name, env_id, env_kwargs = _policy_and_env(args, env_kwargs)
@@ -79,7 +79,7 @@ def _evaluate_one(args: argparse.Namespace, env_kwargs: dict[str, Any]) -> None:
 
 
 def _evaluate_side_by_side(args: argparse.Namespace, env_kwargs: dict[str, Any]) -> None:
-    from rn_gym.agents.side_by_side import evaluate_side_by_side, table, write_side_by_side
+    from rn_gym.agents.scoring.side_by_side import evaluate_side_by_side, table, write_side_by_side
 
     if args.env is None:
         raise UsageError("--policy needs --env: every policy is scored on the same episodes of that env")
@@ -123,7 +123,7 @@ def add_evaluate(sub: Subparsers) -> None:
 
 
 def _demos(args: argparse.Namespace) -> None:
-    from rn_gym.agents.demos import record_demos
+    from rn_gym.agents.datasets.minari_demos import record_demos
 
     env_kwargs = parse_env_kwargs(args.env_kwargs)
     with refusing():
@@ -158,7 +158,7 @@ def add_demos(sub: Subparsers) -> None:
 
 
 def _enjoy(args: argparse.Namespace) -> None:
-    from rn_gym.agents.enjoy import record_video
+    from rn_gym.agents.scoring.enjoy import record_video
 
     env_kwargs = parse_env_kwargs(args.env_kwargs)
     size = (args.width, args.height)

@@ -49,7 +49,7 @@ def _model_error(args: argparse.Namespace) -> None:
 
     given = {key: value for key, value in (("n_episodes", args.episodes), ("seed", args.seed)) if value is not None}
     if args.compare:
-        from rn_gym.agents.model_error_comparison import compare_under_model_error, comparison_table
+        from rn_gym.agents.scoring.model_error_comparison import compare_under_model_error, comparison_table
 
         rows = compare_under_model_error(args.model_error, **given)
         table, name = comparison_table(rows), "model_error_comparison"

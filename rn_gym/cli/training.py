@@ -17,7 +17,7 @@ def _train(args: argparse.Namespace) -> None:
     """A new run from ``configs/<algo>.yaml`` and the flags, or ``--resume`` of a run with its own
     configuration: the flags that would set another are refused, not silently ignored."""
     from rn_gym.agents.algos import IMITATION
-    from rn_gym.agents.train import resume
+    from rn_gym.agents.training.train import resume
 
     if args.resume is not None:
         if args.config_flags:
@@ -37,8 +37,8 @@ def _train(args: argparse.Namespace) -> None:
 def _train_rl(args: argparse.Namespace) -> Path:
     """A new RL run from ``configs/<algo>.yaml`` (or ``--config``) and the flags."""
     from rn_gym.agents.algos import IMITATION
-    from rn_gym.agents.config import load_config, parse_overrides
-    from rn_gym.agents.train import train
+    from rn_gym.agents.training.config import load_config, parse_overrides
+    from rn_gym.agents.training.train import train
 
     if args.expert is not None or args.dataset is not None:
         raise UsageError(f"--expert and --dataset go with an imitation method: --algo {' or '.join(IMITATION)}")
@@ -47,7 +47,7 @@ def _train_rl(args: argparse.Namespace) -> Path:
         if args.timesteps is not None:
             overrides["n_timesteps"] = args.timesteps
         if args.init is not None:
-            from rn_gym.agents.expert_start import check_init_source
+            from rn_gym.agents.training.expert_start import check_init_source
 
             overrides["init"] = check_init_source(args.init)
         if args.demos is not None:
@@ -58,8 +58,9 @@ def _train_rl(args: argparse.Namespace) -> Path:
 
 def _train_imitation(args: argparse.Namespace) -> Path:
     """A new imitation run from ``configs/<algo>.yaml``, ``-params``, ``--expert`` and ``--dataset``."""
-    from rn_gym.agents.config import parse_overrides
-    from rn_gym.agents.imitation import load_imitation_config, train_imitation
+    from rn_gym.agents.training.config import parse_overrides
+    from rn_gym.agents.imitation.config import load_imitation_config
+    from rn_gym.agents.imitation.rounds import train_imitation
 
     if args.init is not None or args.demos is not None or args.config is not None:
         raise UsageError(f"--init, --demos and --config go with an RL run (ppo, sac, td3), not {args.algo}")
@@ -202,7 +203,7 @@ def _add_method_flags(train: argparse.ArgumentParser) -> None:
 
 
 def _curves(args: argparse.Namespace) -> None:
-    from rn_gym.agents.curves import seeds_phrase, write_curves
+    from rn_gym.agents.training.curve_figure import seeds_phrase, write_curves
 
     with refusing():
         curves = write_curves(args.runs, args.out)
