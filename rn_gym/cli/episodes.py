@@ -33,8 +33,8 @@ def _policy_and_env(args: argparse.Namespace, env_kwargs: dict[str, Any]) -> tup
         if args.env is None:
             raise UsageError("--controller needs --env, an env of the controller's task")
         return args.controller, args.controller, args.env, env_kwargs
-    from rn_gym.agents.scoring.evaluate import load_agent
     from rn_gym.agents.pretrained import PREFIX, resolve_model
+    from rn_gym.agents.scoring.evaluate import load_agent
 
     with refusing():
         agent = load_agent(resolve_model(args.model))

@@ -58,9 +58,9 @@ def _train_rl(args: argparse.Namespace) -> Path:
 
 def _train_imitation(args: argparse.Namespace) -> Path:
     """A new imitation run from ``configs/<algo>.yaml``, ``-params``, ``--expert`` and ``--dataset``."""
-    from rn_gym.agents.training.config import parse_overrides
     from rn_gym.agents.imitation.config import load_imitation_config
     from rn_gym.agents.imitation.rounds import train_imitation
+    from rn_gym.agents.training.config import parse_overrides
 
     if args.init is not None or args.demos is not None or args.config is not None:
         raise UsageError(f"--init, --demos and --config go with an RL run (ppo, sac, td3), not {args.algo}")
