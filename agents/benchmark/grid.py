@@ -1,6 +1,5 @@
-"""A benchmark grid: envs x methods x seeds, read from YAML and checked whole before any run
-starts (``rn-gym benchmark CONFIG.yaml``; the shipped grids are ``configs/benchmark.yaml`` and
-``configs/benchmark-quick.yaml``).
+"""A benchmark grid: envs x methods x seeds, read from YAML and checked whole before any run starts
+(``rn-gym benchmark CONFIG.yaml``; the shipped grids: ``configs/benchmark.yaml``, ``configs/benchmark-quick.yaml``).
 
 The file::
 
@@ -83,9 +82,8 @@ class Evaluation:
 
 @dataclass(frozen=True)
 class RunSpec:
-    """One run of the grid. ``kind`` is ``policy`` (evaluated only: ``policy`` is its SPEC),
-    ``rl`` or ``imitation`` (trained with ``config``); ``init`` and ``demos`` are the ids of the
-    runs it starts from."""
+    """One run of the grid: ``kind`` ``policy`` (evaluated only: ``policy`` is its SPEC), ``rl`` or
+    ``imitation`` (trained with ``config``); ``init``, ``demos``: the ids of the runs it starts from."""
 
     run_id: str
     env_id: str
@@ -103,7 +101,7 @@ class RunSpec:
         return tuple(dict.fromkeys(run for run in (self.init, self.demos) if run is not None))
 
     def describe(self) -> dict[str, Any]:
-        """What decides the run's result, as plain data (hashed into its id, kept in its summary)."""
+        """What decides the run's result (its configuration but KEEPING_KEYS), as plain data."""
         if self.kind == "policy":
             return {"policy": self.policy}
         config = {key: value for key, value in self.config.as_dict().items() if key not in KEEPING_KEYS}
