@@ -36,17 +36,9 @@ def _patch(owner: object, name: str, make: Callable[[Callable], Callable]) -> No
 # ---------------------------------------------------------------------- the breaks
 def null_space_moves_nothing() -> None:
     """The envs' null_space mode executes no motion (the controllers untouched)."""
-    from rn_gym.envs import env
+    from rn_gym.envs.action_modes import NullSpaceMode
 
-    _patch(
-        env.SpaceRobotEnv,
-        "_joint_rate_command",
-        lambda original: (
-            lambda self, state, action: (
-                np.zeros(self.sim.dof) if self.action_mode == "null_space" else original(self, state, action)
-            )
-        ),
-    )
+    NullSpaceMode.command = lambda self, action, state: np.zeros(self.actuation.model.dof)  # type: ignore[method-assign]
 
 
 def model_error_nominal_body() -> None:
@@ -148,9 +140,9 @@ def deploy_off_the_null_space() -> None:
 
 def residual_without_its_controller() -> None:
     """The residual mode adds the action to nothing: its base controller is gone."""
-    from rn_gym.envs.env import SpaceRobotEnv
+    from rn_gym.envs.action_modes import ResidualMode
 
-    _patch(SpaceRobotEnv, "_residual_action", lambda original: lambda self, state: np.zeros(len(self._actuated)))
+    ResidualMode.expert_action = lambda self, state: np.zeros(len(self.actuated))  # type: ignore[method-assign]
 
 
 def attitude_gates_loosened() -> None:

@@ -20,10 +20,9 @@ import numpy as np
 import pytest
 
 import rn_gym
-import rn_gym.envs.env as env_module
-from rn_gym.control.reaction_null_space import reaction_null_space_projector
+import rn_gym.envs.action_modes as action_modes
+from rn_gym.control.reaction_null_space import null_space_joint_rates, reaction_null_space_projector
 from rn_gym.control.scenarios import paper_scenarios
-from rn_gym.envs.env import null_space_joint_rates
 from rn_gym.physics.model import SpaceRobotModel
 from rn_gym.physics.params import ARM_JOINTS
 from rn_gym.physics.simulator import FreeFloatingSimulator
@@ -73,7 +72,7 @@ def worst_peak(
     patch = (
         nullcontext()
         if absorb_momentum
-        else mock.patch.object(env_module, "null_space_joint_rates", without_correction)
+        else mock.patch.object(action_modes, "null_space_joint_rates", without_correction)
     )
     with patch, gym.make(env_id, action_mode="null_space", model_error=model_error) as env:
         runs = [peak_before_contact(env, seed, amplitude) for seed in range(EPISODES)]

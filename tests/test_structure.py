@@ -175,6 +175,8 @@ ONE_OWNER = [
     "EVALUATION_SEED",
     "INSPECTION_SPLIT",
     "FOLD_SPLIT",
+    "ACTION_MODES",
+    "SCENARIOS",
 ]
 
 

@@ -1,5 +1,6 @@
-"""Reaction null-space tools on the analytic model: eqs. (4), (5), (7) and (8) of the paper,
-and the paper's partitions of the joints into independent and dependent ones.
+"""Reaction null-space tools on the analytic model: eqs. (4), (5), (7) and (8) of the paper, the
+law of the envs' held (``null_space``) action mode, and the paper's partitions of the joints into
+independent and dependent ones.
 
 All matrices are in base-frame coordinates, as :class:`rn_gym.physics.model.SpaceRobotModel` gives them.
 
@@ -31,10 +32,12 @@ Eq. (7) stacks both kinds of rows; ``M~wm`` is divided by :data:`INERTIA_PER_JAC
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
+from rn_gym.physics.model import SpaceRobotModel
 from rn_gym.physics.params import ARM_JOINTS, WRIST_JOINTS
 
 
@@ -131,6 +134,44 @@ def reactionless_rates(m_wm: np.ndarray, rates: np.ndarray, leftover: np.ndarray
     gram = m_wm.dot(m_wm.T).tolist()
     damping = 0.0 if _positive_definite(gram, INERTIA_GUARD.threshold**2) else INERTIA_GUARD.threshold**2
     return rates + np.array(_solve_symmetric_3x3(gram, leftover.tolist(), damping)).dot(m_wm)
+
+
+def null_space_joint_rates(
+    model: SpaceRobotModel,
+    actuated: Sequence[int],
+    rates: np.ndarray,
+    q: Sequence[float],
+    qdot: Sequence[float],
+    w_base: Sequence[float],
+    absorb_momentum: bool = True,
+) -> np.ndarray:
+    """The held (``null_space``) action mode's law: its joint rates (rad/s, all joints) at one
+    measured state, on the analytic ``model`` only.
+
+    ``rates`` (of the ``actuated`` joints) are projected into the reaction null space of
+    ``M~wmA = M~wm[:, actuated]`` at ``q`` (eq. 4, ``P rates``). With ``absorb_momentum`` the
+    actuated joints also take up the whole measured angular momentum
+    ``h = M~w w_base + M~wm qdot`` (base frame, from the measured base rate and joint rates):
+    ``qdot_cmd = P rates + M~wmA^+ h``, with the guarded pseudo-inverse of eq. (4). Since the
+    momentum stays at ``h``, the base rate ``M~w^-1 (h - M~wm qdot_cmd)`` this command leaves is
+    zero: whatever momentum the integrator or the model error put into the base is handed to the
+    arm instead of turning the base on. ``P rates`` alone keeps any such momentum in the base.
+
+    Called at every physics substep with the package's own measurements: nothing is checked.
+    """
+    angular = model.angular_momentum_map(q)  # [M~w M~wm]
+    joints = list(actuated)
+    # h - M~wmA rates in one product: [M~w M~wm] ([w_base; qdot] - [0; rates at the actuated joints])
+    leftover = [*w_base, *qdot] if absorb_momentum else [0.0] * (3 + model.dof)
+    for joint, rate in zip(joints, rates.tolist(), strict=True):
+        leftover[3 + joint] -= rate
+    m_wm_actuated = angular.take([3 + joint for joint in joints], axis=1)  # take: a tenth of [:, list]'s cost
+    rates_actuated = reactionless_rates(m_wm_actuated, rates, angular.dot(leftover))
+    if len(joints) == model.dof:  # every joint, in order
+        return rates_actuated
+    qdot_cmd = np.zeros(model.dof)
+    qdot_cmd.put(joints, rates_actuated)
+    return qdot_cmd
 
 
 def _shifted(gram: list[list[float]], shift: float) -> tuple[float, float, float, float, float, float]:

@@ -1,8 +1,9 @@
 """The Gymnasium environments of rn-gym: one small file per task on the shared env.
 
-``task.py`` (what a task is), ``layout.py`` (the observation vector), ``env.py`` (simulator,
-action modes, reward, info), ``model_error.py`` (the perturbed simulated robot), then one file
-per task: ``inspect.py``, ``deploy.py``, ``ptp.py``.
+``task.py`` (what a task is), ``layout.py`` (the observation vector), ``choices.py`` (cameras
+and scenarios), ``action_modes.py`` (how an action becomes joint rates), ``env.py`` (simulator,
+reward, info), ``model_error.py`` (the perturbed simulated robot), then one file per task:
+``inspect.py``, ``deploy.py``, ``ptp.py``.
 """
 
 import gymnasium as gym

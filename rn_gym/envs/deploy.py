@@ -25,6 +25,7 @@ class DeployTask(Task):
     actuated_joints = ARM_JOINTS
     observation_fields = (("tool_distance_gain", 1, 10.0),)
     error_key = "tool_distance_gain_m"
+    cost_formula = "max(0, 1 - gain / 1 m)"
     ends_on_goal = True
     attitude_gate_deg = ATTITUDE_TOLERANCE_DEG
 
@@ -62,55 +63,29 @@ class DeployEnv(SpaceRobotEnv):
 
     ## Action Space
     ``Box(-1, 1, (4,), float32)``: joint-velocity commands for joints 1-4 as fractions of the
-    joint speed limits (1 rad/s); joints 5-7 are held at rest. Out-of-range values are clipped to
-    [-1, 1]; NaN, inf or a wrong shape raise ``ValueError``. ``action_mode="null_space"``
-    executes, re-evaluated at every physics substep on the nominal model at the measured
-    configuration, ``P a + M~wmA^+ h``: ``a`` (the action times the speed limits) projected onto
-    the (1-D) reaction null space of joints 1-4 (eq. 4, ``M~wmA`` the columns of joints 1-4) plus
-    the rates of joints 1-4 that hand the measured angular momentum ``h = M~w w_base + M~wm qdot``
-    (measured base and joint rates) to the arm, so the base rate is held at zero; the command is
-    not scaled down except, as a whole vector, to the speed limits. ``"residual"`` adds
-    ``residual_scale`` times the action (unprojected) to the ``rns_deploy`` controller's.
+    joint speed limits (1 rad/s); joints 5-7 are held at rest.
+    %ACTION_MODES%
 
     ## Observation Space
-    ``Box(-high, high, (29,), float32)`` (values clipped to the bounds, reached only in a
-    crash), in this order: sin and cos of the joint angles (7 + 7),
-    joint rates over their limits (7), base attitude deviation as a rotation vector in the initial
-    base frame over 0.05 deg (3), base angular velocity in the base frame over 0.05 deg/s (3), the
-    fraction of the episode's time left (1) and the tool distance gain (m, 1).
-    ``env.unwrapped.layout`` names the slices.
+    %OBSERVATION% and the tool distance gain (m, 1). ``env.unwrapped.layout`` names the slices.
 
     ## Rewards
-    ``reward = reward_task + reward_attitude + reward_action``, each in ``info``:
-    ``reward_task = -task_weight * max(0, 1 - gain / 1 m)``,
-    ``reward_attitude = -attitude_weight * |base deviation| / 0.05 deg``,
-    ``reward_action = -action_weight * mean(action**2)``.
-    A failure ending (contact, or base deviation above ``max_base_deviation_deg``) charges the
-    episode's remaining steps as well, the task term at its full cost (at least 1: the task
-    failed throughout) and the attitude term at the last deviation: a crash never pays.
+    %REWARDS%
 
     ## Starting State
-    Base at rest, unrotated, at the origin; joints at rest. ``options={"scenario": "paper"}``:
-    the stowed configuration ``[330, -135, 90, 100, 180, 180, 0]`` deg. Otherwise (``"random"``,
+    %START% the stowed configuration ``[330, -135, 90, 100, 180, 180, 0]`` deg. Otherwise (``"random"``,
     the default) joints 1-4 of that pose plus uniform +-5 deg, rejected below 2 cm clearance.
 
     ## Episode End
-    Terminates when deployed (tool distance gain >= 1 m), on contact (arm-base or arm-arm) or
-    when the base deviation exceeds ``max_base_deviation_deg``; truncates after 30 s
-    (``30 * control_hz`` steps, 600 at 20 Hz). ``info["is_success"]``: deployed, no contact and
-    peak base deviation <= 0.05 deg.
+    Terminates when deployed (tool distance gain >= 1 m), %ENDS%
+    ``info["is_success"]``: deployed, no contact and peak base deviation <= 0.05 deg.
 
     ## Arguments
-    ``gym.make(id, **kwargs)`` with any of (the same for every rn-gym env):
-
     %ARGUMENTS%
 
     ## Version History
-    - v1: ``null_space`` actions re-projected at every physics substep, with the arm absorbing the
-      measured total angular momentum (v0 projected once per control step, and the held command
-      leaked reaction as the arm moved on: the peak base deviation before contact under seeded
-      uniform random actions in [-1, 1], over 20 episodes, fell from 0.58 to 0.009 deg).
-    - v0: initial release.
+    %VERSION_HISTORY%
     """
 
     task_class = DeployTask
+    null_space_peaks_deg = (0.58, 0.009)

@@ -5,8 +5,9 @@ Data flows one way: the env steps :class:`~rn_gym.physics.simulator.FreeFloating
 *simulated* robot, perturbed per episode under ``model_error``), reads its state once per control
 step into a :class:`~rn_gym.physics.robot_state.RobotState`, and hands that to its
 :class:`~rn_gym.envs.task.Task`, which supplies the task part of the observation, the task
-error and the success test. The env's analytic model (:class:`~rn_gym.physics.model.SpaceRobotModel`
-of its nominal robot) serves the ``null_space`` and ``residual`` action modes.
+error and the success test. An :class:`~rn_gym.envs.action_modes.ActionMode` turns each action
+into the joint-rate command; the env's analytic model (:class:`~rn_gym.physics.model.SpaceRobotModel`
+of its nominal robot) serves the ``null_space`` and ``residual`` modes.
 
 Frames: the base starts unrotated at the origin, so the world frame *is* the initial base frame;
 "base frame" is the current base frame.
@@ -14,93 +15,26 @@ Frames: the base starts unrotated at the origin, so the world frame *is* the ini
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from typing import Any, ClassVar, NoReturn
 
 import gymnasium as gym
 import numpy as np
 
-from rn_gym.baselines import Controller, expert_for, make_controller
-from rn_gym.control.reaction_null_space import reactionless_rates
+from rn_gym.envs.action_modes import ACTION_MODES, DEFAULT_ACTION_MODE, Actuation
+from rn_gym.envs.choices import CAMERAS, PAPER_SCENARIO, RANDOM_SCENARIO, SCENARIOS, check_choice
+from rn_gym.envs.docstrings import fill_shared_sections
 from rn_gym.envs.layout import ObservationLayout
 from rn_gym.envs.model_error import perturbed_robot
 from rn_gym.envs.task import ATTITUDE_TOLERANCE_DEG, FULL_TASK_COST, MIN_START_CLEARANCE_M, Task, TaskReading
 from rn_gym.physics.model import SpaceRobotModel
 from rn_gym.physics.params import RobotParams
 from rn_gym.physics.robot_state import RobotState, read_state
-from rn_gym.physics.simulator import FreeFloatingSimulator, JointRateCommand
+from rn_gym.physics.simulator import FreeFloatingSimulator
 from rn_gym.validation import check_nonnegative, check_positive, check_vector
 
-ACTION_MODES = ("joint_velocity", "null_space", "residual")
-DEFAULT_ACTION_MODE = ACTION_MODES[0]
-CAMERAS = ("external", "hand")
-
-ARGUMENTS_TABLE = """\
-| argument | default | description |
-|---|---|---|
-| `render_mode` | `None` | `None` or `"rgb_array"` |
-| `physics_hz` | `240.0` | physics rate (Hz), a whole multiple of `control_hz` |
-| `control_hz` | `20.0` | control rate (Hz): each action is held for `1 / control_hz` s |
-| `model_error` | `0.0` | relative size of the per-episode perturbation of the simulated robot, in [0, 1) |
-| `action_mode` | `"joint_velocity"` | `"joint_velocity"`, `"null_space"` (at every physics substep: projected into \
-the reaction null space of the env's analytic model at the measured configuration, plus the joint rates that hand the \
-measured angular momentum to the arm, so the base rate is held at zero) or `"residual"` (unprojected, added to the \
-task's expert controller) |
-| `task_weight` | `1.0` | weight of the task cost in the reward (>= 0) |
-| `attitude_weight` | `0.1` | weight of the base deviation in the reward (>= 0) |
-| `action_weight` | `0.01` | weight of the action's mean square in the reward (>= 0) |
-| `max_base_deviation_deg` | `45.0` | the episode terminates above this base deviation (deg, > 0) |
-| `residual_scale` | `0.2` | size of the residual action relative to the speed limits (>= 0) |
-| `robot` | `None` | robot parameters overriding the default robot, as plain data (`{"base": {"mass": 5000.0}}`; \
-`RobotParams.to_dict()` gives them all): the simulated robot, the analytic model and `model_error` follow it |
-| `camera` | `"external"` | `"external"` or `"hand"` (the hand camera) |
-| `width` | `480` | image width (pixels) |
-| `height` | `360` | image height (pixels) |"""
-"""The table of every env's constructor arguments, with defaults: each task env's docstring
-shows it under ``## Arguments`` (a test checks it against the constructor's signature)."""
-
-
-def null_space_joint_rates(
-    model: SpaceRobotModel,
-    actuated: Sequence[int],
-    rates: np.ndarray,
-    q: Sequence[float],
-    qdot: Sequence[float],
-    w_base: Sequence[float],
-    absorb_momentum: bool = True,
-) -> np.ndarray:
-    """The ``null_space`` action mode's joint rates (rad/s, all joints) at one measured state, on
-    the analytic ``model`` only.
-
-    ``rates`` (of the ``actuated`` joints) are projected into the reaction null space of
-    ``M~wmA = M~wm[:, actuated]`` at ``q`` (eq. 4, ``P rates``). With ``absorb_momentum`` the
-    actuated joints also take up the whole measured angular momentum
-    ``h = M~w w_base + M~wm qdot`` (base frame, from the measured base rate and joint rates):
-    ``qdot_cmd = P rates + M~wmA^+ h``, with the guarded pseudo-inverse of eq. (4). Since the
-    momentum stays at ``h``, the base rate ``M~w^-1 (h - M~wm qdot_cmd)`` this command leaves is
-    zero: whatever momentum the integrator or the model error put into the base is handed to the
-    arm instead of turning the base on. ``P rates`` alone keeps any such momentum in the base.
-
-    Called at every physics substep with the package's own measurements: nothing is checked.
-    """
-    angular = model.angular_momentum_map(q)  # [M~w M~wm]
-    joints = list(actuated)
-    # h - M~wmA rates in one product: [M~w M~wm] ([w_base; qdot] - [0; rates at the actuated joints])
-    leftover = [*w_base, *qdot] if absorb_momentum else [0.0] * (3 + model.dof)
-    for joint, rate in zip(joints, rates.tolist(), strict=True):
-        leftover[3 + joint] -= rate
-    m_wm_actuated = angular.take([3 + joint for joint in joints], axis=1)  # take: a tenth of [:, list]'s cost
-    rates_actuated = reactionless_rates(m_wm_actuated, rates, angular.dot(leftover))
-    if len(joints) == model.dof:  # every joint, in order
-        return rates_actuated
-    qdot_cmd = np.zeros(model.dof)
-    qdot_cmd.put(joints, rates_actuated)
-    return qdot_cmd
-
-
-def _check_choice(value: object, choices: tuple[Any, ...], name: str) -> None:
-    if value not in choices:
-        raise ValueError(f"{name} must be one of {list(choices)}, got {value!r}")
+DEFAULT_CONTROL_HZ = 20.0
+"""The control rate (Hz) an env runs at unless told otherwise."""
 
 
 class SpaceRobotEnv(gym.Env[np.ndarray, np.ndarray]):
@@ -112,17 +46,20 @@ class SpaceRobotEnv(gym.Env[np.ndarray, np.ndarray]):
 
     metadata: dict[str, Any] = {"render_modes": ["rgb_array"], "render_fps": 20}  # noqa: RUF012 - gymnasium's
     task_class: ClassVar[type[Task]]
+    null_space_peaks_deg: ClassVar[tuple[float, float]]  # the docstring's v1 entry: the peaks in v0, then v1
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)
         if cls.__doc__:
-            cls.__doc__ = cls.__doc__.replace("%ARGUMENTS%", ARGUMENTS_TABLE.replace("\n", "\n    "))
+            cls.__doc__ = fill_shared_sections(
+                cls.__doc__, cls.task_class, DEFAULT_CONTROL_HZ, cls.null_space_peaks_deg
+            )
 
     def __init__(
         self,
         render_mode: str | None = None,
         physics_hz: float = 240.0,
-        control_hz: float = 20.0,
+        control_hz: float = DEFAULT_CONTROL_HZ,
         model_error: float = 0.0,
         action_mode: str = DEFAULT_ACTION_MODE,
         task_weight: float = 1.0,
@@ -131,7 +68,7 @@ class SpaceRobotEnv(gym.Env[np.ndarray, np.ndarray]):
         max_base_deviation_deg: float = 45.0,
         residual_scale: float = 0.2,
         robot: Mapping[str, Any] | None = None,
-        camera: str = "external",
+        camera: str = CAMERAS[0],
         width: int = 480,
         height: int = 360,
     ) -> None:
@@ -156,9 +93,9 @@ class SpaceRobotEnv(gym.Env[np.ndarray, np.ndarray]):
             raise ValueError(f"physics_hz ({physics_hz}) must be a whole multiple of control_hz ({control_hz})")
         if model_error >= 1.0:
             raise ValueError(f"model_error must be in [0, 1), got {model_error}")
-        _check_choice(action_mode, ACTION_MODES, "action_mode")
-        _check_choice(render_mode, (None, *self.metadata["render_modes"]), "render_mode")
-        _check_choice(camera, CAMERAS, "camera")
+        check_choice(action_mode, tuple(ACTION_MODES), "action_mode")
+        check_choice(render_mode, (None, *self.metadata["render_modes"]), "render_mode")
+        check_choice(camera, CAMERAS, "camera")
         if robot is not None and not isinstance(robot, Mapping):
             raise ValueError(f"robot must be a mapping of robot parameters (RobotParams.to_dict()), got {robot!r}")
         self.metadata = {**self.metadata, "render_fps": control_hz}
@@ -170,7 +107,6 @@ class SpaceRobotEnv(gym.Env[np.ndarray, np.ndarray]):
         self.action_mode = action_mode
         self.weights = (task_weight, attitude_weight, action_weight)
         self.max_base_deviation_deg = max_base_deviation_deg
-        self.residual_scale = residual_scale
         self.camera, self.width, self.height = camera, int(width), int(height)
 
         self.robot_params = RobotParams.from_dict(robot)  # nominal: what the analytic model knows
@@ -178,11 +114,10 @@ class SpaceRobotEnv(gym.Env[np.ndarray, np.ndarray]):
         self.sim = FreeFloatingSimulator(self.robot_params, physics_hz)
         self.task = self.task_class(self.model)
         self.layout = ObservationLayout.of(self.task_class, self.control_dt, self.sim.velocity_limit)
-        self._actuated = list(self.task.actuated_joints)
-        self._velocity_limit_actuated = self.sim.velocity_limit[self._actuated]
-        self.action_space = gym.spaces.Box(-1.0, 1.0, (len(self._actuated),), np.float32)
+        actuation = Actuation(self.model, self.task, self.sim.velocity_limit, self.control_dt)
+        self._action_mode = ACTION_MODES[action_mode].for_env(actuation, residual_scale)
+        self.action_space = gym.spaces.Box(-1.0, 1.0, (len(self.task.actuated_joints),), np.float32)
         self.observation_space = gym.spaces.Box(-self.layout.high, self.layout.high, dtype=np.float32)
-        self._residual_controller: Controller | None = None
         self._state: RobotState | None = None
         self._peak_deviation_deg = 0.0
         self._steps = 0
@@ -202,8 +137,7 @@ class SpaceRobotEnv(gym.Env[np.ndarray, np.ndarray]):
         self._steps = 0
         self._state = read_state(self.sim, 0.0)
         self.task.begin(self._state)
-        if self.action_mode == "residual":
-            self._start_residual_controller(self._state)
+        self._action_mode.begin(self._state)
         self._peak_deviation_deg = 0.0
         reading = self.task.read(self._state, time_up=False)
         _, terms = self._get_rew(reading, 0.0, None, failed=False)
@@ -212,8 +146,8 @@ class SpaceRobotEnv(gym.Env[np.ndarray, np.ndarray]):
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         if self._state is None:
             raise RuntimeError("call reset() before step()")
-        action = np.clip(check_vector(action, len(self._actuated), "action"), -1.0, 1.0)
-        self.sim.step(self._joint_rate_command(self._state, action), self.substeps)
+        action = np.clip(check_vector(action, len(self._action_mode.actuated), "action"), -1.0, 1.0)
+        self.sim.step(self._action_mode.command(action, self._state), self.substeps)
         self._steps += 1
         state = self._state = read_state(self.sim, self._steps * self.control_dt)
         collision = self.sim.in_contact()
@@ -281,44 +215,13 @@ class SpaceRobotEnv(gym.Env[np.ndarray, np.ndarray]):
         unknown = set(options) - {"scenario"}
         if unknown:
             raise ValueError(f"unknown reset options {sorted(unknown)}; the only option is 'scenario'")
-        scenario = options.get("scenario", "random")
-        _check_choice(scenario, ("paper", "random"), "options['scenario']")
-        return scenario == "paper"
+        scenario = options.get("scenario", RANDOM_SCENARIO)
+        check_choice(scenario, SCENARIOS, "options['scenario']")
+        return scenario == PAPER_SCENARIO
 
     def _is_clear(self, q: np.ndarray) -> bool:
         self.sim.reset(q)
         return self.sim.clearance(MIN_START_CLEARANCE_M) >= MIN_START_CLEARANCE_M
-
-    def _joint_rate_command(self, state: RobotState, action: np.ndarray) -> np.ndarray | JointRateCommand:
-        """Joint rates (rad/s, all joints) for a clipped action under the env's action mode: an
-        array held for the control step, or in ``null_space`` mode a command the simulator
-        re-evaluates at every physics substep (:func:`null_space_joint_rates` at the measured state)."""
-        rates = action * self._velocity_limit_actuated
-        if self.action_mode == "null_space":
-            model, actuated = self.model, self._actuated
-
-            def command(q: list[float], qdot: list[float], w_base: list[float]) -> np.ndarray:
-                return null_space_joint_rates(model, actuated, rates, q, qdot, w_base)
-
-            return command
-        if self.action_mode == "residual":
-            rates = self.residual_scale * rates + self._residual_action(state) * self._velocity_limit_actuated
-        qdot = np.zeros(self.sim.dof)
-        qdot.put(self._actuated, rates)  # ndarray.put: a fifth of the cost of qdot[list] = rates
-        return qdot
-
-    def _start_residual_controller(self, state: RobotState) -> None:
-        """A fresh expert controller of the task for the episode (``residual`` mode)."""
-        self._residual_controller = make_controller(
-            expert_for(self.task.name), self.model, self.task.name, self.task.duration
-        )
-        self._residual_controller.reset(self.task.control_input(state))
-
-    def _residual_action(self, state: RobotState) -> np.ndarray:
-        """The expert controller's action at ``state``, asked at the middle of the hold."""
-        assert self._residual_controller is not None
-        qdot = self._residual_controller.command(self.task.control_input(state).at_midpoint(self.control_dt))
-        return np.clip(qdot[self._actuated] / self._velocity_limit_actuated, -1.0, 1.0)
 
     def _observe(self, state: RobotState, reading: TaskReading) -> np.ndarray:
         time_left = max(0.0, 1.0 - state.t / self.task.duration)

@@ -37,6 +37,7 @@ class InspectTask(Task):
     actuated_joints = tuple(range(7))
     observation_fields = (("orientation_error_base", 3, np.pi), ("angular_velocity_ref_base", 3, np.pi))
     error_key = "orientation_error_deg"
+    cost_formula = "|orientation error| / pi"
     ends_on_goal = False
     attitude_gate_deg = ATTITUDE_TOLERANCE_DEG
 
@@ -105,57 +106,33 @@ class InspectEnv(SpaceRobotEnv):
 
     ## Action Space
     ``Box(-1, 1, (7,), float32)``: joint-velocity commands for joints 1-7 as fractions of the
-    joint speed limits (1 rad/s), held for one control step by the joint servo. Out-of-range
-    values are clipped to [-1, 1]; NaN, inf or a wrong shape raise ``ValueError``. With
-    ``action_mode="null_space"`` the joints execute, re-evaluated at every physics substep on the
-    nominal model at the measured configuration, ``P a + M~wm^+ h``: ``a`` (the action times the
-    speed limits) projected into the reaction null space (eq. 4) plus the rates that hand the
-    measured angular momentum ``h = M~w w_base + M~wm qdot`` (measured base and joint rates) to
-    the arm, so the base rate is held at zero; the command is not scaled down except, as a whole
-    vector, to the speed limits. With ``"residual"`` it is ``residual_scale`` times the action
-    (unprojected) plus the command of the ``rns_inspection`` controller (eq. 8).
+    joint speed limits (1 rad/s), held for one control step by the joint servo.
+    %ACTION_MODES%
 
     ## Observation Space
-    ``Box(-high, high, (34,), float32)`` (values clipped to the bounds, reached only in a
-    crash), in this order: sin and cos of the joint angles (7 + 7),
-    joint rates over their limits (7), base attitude deviation as a rotation vector in the initial
-    base frame over 0.05 deg (3), base angular velocity in the base frame over 0.05 deg/s (3), the
-    fraction of the episode's time left (1), the orientation error (rotation vector taking the
-    tool's attitude to the reference, rad, current base frame, 3) and the reference tool angular
-    velocity (rad/s, current base frame, 3). ``env.unwrapped.layout`` names the slices.
+    %OBSERVATION%, the orientation error (rotation vector taking the tool's attitude to the
+    reference, rad, current base frame, 3) and the reference tool angular velocity (rad/s, current
+    base frame, 3). ``env.unwrapped.layout`` names the slices.
 
     ## Rewards
-    ``reward = reward_task + reward_attitude + reward_action``, each in ``info``:
-    ``reward_task = -task_weight * |orientation error| / pi``,
-    ``reward_attitude = -attitude_weight * |base deviation| / 0.05 deg``,
-    ``reward_action = -action_weight * mean(action**2)``.
-    A failure ending (contact, or base deviation above ``max_base_deviation_deg``) charges the
-    episode's remaining steps as well, the task term at its full cost (at least 1: the task
-    failed throughout) and the attitude term at the last deviation: a crash never pays.
+    %REWARDS%
 
     ## Starting State
-    Base at rest, unrotated, at the origin; joints at rest. ``options={"scenario": "paper"}``:
-    the paper's case. Otherwise (``"random"``, the default) the start is the paper's plus uniform
+    %START% the paper's case. Otherwise (``"random"``, the default) the start is the paper's plus uniform
     +-10 deg on every joint, the axis uniform on the sphere and the angle uniform in
     [pi/2, pi]; draws are rejected when the clearance is below 2 cm, the axis lies within 20 deg
     of joint 7's axis, or the inspection law (eq. 8) nears a singularity along the motion.
 
     ## Episode End
-    Terminates on contact (arm-base or arm-arm) or when the base deviation exceeds
-    ``max_base_deviation_deg``; truncates after 10 s (``10 * control_hz`` steps, 200 at 20 Hz).
+    Terminates %ENDS%
     ``info["is_success"]`` at the last step: orientation error <= 1 deg and peak base deviation <= 0.05 deg.
 
     ## Arguments
-    ``gym.make(id, **kwargs)`` with any of (the same for every rn-gym env):
-
     %ARGUMENTS%
 
     ## Version History
-    - v1: ``null_space`` actions re-projected at every physics substep, with the arm absorbing the
-      measured total angular momentum (v0 projected once per control step, and the held command
-      leaked reaction as the arm moved on: the peak base deviation before contact under seeded
-      uniform random actions in [-1, 1], over 20 episodes, fell from 0.22 to 0.008 deg).
-    - v0: initial release.
+    %VERSION_HISTORY%
     """
 
     task_class = InspectTask
+    null_space_peaks_deg = (0.22, 0.008)

@@ -19,6 +19,16 @@ COMMON_OBSERVATION_FIELDS: tuple[tuple[str, int, float], ...] = (
 """Name, size and bound of the observation's fields every task shares (the task's follow)."""
 
 
+def observation_fields(task: type[Task]) -> tuple[tuple[str, int, float], ...]:
+    """Name, size and bound of every field of ``task``'s observation, in order."""
+    return (*COMMON_OBSERVATION_FIELDS, *task.observation_fields)
+
+
+def observation_size(task: type[Task]) -> int:
+    """The length of ``task``'s observation vector."""
+    return sum(size for _, size, _ in observation_fields(task))
+
+
 @dataclass(frozen=True)
 class ObservationLayout:
     """Where each quantity sits in the observation vector, and what a decoder needs to undo the
@@ -36,7 +46,7 @@ class ObservationLayout:
 
     @classmethod
     def of(cls, task: type[Task], control_dt: float, velocity_limit: np.ndarray) -> ObservationLayout:
-        fields = (*COMMON_OBSERVATION_FIELDS, *task.observation_fields)
+        fields = observation_fields(task)
         starts = np.cumsum([0] + [size for _, size, _ in fields])
         slices = {name: slice(int(a), int(a + size)) for (name, size, _), a in zip(fields, starts, strict=False)}
         high = np.concatenate([np.full(size, bound) for _, size, bound in fields]).astype(np.float32)

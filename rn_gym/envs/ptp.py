@@ -28,6 +28,7 @@ class PTPTask(Task):
     actuated_joints = tuple(range(7))
     observation_fields = (("joint_goal_error", 7, 8.0 * np.pi),)
     error_key = "joint_error_deg"
+    cost_formula = "max_i |q_goal_i - q_i| / pi"
     ends_on_goal = True
     attitude_gate_deg = None  # base deviation is PTP's score, not its gate
 
@@ -87,58 +88,35 @@ class PTPEnv(SpaceRobotEnv):
 
     ## Action Space
     ``Box(-1, 1, (7,), float32)``: joint-velocity commands for joints 1-7 as fractions of the
-    joint speed limits (1 rad/s). Out-of-range values are clipped to [-1, 1]; NaN, inf or a wrong
-    shape raise ``ValueError``. ``action_mode="null_space"`` executes, re-evaluated at every
-    physics substep on the nominal model at the measured configuration, ``P a + M~wm^+ h``: ``a``
-    (the action times the speed limits) projected into the reaction null space (eq. 4) plus the
-    rates that hand the measured angular momentum ``h = M~w w_base + M~wm qdot`` (measured base
-    and joint rates) to the arm, so the base rate is held at zero; the command is not scaled down
-    except, as a whole vector, to the speed limits. ``"residual"`` adds ``residual_scale`` times
-    the action (unprojected) to the ``three_phase`` controller's.
+    joint speed limits (1 rad/s).
+    %ACTION_MODES%
 
     ## Observation Space
-    ``Box(-high, high, (35,), float32)`` (values clipped to the bounds, reached only in a
-    crash), in this order: sin and cos of the joint angles (7 + 7),
-    joint rates over their limits (7), base attitude deviation as a rotation vector in the initial
-    base frame over 0.05 deg (3), base angular velocity in the base frame over 0.05 deg/s (3), the
-    fraction of the episode's time left (1) and the goal minus the current joint angles (rad, 7,
-    not wrapped: the joints turn up to +-720 deg). ``env.unwrapped.layout`` names the slices.
+    %OBSERVATION% and the goal minus the current joint angles (rad, 7, not wrapped: the joints
+    turn up to +-720 deg). ``env.unwrapped.layout`` names the slices.
 
     ## Rewards
-    ``reward = reward_task + reward_attitude + reward_action``, each in ``info``:
-    ``reward_task = -task_weight * max_i |q_goal_i - q_i| / pi``,
-    ``reward_attitude = -attitude_weight * |base deviation| / 0.05 deg``,
-    ``reward_action = -action_weight * mean(action**2)``.
-    A failure ending (contact, or base deviation above ``max_base_deviation_deg``) charges the
-    episode's remaining steps as well, the task term at its full cost (at least 1: the task
-    failed throughout) and the attitude term at the last deviation: a crash never pays.
+    %REWARDS%
 
     ## Starting State
-    Base at rest, unrotated, at the origin; joints at rest. ``options={"scenario": "paper"}``:
-    the paper's start and goal. Otherwise (``"random"``, the default) joints 1-4 of the paper's
+    %START% the paper's start and goal. Otherwise (``"random"``, the default) joints 1-4 of the paper's
     start and of its goal plus uniform +-20 deg each, each rejected unless it and its
     reactionless fold (joint 4 to 0 deg, joints 1-3 compensating, wrist fixed: the paper's
     folded configuration) keep 2 cm clearance and the compensating joints' ``M~wmD`` a
     smallest singular value of at least 2 N m s.
 
     ## Episode End
-    Terminates when every joint is within 1 deg of the goal, on contact (arm-base or arm-arm) or
-    when the base deviation exceeds ``max_base_deviation_deg``; truncates after 30 s
-    (``30 * control_hz`` steps, 600 at 20 Hz). ``info["is_success"]``: the goal reached without
+    Terminates when every joint is within 1 deg of the goal, %ENDS%
+    ``info["is_success"]``: the goal reached without
     contact (the base deviation is the score, reported in ``info["peak_base_deviation_deg"]``,
     not a gate).
 
     ## Arguments
-    ``gym.make(id, **kwargs)`` with any of (the same for every rn-gym env):
-
     %ARGUMENTS%
 
     ## Version History
-    - v1: ``null_space`` actions re-projected at every physics substep, with the arm absorbing the
-      measured total angular momentum (v0 projected once per control step, and the held command
-      leaked reaction as the arm moved on: the peak base deviation before contact under seeded
-      uniform random actions in [-1, 1], over 20 episodes, fell from 0.72 to 0.025 deg).
-    - v0: initial release.
+    %VERSION_HISTORY%
     """
 
     task_class = PTPTask
+    null_space_peaks_deg = (0.72, 0.025)

@@ -81,6 +81,7 @@ class Task(ABC):
     actuated_joints: ClassVar[tuple[int, ...]]  # 0-based joints the action drives; others held
     observation_fields: ClassVar[tuple[tuple[str, int, float], ...]]  # task part: name, size, bound
     error_key: ClassVar[str]  # info key of the task error in natural units
+    cost_formula: ClassVar[str]  # the task cost of read(), as the env docstrings write it
     ends_on_goal: ClassVar[bool]  # the goal is an end state: the episode terminates on it
     attitude_gate_deg: ClassVar[float | None]  # success needs the peak base deviation below this
 

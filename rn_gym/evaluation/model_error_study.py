@@ -11,6 +11,7 @@ import gymnasium as gym
 from rn_gym import ENV_IDS
 from rn_gym.baselines import controllers_for
 from rn_gym.envs import task_of
+from rn_gym.envs.choices import PAPER_SCENARIO
 from rn_gym.evaluation.episodes import evaluate, run_policy_episode
 from rn_gym.policies import ControllerPolicy
 from rn_gym.progress import progress_bar
@@ -20,7 +21,7 @@ def model_error_study(model_error: float = 0.2, n_episodes: int = 20, seed: int 
     """Each analytic controller on its env's paper scenario: nominal (one episode) and with
     ``model_error`` (``n_episodes`` perturbed robots, seeds ``seed ...``)."""
     rows = []
-    paper = {"scenario": "paper"}
+    paper = {"scenario": PAPER_SCENARIO}
     controllers = {env_id: controllers_for(task_of(env_id)) for env_id in ENV_IDS}
     progress = progress_bar(total=sum(map(len, controllers.values())), desc="model-error study", unit="controller")
     for env_id, names in controllers.items():

@@ -25,6 +25,7 @@ import numpy as np
 from rn_gym.baselines import OptimizedPTP, controllers_for
 from rn_gym.control.references import GoalReference
 from rn_gym.control.scenarios import paper_scenarios
+from rn_gym.envs.choices import RANDOM_SCENARIO
 from rn_gym.evaluation.episodes import EVALUATION_SEED
 from rn_gym.evaluation.figures import save_figures
 from rn_gym.evaluation.paper_bounds import OPTIMIZED_TO_THREE_PHASE_MAX
@@ -67,7 +68,7 @@ def _episode_rows(task: tuple[int, dict[str, Any]]) -> list[dict[str, Any]]:
     try:
         for name in controllers_for("ptp"):
             policy = ControllerPolicy.for_env(name, env)
-            trajectory = record_trajectory(policy, env, seed, {"scenario": "random"})
+            trajectory = record_trajectory(policy, env, seed, {"scenario": RANDOM_SCENARIO})
             metrics = episode_metrics(trajectory)
             sim = env.unwrapped.sim  # type: ignore[attr-defined]
             clearance = min(_clearance_at(sim, q) for q in trajectory.q)
@@ -210,7 +211,7 @@ def _plan_row(task: tuple[int, dict[str, Any], dict[str, Any]]) -> list[dict[str
     env = _ptp_env(env_kwargs)
     try:
         policy = ControllerPolicy.for_env(PLANNER, env, **options)
-        observation, _ = env.reset(seed=seed, options={"scenario": "random"})
+        observation, _ = env.reset(seed=seed, options={"scenario": RANDOM_SCENARIO})
         policy.predict(observation)
     finally:
         env.close()
