@@ -263,6 +263,8 @@ ONE_OWNER = [
     "INSPECTION_SPLIT",
     "FOLD_SPLIT",
     "LOG_STD_BOUNDS",
+    "ACTION_MODES",
+    "SCENARIOS",
 ]
 
 
