@@ -54,6 +54,7 @@ from rn_gym.agents.training.config import (
 )
 from rn_gym.baselines import controllers_for
 from rn_gym.envs import task_of
+from rn_gym.envs.choices import SCENARIOS, check_choice
 from rn_gym.evaluation.episodes import EVALUATION_SEED
 from rn_gym.validation import check_integer
 from rn_gym.yaml_text import load_yaml, parse_yaml
@@ -190,8 +191,7 @@ def _evaluation(value: object) -> Evaluation:
     evaluation = Evaluation(**values)
     check_integer(evaluation.episodes, "evaluation episodes")
     check_integer(evaluation.seed, "evaluation seed", 0)
-    if evaluation.scenario not in ("random", "paper"):
-        raise ValueError(f"evaluation scenario must be random or paper, got {evaluation.scenario!r}")
+    check_choice(evaluation.scenario, SCENARIOS, "evaluation scenario")
     return evaluation
 
 

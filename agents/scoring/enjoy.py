@@ -18,13 +18,13 @@ import numpy as np
 
 from rn_gym.agents.scoring.resolver import resolve_policy
 from rn_gym.agents.training.config import make_env
+from rn_gym.envs.choices import CAMERAS, VIEWS
 from rn_gym.envs.task import ATTITUDE_TOLERANCE_DEG
 from rn_gym.evaluation.episodes import task_error_key
 from rn_gym.files import whole_file
 from rn_gym.progress import progress_bar
 from rn_gym.validation import check_integer
 
-CAMERAS = ("external", "hand", "both")
 PANEL_WIDTH = 220  # pixels of the text and history panel
 PANEL_HEIGHT = 200  # at least: a smaller picture is padded to it
 FRAME_SECONDS = 0.05  # shown per kept frame, before frame skipping: real time at 20 Hz
@@ -45,7 +45,7 @@ def _check_video(path: Path) -> str:
 def _picture(env: Any, camera: str, width: int, height: int) -> np.ndarray:
     sim = env.unwrapped.sim
     if camera == "both":
-        return np.concatenate([sim.render(width, height, "external"), sim.render(width, height, "hand")], axis=1)
+        return np.concatenate([sim.render(width, height, camera) for camera in CAMERAS], axis=1)
     return sim.render(width, height, camera)
 
 
@@ -96,7 +96,7 @@ def record_video(
     video: Path,
     episodes: int = 1,
     seed: int = 1_000_000,
-    camera: str = "external",
+    camera: str = CAMERAS[0],
     env_kwargs: dict[str, Any] | None = None,
     frame_skip: int = 1,
     size: tuple[int, int] = (320, 240),
@@ -105,8 +105,8 @@ def record_video(
     """Render ``episodes`` episodes of policy ``spec`` into ``video``; returns the frames an
     episode has before skipping (the reset's and one per step, per episode)."""
     suffix = _check_video(video)
-    if camera not in CAMERAS:
-        raise ValueError(f"camera must be one of {CAMERAS}, got {camera!r}")
+    if camera not in VIEWS:
+        raise ValueError(f"camera must be one of {VIEWS}, got {camera!r}")
     check_integer(frame_skip, "frame_skip")
     policy = resolve_policy(spec, env_id, seed)
     env = make_env(env_id, {**(env_kwargs or {}), **policy.action_kwargs})

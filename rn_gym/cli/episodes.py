@@ -20,6 +20,7 @@ from rn_gym.cli.options import (
     parse_env_kwargs,
     refusing,
 )
+from rn_gym.envs.choices import CAMERAS, RANDOM_SCENARIO, SCENARIOS, VIEWS
 from rn_gym.validation import UsageError
 
 EVALUATE_OUT = flags.OutputPath((".json",), or_folder=True)
@@ -112,7 +113,7 @@ def add_evaluate(sub: Subparsers) -> None:
     add_env(evaluate, "the env (needed with --controller; with --model the run's env by default)")
     add_episodes(evaluate, 20, note="(with --model replacing the run's own of the same name)")
     evaluate.add_argument(
-        "--scenario", choices=["random", "paper"], default="random", help="random start states, or the paper's case"
+        "--scenario", choices=SCENARIOS, default=RANDOM_SCENARIO, help="random start states, or the paper's case"
     )
     add_out(
         evaluate,
@@ -186,7 +187,7 @@ def add_enjoy(sub: Subparsers) -> None:
         "--video", type=flags.VIDEO_FILE, required=True, help="output file, .gif or .mp4 (MP4 needs the video extra)"
     )
     add_episodes(enjoy, 1)
-    enjoy.add_argument("--camera", choices=["external", "hand", "both"], default="external", help="the camera")
+    enjoy.add_argument("--camera", choices=VIEWS, default=CAMERAS[0], help="the camera, or both side by side")
     enjoy.add_argument("--frame-skip", type=flags.FRAME_SKIP, default=2, help="keep every k-th frame (the last always)")
     enjoy.add_argument("--width", type=flags.PIXELS, default=320, help="picture width (pixels)")
     enjoy.add_argument("--height", type=flags.PIXELS, default=240, help="picture height (pixels)")

@@ -7,6 +7,7 @@ import argparse
 
 from rn_gym import flags
 from rn_gym.cli.options import Subparsers, add_out, command
+from rn_gym.envs.choices import CAMERAS
 
 
 def _render(args: argparse.Namespace) -> None:
@@ -24,7 +25,7 @@ def add_render(sub: Subparsers) -> None:
         default=[90, -20, 180, 110, 0, 20, 0],
         help="joint angles in degrees (the default: the paper's inspection start)",
     )
-    render.add_argument("--camera", choices=["external", "hand"], default="external", help="the camera")
+    render.add_argument("--camera", choices=CAMERAS, default=CAMERAS[0], help="the camera")
     render.add_argument("--width", type=flags.PIXELS, default=640, help="image width (pixels)")
     render.add_argument("--height", type=flags.PIXELS, default=480, help="image height (pixels)")
     add_out(render, "out/robot.png", "output image (.png, .jpg, .pdf, .svg)", flags.IMAGE_FILE)

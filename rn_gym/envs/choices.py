@@ -9,6 +9,9 @@ CAMERAS = ("external", "hand")
 """What ``render`` shows (the ``camera`` argument): an external camera aimed at the robot, or
 the hand camera looking along the tool's z axis. The first is the default."""
 
+VIEWS = (*CAMERAS, "both")
+"""What a video of episodes shows (``rn-gym enjoy --camera``): one camera, or both side by side."""
+
 RANDOM_SCENARIO = "random"
 PAPER_SCENARIO = "paper"
 SCENARIOS = (RANDOM_SCENARIO, PAPER_SCENARIO)
