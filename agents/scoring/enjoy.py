@@ -18,7 +18,7 @@ import numpy as np
 
 from rn_gym.agents.scoring.resolver import resolve_policy
 from rn_gym.agents.training.config import make_env
-from rn_gym.envs.choices import CAMERAS, VIEWS
+from rn_gym.envs.choices import CAMERAS, VIEWS, check_choice
 from rn_gym.envs.task import ATTITUDE_TOLERANCE_DEG
 from rn_gym.evaluation.episodes import task_error_key
 from rn_gym.files import whole_file
@@ -105,8 +105,7 @@ def record_video(
     """Render ``episodes`` episodes of policy ``spec`` into ``video``; returns the frames an
     episode has before skipping (the reset's and one per step, per episode)."""
     suffix = _check_video(video)
-    if camera not in VIEWS:
-        raise ValueError(f"camera must be one of {VIEWS}, got {camera!r}")
+    check_choice(camera, VIEWS, "camera")
     check_integer(frame_skip, "frame_skip")
     policy = resolve_policy(spec, env_id, seed)
     env = make_env(env_id, {**(env_kwargs or {}), **policy.action_kwargs})
