@@ -140,6 +140,7 @@ class PTPPlanner:
         if self.options.warm_start and reference is None:
             raise ValueError("a warm start needs a reference plan")
         self.reference = reference
+        self._reference_loops: dict[float, np.ndarray] = {}  # per task duration
         self.rate_map = BaseRateMap(model)
         self.collision = CollisionModel(model)
         self.velocity_limit = np.array(model.params.joint_velocity_limit, dtype=float)
@@ -223,13 +224,21 @@ class PTPPlanner:
         base = three_phase_knots(self.model, problem.q_start, problem.q_goal, times)
         opts = self.options
         if self.reference is not None and opts.warm_start:
-            return [base + self.loops_of(self.reference(duration), times)]
+            return [base + self.reference_loops(duration, times)]
         if opts.loop_amplitude == 0.0:
             return [base]
         return [
             base + loops(times, opts.loop_pairs, opts.loop_amplitude, np.random.default_rng(draw))
             for draw in opts.loop_draws
         ]
+
+    def reference_loops(self, duration: float, times: np.ndarray) -> np.ndarray:
+        """The reference plan's loops at ``times`` (the knot times of a plan of ``duration``):
+        looked up and integrated once per duration, not at every plan."""
+        if duration not in self._reference_loops:
+            assert self.reference is not None
+            self._reference_loops[duration] = self.loops_of(self.reference(duration), times)
+        return self._reference_loops[duration]
 
     def loops_of(self, plan: PlannedPath, times: np.ndarray) -> np.ndarray:
         """A plan's knots minus its own three-phase path at the same knots: its loops."""
