@@ -28,7 +28,7 @@ from rn_gym.cli import main
 from tests.test_benchmark_grid import GRID, write_grid
 from tests.test_cli import run_cli
 
-TOTAL = 384
+TOTAL = 4096  # long enough (seconds) that the run cannot end before its first timed checkpoint
 TRAIN = [
     *("train", "--algo", "ppo", "--env", "rn_gym/Inspect-v1", "--seed", "1", "--timesteps", str(TOTAL), "-params"),
     *("n_envs:1", "n_steps:64", "batch_size:64", "n_epochs:1", "eval_freq:100000", "n_eval_episodes:1"),
