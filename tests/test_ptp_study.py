@@ -48,10 +48,20 @@ def test_the_summary_pairs_each_episode_with_the_reference(tmp_path: Path) -> No
     summary = episodes_summary(rows)
     assert summary["episodes"] == 2
     assert summary["ratio_to_reference"] == {"mean": pytest.approx(0.375), "max": pytest.approx(0.5)}
-    assert summary["plan_cpu_s"]["median"] == pytest.approx(20.0)
+    assert summary["plan_cpu_s"] == {PLANNER: {"median": 20.0, "mean": 20.0, "max": 30.0}}
     assert summary["controllers"][PLANNER]["mean_peak_deg"] == pytest.approx(2.0)
     assert "largest 0.500" in episodes_table(summary)
     assert [path.name for path in plot_episodes(rows, tmp_path)] == ["test_episodes.png"]
+
+
+def test_a_learned_policy_is_measured_against_the_planner() -> None:
+    rows = [_row(1, REFERENCE, 8.0), _row(1, PLANNER, 2.0, 30.0), _row(1, "generated_ptp", 2.4, 0.5)]
+    summary = episodes_summary(rows)
+    assert summary["learned_over_planner"] == {"generated_ptp": pytest.approx(1.2)}
+    assert set(summary["plan_cpu_s"]) == {PLANNER, "generated_ptp"}
+    table = episodes_table(summary)
+    assert "`generated_ptp`'s mean peak over `optimized_ptp`'s: 1.200" in table
+    assert "`generated_ptp`: CPU per plan, one core: median 0.5 s" in table
 
 
 def test_the_limits_vary_margin_and_duration_and_drop_the_clearance_once() -> None:

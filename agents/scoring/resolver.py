@@ -2,7 +2,8 @@
 
 A SPEC is ``controller:<name>`` (an analytic controller of the env's task, acting in
 ``joint_velocity`` mode), ``zero`` (the arm held still), ``random`` (seeded uniform actions),
-``pretrained:<name>`` (a shipped agent), a run folder or a model zip in one. A learned policy
+``pretrained:<name>`` (a shipped agent), ``generator:<file>`` (a plan generator of PTP, tracked
+in ``joint_velocity`` mode), a run folder or a model zip in one. A learned policy
 keeps the action mode of its run (:data:`ACTION_KEYS` of its env kwargs); what defines the
 episode (rates, ``model_error``, the robot, the reward) is the evaluation's, common to all.
 """
@@ -24,6 +25,7 @@ from rn_gym.evaluation.episodes import Predictor
 from rn_gym.policies import ControllerPolicy, RandomPolicy, ZeroPolicy
 
 CONTROLLER = "controller:"
+GENERATOR = "generator:"
 ACTION_KEYS = ("action_mode", "residual_scale")
 """The env kwargs that belong to a policy rather than to the episode."""
 
@@ -59,6 +61,8 @@ def resolve_policy(spec: str, env_id: str, seed: int = 0) -> PolicySpec:
         name = spec.removeprefix(CONTROLLER)
         check_controller_task(name, task_of(env_id))
         return PolicySpec(spec, {"action_mode": "joint_velocity"}, lambda env: ControllerPolicy.for_env(name, env))
+    if spec.startswith(GENERATOR):
+        return _generator(spec, env_id)
     if spec == "zero":
         return PolicySpec(spec, {}, lambda env: ZeroPolicy(env.action_space))
     if spec == "random":
@@ -66,5 +70,22 @@ def resolve_policy(spec: str, env_id: str, seed: int = 0) -> PolicySpec:
     if spec.startswith(PREFIX) or Path(spec).exists():
         return _learned(spec, env_id)
     raise ValueError(
-        f"unknown policy {spec!r}: give controller:<name>, zero, random, pretrained:<name>, a run folder or a model zip"
+        f"unknown policy {spec!r}: give controller:<name>, zero, random, pretrained:<name>, generator:<file>, "
+        "a run folder or a model zip"
     )
+
+
+def _generator(spec: str, env_id: str) -> PolicySpec:
+    from rn_gym.agents.plan_generator.generator import PlanGenerator
+    from rn_gym.agents.plan_generator.tracker import generator_policy
+
+    if task_of(env_id) != "ptp":
+        raise ValueError(f"--policy {spec}: a plan generator plans PTP motions, not {task_of(env_id)} ones")
+    generator = PlanGenerator.load(Path(spec.removeprefix(GENERATOR)))
+    return PolicySpec(spec, {"action_mode": "joint_velocity"}, lambda env: generator_policy(generator, env))
+
+
+def build_policy(spec: str, env_id: str, env: gym.Env) -> Predictor:
+    """The policy ``spec`` names, built for ``env`` (a module-level function: bound with
+    ``functools.partial`` it is a factory a worker process can receive)."""
+    return resolve_policy(spec, env_id).build(env)

@@ -25,7 +25,7 @@ TRAINING_SEED = 0
 """``--seed`` of a training run, and the first of the demonstration episodes: apart from the test
 episodes (from :data:`TEST_SEED`)."""
 
-POLICY_SPECS = "controller:<name>, zero, random, pretrained:<name>, a run folder or a model zip"
+POLICY_SPECS = "controller:<name>, zero, random, pretrained:<name>, generator:<file>, a run folder or a model zip"
 """The spellings of ``--policy``."""
 
 Handler = Callable[[argparse.Namespace], int | None]

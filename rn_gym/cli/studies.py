@@ -8,15 +8,18 @@ from typing import Any
 
 from rn_gym import flags
 from rn_gym.cli.options import (
+    POLICY_SPECS,
     TEST_SEED,
     Subparsers,
     add_count_and_seed,
-    add_episodes,
     add_out,
+    add_policy,
     add_yaml,
     command,
     parse_env_kwargs,
+    refusing,
 )
+from rn_gym.evaluation.episodes import TRAINING_POOL_SEED
 from rn_gym.validation import UsageError
 
 
@@ -92,19 +95,53 @@ def _planner_options(text: str | None) -> dict[str, Any]:
     return options
 
 
+PTP_STUDY_EPISODES = {"episodes": 50, "plans": 50, "generator": 400}
+"""Each study's number of episodes unless ``--episodes`` gives it (the generator's: its pool)."""
+
+
 def _ptp_study(args: argparse.Namespace) -> None:
     from rn_gym.evaluation.ptp_study import run_episodes_study, run_limits_study, run_plans
 
     out = args.out / args.study
+    episodes = PTP_STUDY_EPISODES.get(args.study, 0) if args.episodes is None else args.episodes
+    seed = (TRAINING_POOL_SEED if args.study == "generator" else TEST_SEED) if args.seed is None else args.seed
+    options = _planner_options(args.options)
     if args.study == "episodes":
-        paths = run_episodes_study(args.episodes, args.seed, parse_env_kwargs(args.env_kwargs), args.jobs, out)
+        learned = _learned_factories(args.policy or [])
+        paths = run_episodes_study(episodes, seed, parse_env_kwargs(args.env_kwargs), args.jobs, out, learned)
     elif args.study == "plans":
-        env_kwargs, options = parse_env_kwargs(args.env_kwargs), _planner_options(args.options)
-        paths = run_plans(args.episodes, args.seed, env_kwargs, options, args.jobs, out)
+        paths = run_plans(episodes, seed, parse_env_kwargs(args.env_kwargs), options, args.jobs, out)
+    elif args.study == "generator":
+        from rn_gym.agents.plan_generator.study import GENERATOR_EXPERT_OPTIONS, run_generator_study
+
+        if seed < TRAINING_POOL_SEED:
+            raise UsageError(
+                f"--seed {seed} would fit the generator on test or validation episodes: give {TRAINING_POOL_SEED} on"
+            )
+        paths = run_generator_study(episodes, seed, options or GENERATOR_EXPERT_OPTIONS, args.jobs, out)
     else:
         paths = run_limits_study(args.jobs, out)
     for path in paths:
         print(f"wrote {path}")
+
+
+def _learned_factories(specs: list[str]) -> dict[str, Any]:
+    """Each ``--policy`` of the episodes study as a factory a worker process can receive; one
+    that does not act in ``joint_velocity`` mode (the study's env) is refused."""
+    import functools
+
+    from rn_gym.agents.scoring.resolver import build_policy, resolve_policy
+    from rn_gym.evaluation.ptp_study import PTP_ENV
+
+    factories = {}
+    for spec in specs:
+        with refusing():
+            resolved = resolve_policy(spec, PTP_ENV)
+        if resolved.action_kwargs.get("action_mode", "joint_velocity") != "joint_velocity":
+            mode = resolved.action_kwargs["action_mode"]
+            raise UsageError(f"--policy {spec} acts in {mode} mode; this study's episodes are in joint_velocity mode")
+        factories[spec] = functools.partial(build_policy, spec, PTP_ENV)
+    return factories
 
 
 def add_ptp_study(sub: Subparsers) -> None:
@@ -117,11 +154,27 @@ def add_ptp_study(sub: Subparsers) -> None:
     )
     study.add_argument(
         "study",
-        choices=("episodes", "limits", "plans"),
+        choices=("episodes", "limits", "plans", "generator"),
         help="episodes: every PTP controller scored on the episodes; limits: the paper's case at other margins "
-        "and durations; plans: plan the episodes into the cache only (an imitation run's episode_pool)",
+        "and durations; plans: plan the episodes into the cache only (an imitation run's episode_pool); "
+        "generator: fit plan generators on a pool of plans and keep the best on the validation episodes",
     )
-    add_episodes(study, 50, note="(episodes, plans)")
-    add_yaml(study, "--options", "optimized_ptp's options, as an expert is given them (plans)")
+    add_count_and_seed(
+        study,
+        None,
+        None,
+        "number of episodes (episodes, plans: 50; generator: its pool's plans, 400)",
+        f"seed of the first episode, then +1 each (episodes, plans: {TEST_SEED}; generator: the pool's, "
+        f"{TRAINING_POOL_SEED}, the training pool)",
+    )
+    add_yaml(study, "--env-kwargs", "env arguments as a YAML mapping ('{model_error: 0.1}') (episodes, plans)")
+    add_yaml(
+        study, "--options", "optimized_ptp's options, as an expert is given them (plans; generator: the pool's plans)"
+    )
     study.add_argument("--jobs", type=flags.PROCESSES, default=1, help="processes planning at once, one core each")
+    add_policy(
+        study,
+        f"a policy scored beside the PTP controllers ({POLICY_SPECS}; episodes; may be given again)",
+        action="append",
+    )
     add_out(study, "out/ptp_study", "output folder (a subfolder per study)")

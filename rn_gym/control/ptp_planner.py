@@ -113,15 +113,21 @@ class PlannedPath:
     cpu_s: float = 0.0
 
     def joint_path(self, step: float = PLAN_STEP_S) -> JointPath:
-        """The plan sampled every ``step`` s: angles linear between knots, rates constant over each
-        segment (a sample at a knot takes the rate of the segment that starts there)."""
-        t = np.linspace(0.0, self.times[-1], round(self.times[-1] / step) + 1)
-        segment = np.clip(np.searchsorted(self.times, t, side="right") - 1, 0, len(self.times) - 2)
-        rates = np.diff(self.knots, axis=0) / np.diff(self.times)[:, None]
-        q = np.column_stack([np.interp(t, self.times, column) for column in self.knots.T])
-        qdot = rates[segment]
-        qdot[-1] = 0.0
-        return JointPath(t, q, qdot)
+        """The plan sampled every ``step`` s (:func:`knot_path`)."""
+        return knot_path(self.times, self.knots, step)
+
+
+def knot_path(times: np.ndarray, knots: np.ndarray, step: float = PLAN_STEP_S) -> JointPath:
+    """The piecewise-linear path through ``knots`` at ``times`` (s) sampled every ``step`` s:
+    angles linear between knots, rates constant over each segment (a sample at a knot takes the
+    rate of the segment that starts there), at rest at the end."""
+    t = np.linspace(0.0, times[-1], round(times[-1] / step) + 1)
+    segment = np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(times) - 2)
+    rates = np.diff(knots, axis=0) / np.diff(times)[:, None]
+    q = np.column_stack([np.interp(t, times, column) for column in knots.T])
+    qdot = rates[segment]
+    qdot[-1] = 0.0
+    return JointPath(t, q, qdot)
 
 
 Reference = Callable[[float], PlannedPath]

@@ -49,6 +49,11 @@ episode of the PTP env."""
 OPTIMIZED_PTP_MIN_CLEARANCE_M = 0.015
 """Clearance (m) of the optimised PTP's motion (pybullet's closest points): it plans with a
 margin on the robot's own collision geometry."""
+LEARNED_PTP_TO_OPTIMIZED_MAX = 1.25
+"""A learned PTP policy's mean peak base deviation over the optimised PTP's, on the same test
+episodes: learning it may cost a quarter more base rotation, no more."""
+LEARNED_PTP_MIN_SUCCESS = 0.9
+"""A learned PTP policy's success rate on the test episodes."""
 
 
 @dataclass(frozen=True)

@@ -4,7 +4,8 @@ limits the plan on the paper's case.
 - :func:`score_episodes`: the PTP env's episodes (by default the test episodes, seeded
   1,000,000 on), each controller of the PTP task on each, with the peak base deviation, success,
   contact, pybullet's smallest clearance along the motion (at every control step) and, for the
-  planner, the CPU time of its plan. Episodes run in parallel processes (``jobs``); each plan is
+  planner, the CPU time of its plan; learned policies beside them (``learned``), each measured
+  against the planner. Episodes run in parallel processes (``jobs``); each plan is
   single-threaded, so its CPU time is what it costs on one core.
 - :func:`limits_study`: the paper's case planned with other clearance margins and durations, and
   with no clearance at all (the method's bound, through the base), tracked on the simulator.
@@ -14,9 +15,10 @@ Both write a CSV of their rows, a JSON summary, a markdown table and a figure in
 
 from __future__ import annotations
 
+import functools
 import json
 import multiprocessing
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -26,9 +28,13 @@ from rn_gym.baselines import OptimizedPTP, controllers_for
 from rn_gym.control.references import GoalReference
 from rn_gym.control.scenarios import paper_scenarios
 from rn_gym.envs.choices import RANDOM_SCENARIO
-from rn_gym.evaluation.episodes import EVALUATION_SEED
+from rn_gym.evaluation.episodes import EVALUATION_SEED, Predictor
 from rn_gym.evaluation.figures import save_figures
-from rn_gym.evaluation.paper_bounds import OPTIMIZED_TO_THREE_PHASE_MAX
+from rn_gym.evaluation.paper_bounds import (
+    LEARNED_PTP_MIN_SUCCESS,
+    LEARNED_PTP_TO_OPTIMIZED_MAX,
+    OPTIMIZED_TO_THREE_PHASE_MAX,
+)
 from rn_gym.evaluation.scenario_runner import common_metrics, run_scenario
 from rn_gym.evaluation.trajectory import episode_metrics, record_trajectory
 from rn_gym.files import write_csv_whole, write_text_whole
@@ -41,6 +47,8 @@ from rn_gym.validation import check_integer
 if TYPE_CHECKING:
     import gymnasium as gym
 
+PolicyFactory = Callable[["gym.Env"], Predictor]
+"""A policy made for an env (picklable, for worker processes)."""
 PTP_ENV = "rn_gym/PTP-v1"
 PLANNER = OptimizedPTP.name
 REFERENCE = "three_phase"  # the paper's PTP, which the planner is measured against
@@ -60,19 +68,21 @@ def _ptp_env(env_kwargs: dict[str, Any]) -> gym.Env:
     return gym.make(PTP_ENV, **env_kwargs)
 
 
-def _episode_rows(task: tuple[int, dict[str, Any]]) -> list[dict[str, Any]]:
-    """Every PTP controller on the episode seeded ``seed`` (one worker's job)."""
-    seed, env_kwargs = task
+def _episode_rows(task: tuple[int, dict[str, Any], tuple[tuple[str, PolicyFactory], ...]]) -> list[dict[str, Any]]:
+    """Every PTP controller, and every other policy named, on the episode seeded ``seed`` (one
+    worker's job)."""
+    seed, env_kwargs, others = task
     env = _ptp_env(env_kwargs)
     rows = []
+    factories = [(name, functools.partial(ControllerPolicy.for_env, name)) for name in controllers_for("ptp")]
     try:
-        for name in controllers_for("ptp"):
-            policy = ControllerPolicy.for_env(name, env)
+        for name, factory in [*factories, *others]:
+            policy = factory(env)
             trajectory = record_trajectory(policy, env, seed, {"scenario": RANDOM_SCENARIO})
             metrics = episode_metrics(trajectory)
             sim = env.unwrapped.sim  # type: ignore[attr-defined]
             clearance = min(_clearance_at(sim, q) for q in trajectory.q)
-            plan = getattr(policy.controllers[0], "plan_info", {})
+            plan = _plan_info(policy)
             rows.append(
                 {
                     "seed": seed,
@@ -91,12 +101,18 @@ def _episode_rows(task: tuple[int, dict[str, Any]]) -> list[dict[str, Any]]:
     return rows
 
 
+def _plan_info(policy: Predictor) -> dict[str, Any]:
+    """What a planning controller says of its last plan (its ``plan_info``), else nothing."""
+    controllers = getattr(policy, "controllers", None)
+    return getattr(controllers[0], "plan_info", {}) if controllers else {}
+
+
 def _clearance_at(sim: FreeFloatingSimulator, q: np.ndarray) -> float:
     sim.reset(q)
     return sim.clearance()
 
 
-def _parallel(
+def parallel_rows(
     work: Callable[[Any], list[dict[str, Any]]], tasks: Sequence[Any], jobs: int, desc: str
 ) -> list[dict[str, Any]]:
     """``work`` on every task, ``jobs`` processes at a time (fresh ones: no simulator is shared)."""
@@ -117,13 +133,19 @@ def _parallel(
 
 
 def score_episodes(
-    n_episodes: int = 50, seed: int = EVALUATION_SEED, env_kwargs: dict[str, Any] | None = None, jobs: int = 1
+    n_episodes: int = 50,
+    seed: int = EVALUATION_SEED,
+    env_kwargs: dict[str, Any] | None = None,
+    jobs: int = 1,
+    learned: Mapping[str, PolicyFactory] | None = None,
 ) -> list[dict[str, Any]]:
-    """A row per PTP controller and episode, the episodes seeded ``seed`` on."""
+    """A row per PTP controller (and per ``learned`` policy, by name: a factory of the policy
+    for an env that a worker process can receive) and episode, the episodes seeded ``seed`` on."""
     check_integer(n_episodes, "n_episodes")
     check_integer(seed, "seed", low=0)
-    tasks = [(seed + i, dict(env_kwargs or {})) for i in range(n_episodes)]
-    return _parallel(_episode_rows, tasks, jobs, "ptp episodes")
+    others = tuple((learned or {}).items())
+    tasks = [(seed + i, dict(env_kwargs or {}), others) for i in range(n_episodes)]
+    return parallel_rows(_episode_rows, tasks, jobs, "ptp episodes")
 
 
 def episodes_summary(rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
@@ -143,9 +165,18 @@ def episodes_summary(rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
             "min_clearance_m": float(min(row["min_clearance_m"] for row in own)),
         }
     ratios = _ratios(by_name[PLANNER], by_name[REFERENCE])
-    cpu = np.array([float(row["plan_cpu_s"]) for row in by_name[PLANNER]])
     summary["ratio_to_reference"] = {"mean": float(ratios.mean()), "max": float(ratios.max())}
-    summary["plan_cpu_s"] = {"median": float(np.median(cpu)), "max": float(cpu.max()), "mean": float(cpu.mean())}
+    summary["plan_cpu_s"] = {
+        name: {"median": float(np.median(cpu)), "max": float(cpu.max()), "mean": float(cpu.mean())}
+        for name, own in by_name.items()
+        if len(cpu := np.array([float(row["plan_cpu_s"]) for row in own if row["plan_cpu_s"] != ""])) == len(own)
+    }
+    planner_mean = summary["controllers"][PLANNER]["mean_peak_deg"]
+    summary["learned_over_planner"] = {
+        name: summary["controllers"][name]["mean_peak_deg"] / planner_mean
+        for name in by_name
+        if name not in controllers_for("ptp")
+    }
     return summary
 
 
@@ -170,12 +201,21 @@ def episodes_table(summary: dict[str, Any]) -> str:
             f"| `{name}` | {values['success_rate']:.0%} | {values['collision_rate']:.0%} | "
             f"{values['mean_peak_deg']:.3g} | {values['max_peak_deg']:.3g} | {100 * values['min_clearance_m']:.2f} |"
         )
-    ratio, cpu = summary["ratio_to_reference"], summary["plan_cpu_s"]
+    ratio = summary["ratio_to_reference"]
     lines += [
         "",
         f"`{PLANNER}` over `{REFERENCE}` on the same episode: mean {ratio['mean']:.3f}, largest {ratio['max']:.3f} "
         f"(the project's bound: {OPTIMIZED_TO_THREE_PHASE_MAX} on every episode).",
-        f"CPU per plan, one core: median {cpu['median']:.1f} s, mean {cpu['mean']:.1f} s, largest {cpu['max']:.1f} s.",
+    ]
+    lines += [
+        f"`{name}`'s mean peak over `{PLANNER}`'s: {over:.3f} (the project's bound for a learned policy: "
+        f"{LEARNED_PTP_TO_OPTIMIZED_MAX}, at {LEARNED_PTP_MIN_SUCCESS:.0%} success or more)."
+        for name, over in summary.get("learned_over_planner", {}).items()
+    ]
+    lines += [
+        f"`{name}`: CPU per plan, one core: median {cpu['median']:.3g} s, mean {cpu['mean']:.3g} s, "
+        f"largest {cpu['max']:.3g} s."
+        for name, cpu in summary["plan_cpu_s"].items()
     ]
     return "\n".join(lines)
 
@@ -227,7 +267,7 @@ def make_plans(
     check_integer(n_episodes, "n_episodes")
     check_integer(seed, "seed", low=0)
     tasks = [(seed + i, dict(env_kwargs), dict(options)) for i in range(n_episodes)]
-    return _parallel(_plan_row, tasks, jobs, "plans")
+    return parallel_rows(_plan_row, tasks, jobs, "plans")
 
 
 def run_plans(
@@ -291,7 +331,7 @@ def _limit_row(case: tuple[str, float, dict[str, Any]]) -> list[dict[str, Any]]:
 
 def limits_study(jobs: int = 1) -> list[dict[str, Any]]:
     """A row per case of :func:`limits_cases`, on the paper's case."""
-    return _parallel(_limit_row, limits_cases(), jobs, "ptp limits")
+    return parallel_rows(_limit_row, limits_cases(), jobs, "ptp limits")
 
 
 def limits_table(rows: Sequence[dict[str, Any]]) -> str:
@@ -343,12 +383,20 @@ def write_study(rows: Sequence[dict[str, Any]], summary: Any, table: str, out: P
     return paths
 
 
-def run_episodes_study(n_episodes: int, seed: int, env_kwargs: dict[str, Any], jobs: int, out: Path) -> Iterable[Path]:
-    """`rn-gym ptp-study episodes`: score, summarise, write and draw."""
+def run_episodes_study(
+    n_episodes: int,
+    seed: int,
+    env_kwargs: dict[str, Any],
+    jobs: int,
+    out: Path,
+    learned: Mapping[str, PolicyFactory] | None = None,
+) -> Iterable[Path]:
+    """`rn-gym ptp-study episodes`: score (the PTP controllers, and the ``learned`` policies
+    beside them), summarise, write and draw."""
     import matplotlib
 
     matplotlib.use("Agg")
-    rows = score_episodes(n_episodes, seed, env_kwargs, jobs)
+    rows = score_episodes(n_episodes, seed, env_kwargs, jobs, learned)
     summary = {"env_kwargs": env_kwargs, "seed": seed, **episodes_summary(rows)}
     table = episodes_table(summary)
     print(table)
