@@ -1,0 +1,63 @@
+"""The generator fitted on the planner's cost: the mean cost's gradient is the cost's, chained
+through the generator's linear map, and the fit lowers the cost it is given."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from rn_gym.agents.plan_generator.amortized import MeanPathCost, TrainingEpisodes, fit_on_cost
+from rn_gym.agents.plan_generator.generator import fit_generator, three_phase_at
+from rn_gym.control.path_optimization import PathCost
+from rn_gym.control.scenarios import paper_scenarios
+from rn_gym.physics.model import SpaceRobotModel
+from rn_gym.physics.params import ARM_JOINTS
+
+TIMES = np.linspace(0.0, 20.0, 11)
+COST = PathCost(margin=0.05, beta=3.0, smoothness_weight=3.0)
+
+
+@pytest.fixture(scope="module")
+def model() -> SpaceRobotModel:
+    return SpaceRobotModel()
+
+
+@pytest.fixture(scope="module")
+def episodes(model: SpaceRobotModel) -> TrainingEpisodes:
+    """Three episodes near the paper's PTP case, with their three-phase paths."""
+    scenario, rng = paper_scenarios().ptp, np.random.default_rng(0)
+    jitter = np.zeros((2, 3, 7))
+    jitter[..., list(ARM_JOINTS)] = rng.uniform(-0.1, 0.1, (2, 3, len(ARM_JOINTS)))
+    starts, goals = scenario.q_start + jitter[0], scenario.q_goal + jitter[1]
+    paths = np.array([three_phase_at(model, a, b, TIMES) for a, b in zip(starts, goals, strict=True)])
+    return TrainingEpisodes(np.arange(3), starts, goals, paths)
+
+
+def _start(episodes: TrainingEpisodes) -> np.ndarray:
+    """A generator of small loops on joints 1 and 2, fitted on the episodes."""
+    window = np.sin(np.pi * TIMES / TIMES[-1])
+    loops = np.zeros((3, len(TIMES), 7))
+    loops[:, :, 0], loops[:, :, 1] = 0.2 * np.sin(2 * np.pi * TIMES / TIMES[-1]) * window, 0.2 * window
+    return fit_generator(episodes.q_starts, episodes.q_goals, loops, TIMES, ridge=1.0)
+
+
+def test_the_mean_cost_gradient_matches_finite_differences(model: SpaceRobotModel, episodes: TrainingEpisodes) -> None:
+    generator = _start(episodes)
+    mean_cost = MeanPathCost(generator, episodes, model, COST)
+    flat = np.vstack([generator.mean_loops[None], generator.weights]).ravel()
+    value, grad = mean_cost(flat)
+    direction = np.random.default_rng(1).normal(size=flat.size) * 1e-2
+    h = 1e-4
+    finite = (mean_cost(flat + h * direction)[0] - mean_cost(flat - h * direction)[0]) / (2 * h)
+    assert value > 0.0
+    assert grad @ direction == pytest.approx(finite, rel=1e-4)
+
+
+def test_the_fit_lowers_the_mean_cost_and_keeps_the_map(model: SpaceRobotModel, episodes: TrainingEpisodes) -> None:
+    generator = _start(episodes)
+    fitted, history = fit_on_cost(generator, episodes, model, COST, iterations=5, about={"fitted": "cost"})
+    assert history[-1] < history[0]
+    assert fitted.about == {**generator.about, "fitted": "cost"}
+    assert np.array_equal(fitted.center, generator.center) and fitted.weights.shape == generator.weights.shape
+    mean_cost = MeanPathCost(generator, episodes, model, COST)
+    assert mean_cost(np.vstack([fitted.mean_loops[None], fitted.weights]).ravel())[0] == pytest.approx(history[-1])
