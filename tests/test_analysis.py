@@ -10,7 +10,7 @@ import numpy as np
 
 from rn_gym.cli import main
 from rn_gym.control.reaction_null_space import FOLD_SPLIT, JointSplit, compensation_map
-from rn_gym.evaluation.analysis import analyze, markdown_summary
+from rn_gym.evaluation.paper.analysis import analyze, markdown_summary
 from rn_gym.physics.model import SpaceRobotModel
 from tests.readme_blocks import check_block
 

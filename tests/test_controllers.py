@@ -13,9 +13,9 @@ import pytest
 from rn_gym.baselines import CONTROLLERS, ControlInput, ThreePhasePTP
 from rn_gym.control.reaction_null_space import JointSplit
 from rn_gym.control.scenarios import paper_scenarios
+from rn_gym.evaluation.paper.reproduce import PHYSICS_HZ, metrics_table, ratio_lines, run_all
+from rn_gym.evaluation.paper.scenario_runner import Recording
 from rn_gym.evaluation.paper_bounds import BOUNDS, Bound, Metrics
-from rn_gym.evaluation.reproduce import PHYSICS_HZ, metrics_table, ratio_lines, run_all
-from rn_gym.evaluation.scenario_runner import Recording
 from rn_gym.physics.model import SpaceRobotModel
 from rn_gym.physics.simulator import FreeFloatingSimulator
 from tests.readme_blocks import check_block

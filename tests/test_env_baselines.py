@@ -11,13 +11,14 @@ from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.vec_env import DummyVecEnv
 
 import rn_gym
+from rn_gym.agents.scoring.model_error_comparison import markdown_table, model_error_study
 from rn_gym.baselines import CONTROLLERS, controllers_for, expert_for
 from rn_gym.control.references import AttitudeReference, GoalReference
 from rn_gym.control.scenarios import paper_scenarios
 from rn_gym.envs import task_of
 from rn_gym.envs.task import SUCCESS_ERROR_DEG
 from rn_gym.evaluation.episodes import EpisodeMetrics, evaluate, run_policy_episode
-from rn_gym.evaluation.model_error_study import markdown_table, model_error_study
+from rn_gym.evaluation.paper.scenario_runner import common_metrics, run_scenario
 from rn_gym.evaluation.paper_bounds import (
     CONVENTIONAL_MIN_PEAK_DEG,
     PER_AXIS_MIN_DEG,
@@ -25,7 +26,6 @@ from rn_gym.evaluation.paper_bounds import (
     THREE_PHASE_PER_AXIS_MAX,
     THREE_PHASE_TO_INTERPOLATION_MAX,
 )
-from rn_gym.evaluation.scenario_runner import common_metrics, run_scenario
 from rn_gym.physics.model import SpaceRobotModel
 from rn_gym.physics.simulator import FreeFloatingSimulator
 from rn_gym.policies import ControllerPolicy

@@ -20,6 +20,7 @@ from rn_gym.agents.imitation.config import load_imitation_config
 from rn_gym.agents.imitation.regression import Normalization, actor_mean, bc_loss, fit_actor, fold_normalization
 from rn_gym.cli import main
 from rn_gym.evaluation.episodes import TRAINING_POOL_SEED
+from rn_gym.evaluation.rollout import ExpertMixture
 from rn_gym.policies import ControllerPolicy
 from tests.test_cli import run_cli
 
@@ -113,7 +114,7 @@ def test_the_expert_is_asked_at_every_step_of_a_learner_rollout() -> None:
                 return np.zeros(env.action_space.shape, np.float32), state
 
         rng = np.random.default_rng(0)
-        record = collect_episode(env, expert, Still(), 0.0, 0.0, rng, seed=5)
+        record = collect_episode(env, ExpertMixture(expert, Still(), 0.0, rng=rng), seed=5)
         observations, labels = record.labelled()
         replay = [expert.predict(obs)[0] for obs in observations]  # a fresh episode: the same labels
     assert len(record.observations) == len(record.expert_actions) == len(record.actions) + 1

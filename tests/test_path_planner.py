@@ -31,7 +31,7 @@ from rn_gym.control.plan_cache import cached_plan, plan_key
 from rn_gym.control.ptp_planner import PlannedPath, PlannerOptions, PTPPlanner
 from rn_gym.control.references import GoalReference
 from rn_gym.control.scenarios import paper_scenarios
-from rn_gym.evaluation.scenario_runner import common_metrics, run_scenario
+from rn_gym.evaluation.paper.scenario_runner import common_metrics, run_scenario
 from rn_gym.physics.collision_model import CollisionModel
 from rn_gym.physics.model import SpaceRobotModel
 from rn_gym.physics.simulator import FreeFloatingSimulator

@@ -146,7 +146,7 @@ def test_readme_imports_resolve() -> None:
         exec(statement.split("#")[0], {})
 
 
-# ---------------------------------------------------------------------- the rooms of agents/
+# ---------------------------------------------------------------------- the rooms of agents/ and evaluation/
 AGENTS = ROOT / "agents"
 MAX_LOOSE_MODULES = 8
 MAX_LINES = 450
@@ -158,7 +158,8 @@ def is_shim(path: Path) -> bool:
 
 
 SHIMS = sorted(path for path in AGENTS.glob("*.py") if is_shim(path))
-ROOMS = sorted({path.parent for path in AGENTS.rglob("*.py")})
+EVALUATION = ROOT / "rn_gym" / "evaluation"
+ROOMS = sorted({path.parent for folder in (AGENTS, EVALUATION) for path in folder.rglob("*.py")})
 
 
 def one_letter_apart(a: str, b: str) -> bool:
@@ -318,8 +319,60 @@ def test_one_episode_loop_per_purpose_and_one_state_reader() -> None:
     defined: Counter[str] = Counter()
     for path in set(MODULES.values()):
         defined.update(node.name for node in ast.walk(ast.parse(path.read_text())) if isinstance(node, ast.FunctionDef))
-    assert defined["run_episode"] == 0
-    assert defined["run_policy_episode"] == defined["run_scenario"] == defined["read_state"] == 1
+    assert defined["run_episode"] == defined["record_episode"] == defined["_episode_frames"] == 0
+    assert defined["rollout"] == defined["run_scenario"] == defined["read_state"] == 1
+
+
+STEPPING_ALLOWED = {
+    ("rn_gym.evaluation.rollout", "rollout"): "the one rollout: a policy stepped through an env",
+    ("rn_gym.evaluation.paper.scenario_runner", "run_scenario"): "steps the simulator, not an env",
+}
+"""The functions that may step in a loop, each with why."""
+STEPPING_MODULES = {"rn_gym.bench": "its benches measure stepping itself"}
+NOT_ENVS = {"optimizer", "schedule"}
+"""Receivers of ``.step()`` that are no env: torch's optimisers and learning-rate schedules."""
+
+
+def stepping_loops(source: str) -> set[str]:
+    """The functions of ``source`` that call ``.step(...)`` on an env inside a ``for`` or ``while``."""
+    found = set()
+    for function in ast.walk(ast.parse(source)):
+        if not isinstance(function, ast.FunctionDef | ast.AsyncFunctionDef):
+            continue
+        for loop in ast.walk(function):
+            if not isinstance(loop, ast.For | ast.AsyncFor | ast.While):
+                continue
+            for call in ast.walk(loop):
+                if (
+                    isinstance(call, ast.Call)
+                    and isinstance(call.func, ast.Attribute)
+                    and call.func.attr == "step"
+                    and ast.unparse(call.func.value).split(".")[-1] not in NOT_ENVS
+                ):
+                    found.add(function.name)
+    return found
+
+
+def test_only_the_rollout_steps_an_env_in_a_loop() -> None:
+    stepping = {
+        (module, function)
+        for module, path in MODULES.items()
+        if module not in STEPPING_MODULES
+        for function in stepping_loops(path.read_text())
+    }
+    assert stepping == set(STEPPING_ALLOWED)
+
+
+@pytest.mark.parametrize(
+    "snippet",
+    [
+        "def f(env, policy):\n    obs, _ = env.reset()\n    for _ in range(9):\n        obs, *_ = env.step(obs)",
+        "class A:\n    def g(self):\n        while True:\n            self.env.step(0)\n",
+    ],
+)
+def test_the_stepping_check_catches_a_new_episode_loop(snippet: str) -> None:
+    assert stepping_loops(snippet)
+    assert not stepping_loops("def h(optimizer):\n    for _ in range(3):\n        optimizer.step()\n")
 
 
 def test_each_env_has_controllers_of_its_task_and_one_expert() -> None:

@@ -18,7 +18,7 @@ import gymnasium as gym
 import numpy as np
 
 from rn_gym.agents.training.run_folder import NPZ_ERRORS, write_whole
-from rn_gym.evaluation.episodes import Predictor
+from rn_gym.evaluation.rollout import ExpertMixture, Step, rollout
 
 DATASET = "dataset.npz"
 """The aggregated dataset of an imitation run, in its run folder."""
@@ -50,42 +50,35 @@ class EpisodeRecord:
         return np.array(self.observations[:-1]), np.array(self.expert_actions[:-1])
 
 
-def collect_episode(
-    env: gym.Env,
-    expert: Predictor,
-    learner: Predictor | None,
-    beta: float,
-    noise: float,
-    rng: np.random.Generator,
-    seed: int | None = None,
-) -> EpisodeRecord:
-    """One episode, reset with ``seed``, and the expert's action at each of its observations.
+class EpisodeRecorder:
+    """The observer that keeps an :class:`EpisodeRecord`, with ``policy``'s expert asked at every
+    observation (the final one included)."""
 
-    At each step the expert acts with probability ``beta`` (always when ``learner`` is ``None``),
-    with Gaussian noise of standard deviation ``noise`` added to what is executed (clipped to
-    [-1, 1]); otherwise the learner acts (deterministic). The expert is asked at every
-    observation either way, the final one included."""
-    obs, info = env.reset(seed=seed)
-    record = EpisodeRecord(seed)
-    done = False
-    while True:
-        label, _ = expert.predict(obs)
-        record.observations.append(obs)
-        record.infos.append(info)
-        record.expert_actions.append(label)
-        if done:
-            return record
-        if learner is None or rng.random() < beta:
-            action = np.clip(label + noise * rng.standard_normal(label.shape), -1.0, 1.0) if noise else label
-        else:
-            action, _ = learner.predict(obs, deterministic=True)
-        action = np.asarray(action, np.float32)
-        obs, reward, terminated, truncated, info = env.step(action)
-        record.actions.append(action)
-        record.rewards.append(float(reward))
-        record.terminations.append(bool(terminated))
-        record.truncations.append(bool(truncated))
-        done = terminated or truncated
+    def __init__(self, policy: ExpertMixture, seed: int | None) -> None:
+        self.policy, self.record = policy, EpisodeRecord(seed)
+
+    def on_reset(self, env: gym.Env, observation: np.ndarray, info: dict[str, Any]) -> None:
+        self._observed(observation, info)
+
+    def on_step(self, env: gym.Env, step: Step) -> None:
+        self.record.actions.append(step.action)
+        self.record.rewards.append(step.reward)
+        self.record.terminations.append(step.terminated)
+        self.record.truncations.append(step.truncated)
+        self._observed(step.observation, step.info)
+
+    def _observed(self, observation: np.ndarray, info: dict[str, Any]) -> None:
+        self.record.observations.append(observation)
+        self.record.infos.append(info)
+        self.record.expert_actions.append(self.policy.label(observation))
+
+
+def collect_episode(env: gym.Env, policy: ExpertMixture, seed: int | None = None) -> EpisodeRecord:
+    """One episode of ``policy``, reset with ``seed``, and its expert's action at each of its
+    observations (one :func:`~rn_gym.evaluation.rollout.rollout` with an :class:`EpisodeRecorder`)."""
+    recorder = EpisodeRecorder(policy, seed)
+    rollout(policy, env, seed, [recorder])
+    return recorder.record
 
 
 def dataset_file(path: Path) -> Path:

@@ -32,6 +32,7 @@ from rn_gym.agents.datasets.aggregate import Dataset, EpisodeRecord, collect_epi
 from rn_gym.agents.training.config import check_env_kwargs, make_env
 from rn_gym.baselines import check_controller_task, expert_for
 from rn_gym.envs import task_of
+from rn_gym.evaluation.rollout import ExpertMixture
 from rn_gym.policies import ControllerPolicy, RandomPolicy
 from rn_gym.progress import progress_bar
 from rn_gym.validation import check_integer
@@ -143,15 +144,15 @@ def _record(
     seeds: Iterable[int] = range(seed, seed + episodes)
     if progress:
         seeds = progress_bar(seeds, desc=f"demos {controller}", unit="episode")
-    records = [collect_episode(env, expert, None, 1.0, noise, rng, s) for s in seeds]
+    records = [collect_episode(env, ExpertMixture(expert, noise=noise, rng=rng), s) for s in seeds]
     ref_seeds = range(seed, seed + min(episodes, REF_EPISODES))
     clean = (
-        [collect_episode(env, expert, None, 1.0, 0.0, rng, s) for s in ref_seeds]
+        [collect_episode(env, ExpertMixture(expert, rng=rng), s) for s in ref_seeds]
         if noise
         else records[: len(ref_seeds)]
     )
     uniform = RandomPolicy(env.action_space, seed)
-    random = [collect_episode(env, expert, uniform, 0.0, 0.0, rng, s) for s in ref_seeds]
+    random = [collect_episode(env, ExpertMixture(expert, uniform, 0.0, rng=rng), s) for s in ref_seeds]
     noisy = f" with Gaussian noise of standard deviation {noise:g} on the executed actions" if noise else ""
     return write_records(
         dataset_id,

@@ -34,6 +34,7 @@ from rn_gym.agents.training.run_folder import (
 )
 from rn_gym.envs import task_of
 from rn_gym.evaluation.episodes import Predictor
+from rn_gym.evaluation.rollout import ExpertMixture
 from rn_gym.policies import ControllerPolicy
 from rn_gym.progress import progress_bar
 
@@ -93,7 +94,7 @@ class _Imitation:
         for _ in range(episodes):
             pooled = self.config.episode_seed(len(self.records))
             seed = self.next_seed if pooled is None else pooled
-            record = collect_episode(self.env, self.expert, learner, beta, noise, self.rng, seed)
+            record = collect_episode(self.env, ExpertMixture(self.expert, learner, beta, noise, self.rng), seed)
             self.next_seed = None
             self.records.append(record)
             obs, labels = record.labelled()

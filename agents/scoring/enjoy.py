@@ -21,6 +21,7 @@ from rn_gym.agents.training.config import make_env
 from rn_gym.envs.choices import CAMERAS, VIEWS, check_choice
 from rn_gym.envs.task import ATTITUDE_TOLERANCE_DEG
 from rn_gym.evaluation.episodes import task_error_key
+from rn_gym.evaluation.rollout import Step, rollout
 from rn_gym.files import whole_file
 from rn_gym.progress import progress_bar
 from rn_gym.validation import check_integer
@@ -109,40 +110,40 @@ def record_video(
     check_integer(frame_skip, "frame_skip")
     policy = resolve_policy(spec, env_id, seed)
     env = make_env(env_id, {**(env_kwargs or {}), **policy.action_kwargs})
-    frames: list[np.ndarray] = []
-    instants = 0
+    recorder, instants = FrameRecorder(camera, size, frame_skip), 0
     try:
         predictor = policy.build(env)
         for episode in progress_bar(range(episodes), desc="enjoy", unit="episode", disable=None if progress else True):
-            kept, steps = _episode_frames(env, predictor, seed + episode, camera, size, frame_skip)
-            frames += kept
-            instants += steps + 1
+            instants += rollout(predictor, env, seed + episode, [recorder]) + 1
     finally:
         env.close()
-    _write(video, suffix, frames, FRAME_SECONDS * frame_skip)
+    _write(video, suffix, recorder.frames, FRAME_SECONDS * frame_skip)
     return instants
 
 
-def _episode_frames(
-    env: Any, predictor: Any, seed: int, camera: str, size: tuple[int, int], frame_skip: int
-) -> tuple[list[np.ndarray], int]:
-    """The kept frames of one episode (of the reset's and one after every step, every
-    ``frame_skip``-th and the last; only those are rendered) and its number of steps."""
-    error_key = task_error_key(env)
-    obs, info = env.reset(seed=seed)
-    deviation, error, frames = [info["base_deviation_deg"]], [info[error_key]], []
-    done, step = False, 0
-    while True:
-        if done or step % frame_skip == 0:
-            frames.append(_frame(env, camera, size, deviation, error, error_key))
-        if done:
-            return frames, step
-        step += 1
-        action, _ = predictor.predict(obs, deterministic=True)
-        obs, _, terminated, truncated, info = env.step(action)
-        deviation.append(info["base_deviation_deg"])
-        error.append(info[error_key])
-        done = terminated or truncated
+class FrameRecorder:
+    """The observer that keeps an episode's frames: the reset's and one after every step, every
+    ``frame_skip``-th and the last (only those are rendered)."""
+
+    def __init__(self, camera: str, size: tuple[int, int], frame_skip: int) -> None:
+        self.camera, self.size, self.frame_skip = camera, size, frame_skip
+        self.frames: list[np.ndarray] = []
+
+    def on_reset(self, env: Any, observation: np.ndarray, info: dict[str, Any]) -> None:
+        self.error_key = task_error_key(env)
+        self.deviation, self.error = [info["base_deviation_deg"]], [info[self.error_key]]
+        self.steps = 0
+        self._keep(env)
+
+    def on_step(self, env: Any, step: Step) -> None:
+        self.steps += 1
+        self.deviation.append(step.info["base_deviation_deg"])
+        self.error.append(step.info[self.error_key])
+        if step.done or self.steps % self.frame_skip == 0:
+            self._keep(env)
+
+    def _keep(self, env: Any) -> None:
+        self.frames.append(_frame(env, self.camera, self.size, self.deviation, self.error, self.error_key))
 
 
 def _frame(

@@ -40,6 +40,7 @@ from rn_gym.agents.datasets.aggregate import collect_episode
 from rn_gym.agents.pretrained import PREFIX, resolve_model
 from rn_gym.agents.scoring.evaluate import load_agent
 from rn_gym.agents.training.config import TrainConfig, action_mode_of, make_env
+from rn_gym.evaluation.rollout import ExpertMixture
 
 DISTILL_EPOCHS = 30
 """Passes over the source's episodes when fitting a squashed actor (SAC, TD3)."""
@@ -98,7 +99,7 @@ def distill_actor(source: PPO, target: SAC | TD3, env: gym.Env, episodes: int, i
     """Fit ``target``'s actor to ``source``'s deterministic actions on ``episodes`` episodes the
     source plays on ``env``; returns the final mean square error."""
     rng = np.random.default_rng(seed)
-    records = [collect_episode(env, source, None, 1.0, 0.0, rng, seed + i) for i in range(episodes)]
+    records = [collect_episode(env, ExpertMixture(source, rng=rng), seed + i) for i in range(episodes)]
     obs = torch.as_tensor(np.concatenate([r.observations for r in records]), dtype=torch.float32)
     labels = torch.as_tensor(np.concatenate([r.expert_actions for r in records]), dtype=torch.float32)
     optimizer = torch.optim.Adam(target.actor.parameters(), lr=DISTILL_LEARNING_RATE)

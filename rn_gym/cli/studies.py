@@ -21,7 +21,7 @@ from rn_gym.validation import UsageError
 
 
 def _analyze(args: argparse.Namespace) -> None:
-    from rn_gym.evaluation.analysis import run
+    from rn_gym.evaluation.paper.analysis import run
 
     run(args.out)
 
@@ -32,7 +32,7 @@ def add_analyze(sub: Subparsers) -> None:
 
 
 def _reproduce(args: argparse.Namespace) -> None:
-    from rn_gym.evaluation.reproduce import run
+    from rn_gym.evaluation.paper.reproduce import run
 
     run(args.out)
 
@@ -54,7 +54,7 @@ def _model_error(args: argparse.Namespace) -> None:
         rows = compare_under_model_error(args.model_error, **given)
         table, name = comparison_table(rows), "model_error_comparison"
     else:
-        from rn_gym.evaluation.model_error_study import markdown_table, model_error_study
+        from rn_gym.agents.scoring.model_error_comparison import markdown_table, model_error_study
 
         rows = model_error_study(args.model_error, **given)
         table, name = markdown_table(rows), "model_error"

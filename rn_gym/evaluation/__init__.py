@@ -1,5 +1,6 @@
-"""Evaluation: scoring policies on the envs, running controllers on the paper's scenarios, the
-reaction analysis and the model-error study, with their tables and figures.
+"""Evaluation: one rollout of a policy on an env and the observers that score and record it,
+the paper's scenarios run on the simulator and its reaction analysis (:mod:`.paper`), with their
+tables and figures.
 
 Above the envs and policies, below the learned agents and the command line.
 """

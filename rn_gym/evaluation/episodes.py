@@ -15,6 +15,7 @@ import gymnasium as gym
 import numpy as np
 
 from rn_gym.envs.env import SpaceRobotEnv
+from rn_gym.evaluation.rollout import Step, rollout
 from rn_gym.progress import progress_bar
 from rn_gym.validation import check_integer
 
@@ -99,32 +100,43 @@ def task_error_key(env: gym.Env) -> str:
     return unwrapped.task.error_key
 
 
+class EpisodeStatistics:
+    """The observer that keeps an episode's :class:`EpisodeMetrics`."""
+
+    def on_reset(self, env: gym.Env, observation: np.ndarray, info: dict[str, Any]) -> None:
+        self.episode_return, self.length, self.peak_xyz = 0.0, 0, np.zeros(3)
+        self.info = info
+
+    def on_step(self, env: gym.Env, step: Step) -> None:
+        self.episode_return += step.reward
+        self.length += 1
+        self.peak_xyz = np.maximum(self.peak_xyz, np.abs(step.info["base_deviation_deg_xyz"]))
+        self.info = step.info
+
+    def metrics(self, env: gym.Env, seed: int) -> EpisodeMetrics:
+        """The episode's metrics, read from the last info."""
+        info, error_key = self.info, task_error_key(env)
+        x, y, z = (float(v) for v in self.peak_xyz)
+        return EpisodeMetrics(
+            seed,
+            bool(info["is_success"]),
+            self.episode_return,
+            self.length,
+            info["peak_base_deviation_deg"],
+            (x, y, z),
+            float(info[error_key]),
+            bool(info["collision"]),
+        )
+
+
 def run_policy_episode(
     policy: Predictor, env: gym.Env, seed: int, options: dict[str, Any] | None = None, deterministic: bool = True
 ) -> EpisodeMetrics:
-    """Reset ``env`` with ``seed`` and ``options`` and run ``policy`` to the episode's end."""
-    obs, info = env.reset(seed=seed, options=options)
-    episode_return, length, peak_xyz = 0.0, 0, np.zeros(3)
-    done = False
-    while not done:
-        action, _ = policy.predict(obs, deterministic=deterministic)
-        obs, reward, terminated, truncated, info = env.step(action)
-        episode_return += float(reward)
-        length += 1
-        peak_xyz = np.maximum(peak_xyz, np.abs(info["base_deviation_deg_xyz"]))
-        done = terminated or truncated
-    error_key = task_error_key(env)
-    x, y, z = (float(v) for v in peak_xyz)
-    return EpisodeMetrics(
-        seed,
-        bool(info["is_success"]),
-        episode_return,
-        length,
-        info["peak_base_deviation_deg"],
-        (x, y, z),
-        float(info[error_key]),
-        bool(info["collision"]),
-    )
+    """Reset ``env`` with ``seed`` and ``options`` and run ``policy`` to the episode's end (one
+    :func:`~rn_gym.evaluation.rollout.rollout` with :class:`EpisodeStatistics`)."""
+    statistics = EpisodeStatistics()
+    rollout(policy, env, seed, [statistics], options, deterministic)
+    return statistics.metrics(env, seed)
 
 
 def evaluate(

@@ -28,8 +28,8 @@ from rn_gym.control.scenarios import paper_scenarios
 from rn_gym.envs.choices import RANDOM_SCENARIO
 from rn_gym.evaluation.episodes import EVALUATION_SEED
 from rn_gym.evaluation.figures import save_figures
+from rn_gym.evaluation.paper.scenario_runner import common_metrics, run_scenario
 from rn_gym.evaluation.paper_bounds import OPTIMIZED_TO_THREE_PHASE_MAX
-from rn_gym.evaluation.scenario_runner import common_metrics, run_scenario
 from rn_gym.evaluation.trajectory import episode_metrics, record_trajectory
 from rn_gym.files import write_csv_whole, write_text_whole
 from rn_gym.physics.model import SpaceRobotModel

@@ -1,7 +1,7 @@
 """One episode recorded step by step, and the benchmark's metrics over such episodes.
 
-:func:`record_trajectory` runs a policy like :func:`~rn_gym.evaluation.episodes.run_policy_episode`
-and keeps, at the reset and after every step, the time, the base deviation (rotation vector on
+:class:`TrajectoryRecorder` is the :func:`~rn_gym.evaluation.rollout.rollout` observer that
+keeps, at the reset and after every step, the time, the base deviation (rotation vector on
 the initial base axes, deg), the task error (the env's ``error_key``), the joint angles and the
 measured joint rates (from the env's :attr:`~rn_gym.envs.env.SpaceRobotEnv.robot_state`).
 :func:`episode_metrics` reduces one trajectory to the numbers of :data:`METRICS`;
@@ -20,6 +20,7 @@ import numpy as np
 
 from rn_gym.envs.task import ATTITUDE_TOLERANCE_DEG
 from rn_gym.evaluation.episodes import Predictor, task_error_key
+from rn_gym.evaluation.rollout import Step, rollout
 from rn_gym.evaluation.statistics import bootstrap_ci
 
 METRICS = (
@@ -52,6 +53,8 @@ class Trajectory:
     task_error: np.ndarray
     q: np.ndarray
     qdot: np.ndarray
+    reward: np.ndarray  # one per step
+    peak_base_deviation_deg: float  # the env's info["peak_base_deviation_deg"] at the end
     success: bool
     collision: bool
     error_key: str
@@ -63,34 +66,48 @@ class Trajectory:
         return len(self.t) - 1
 
 
+class TrajectoryRecorder:
+    """The observer that keeps an episode's :class:`Trajectory`."""
+
+    def on_reset(self, env: gym.Env, observation: np.ndarray, info: dict[str, Any]) -> None:
+        self.error_key = task_error_key(env)
+        self.reset_observation, self.digest = observation.copy(), robot_digest(env)
+        self.rows, self.info = [_row(env, info, self.error_key)], info
+        self.rewards: list[float] = []
+
+    def on_step(self, env: gym.Env, step: Step) -> None:
+        self.rows.append(_row(env, step.info, self.error_key))
+        self.rewards.append(step.reward)
+        self.info = step.info
+
+    def trajectory(self, seed: int) -> Trajectory:
+        """The episode recorded, as a :class:`Trajectory` of the episode seeded ``seed``."""
+        t, deviation, error, q, qdot = (np.array(column) for column in zip(*self.rows, strict=True))
+        info = self.info
+        return Trajectory(
+            seed,
+            t,
+            deviation,
+            error,
+            q,
+            qdot,
+            np.array(self.rewards),
+            float(info["peak_base_deviation_deg"]),
+            bool(info["is_success"]),
+            bool(info["collision"]),
+            self.error_key,
+            self.reset_observation,
+            self.digest,
+        )
+
+
 def record_trajectory(
     policy: Predictor, env: gym.Env, seed: int, options: dict[str, Any] | None = None, deterministic: bool = True
 ) -> Trajectory:
     """Reset ``env`` with ``seed`` and ``options``, run ``policy`` to the episode's end, record it."""
-    error_key = task_error_key(env)
-    obs, info = env.reset(seed=seed, options=options)
-    reset_observation, digest = obs.copy(), robot_digest(env)
-    rows = [_row(env, info, error_key)]
-    done = False
-    while not done:
-        action, _ = policy.predict(obs, deterministic=deterministic)
-        obs, _, terminated, truncated, info = env.step(action)
-        rows.append(_row(env, info, error_key))
-        done = terminated or truncated
-    t, deviation, error, q, qdot = (np.array(column) for column in zip(*rows, strict=True))
-    return Trajectory(
-        seed,
-        t,
-        deviation,
-        error,
-        q,
-        qdot,
-        bool(info["is_success"]),
-        bool(info["collision"]),
-        error_key,
-        reset_observation,
-        digest,
-    )
+    recorder = TrajectoryRecorder()
+    rollout(policy, env, seed, [recorder], options, deterministic)
+    return recorder.trajectory(seed)
 
 
 def robot_digest(env: gym.Env) -> str:
@@ -112,7 +129,7 @@ def episode_metrics(trajectory: Trajectory) -> dict[str, float]:
     metrics = {
         "success_rate": float(trajectory.success),
         "final_task_error": float(trajectory.task_error[-1]),
-        "peak_base_deviation_deg": float(total.max()),
+        "peak_base_deviation_deg": trajectory.peak_base_deviation_deg,
         "rms_base_deviation_deg": float(np.sqrt(np.mean(total**2))),
         "fraction_within_tolerance": float(np.mean(total <= ATTITUDE_TOLERANCE_DEG)),
         "collision_rate": float(trajectory.collision),

@@ -2,7 +2,7 @@
 
 Runs every controller of :data:`rn_gym.baselines.CONTROLLERS` on its task's scenario of
 ``configs/scenarios.yaml`` with physics at 1 kHz and control at
-:data:`rn_gym.evaluation.scenario_runner.CONTROL_HZ`, then writes into ``out``:
+:data:`rn_gym.evaluation.paper.scenario_runner.CONTROL_HZ`, then writes into ``out``:
 
 - ``metrics.json``: ``{"inspect" | "deploy" | "ptp": {controller: {metric: value}}}``;
 - ``results.md``: the metrics next to the paper's values and the project's acceptance bounds
@@ -28,8 +28,7 @@ from rn_gym.baselines.ptp import PathTracker
 from rn_gym.control.references import AttitudeReference, FreeReference, GoalReference, Reference
 from rn_gym.control.scenarios import paper_scenarios
 from rn_gym.evaluation.figures import save_figures
-from rn_gym.evaluation.paper_bounds import BOUNDS, Metrics
-from rn_gym.evaluation.scenario_runner import (
+from rn_gym.evaluation.paper.scenario_runner import (
     Recording,
     common_metrics,
     min_singular_value,
@@ -38,6 +37,7 @@ from rn_gym.evaluation.scenario_runner import (
     tool_distance_gain_m,
     wrist_displacement_m,
 )
+from rn_gym.evaluation.paper_bounds import BOUNDS, Metrics
 from rn_gym.files import write_text_whole
 from rn_gym.physics.model import SpaceRobotModel
 from rn_gym.physics.params import ARM_JOINTS
