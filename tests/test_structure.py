@@ -266,6 +266,8 @@ ONE_OWNER = [
     "LOG_STD_BOUNDS",
     "ACTION_MODES",
     "SCENARIOS",
+    "METRICS",
+    "SUMMARY",
 ]
 
 

@@ -4,7 +4,7 @@ Every policy meets the same episodes: episode ``i`` is reset with ``seed + i`` o
 with the same episode-defining kwargs, so starts, goals and perturbed robots are the same (each
 trajectory records its reset observation and a digest of the simulated robot); each policy adds
 only its own action kwargs (:mod:`rn_gym.agents.scoring.resolver`). Per policy, every metric of
-:data:`~rn_gym.evaluation.trajectory.METRICS` is a mean over the episodes with its 95% bootstrap
+:data:`~rn_gym.evaluation.episodes.METRICS` is a mean over the episodes with its 95% bootstrap
 interval. :func:`write_side_by_side` writes ``metrics.json`` (``{SPEC: {metric: {"mean": m,
 "ci95": [lo, hi]}}}``), ``metrics.csv`` and ``episode_<seed>.png``: base deviation and task error
 against time for every policy on the first episode (the paper's Figs. 6, 7 and 10 drawn for any
@@ -22,7 +22,8 @@ import numpy as np
 
 from rn_gym.agents.scoring.resolver import resolve_policy
 from rn_gym.agents.training.config import make_env
-from rn_gym.evaluation.trajectory import METRICS, Trajectory, metrics_with_intervals, record_trajectory
+from rn_gym.evaluation.episodes import METRICS
+from rn_gym.evaluation.trajectory import Trajectory, metrics_with_intervals, record_trajectory
 from rn_gym.files import write_csv_whole, write_text_whole
 from rn_gym.progress import progress_bar
 from rn_gym.validation import check_integer

@@ -19,7 +19,8 @@ from stable_baselines3.common.callbacks import BaseCallback
 from rn_gym.evaluation.episodes import VALIDATION_EPISODES, VALIDATION_SEED, Predictor, evaluate
 
 CURVE_METRICS = ("success_rate", "mean_peak_base_deviation_deg", "collision_rate", "mean_length")
-"""What each point records besides its step counts."""
+"""What each point records besides its step counts: keys of the evaluator's summary
+(:data:`~rn_gym.evaluation.episodes.SUMMARY`)."""
 
 
 def curve_point(policy: Predictor, env: gym.Env, env_steps: int, expert_queries: int = 0) -> dict[str, Any]:

@@ -7,7 +7,7 @@ env's own ``info["is_success"]``; the base deviation is the score.
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from typing import Any, Protocol
 
@@ -18,6 +18,48 @@ from rn_gym.envs.env import SpaceRobotEnv
 from rn_gym.evaluation.rollout import Step, rollout
 from rn_gym.progress import progress_bar
 from rn_gym.validation import check_integer
+
+METRICS = (
+    ("success_rate", "success"),
+    ("final_task_error", "final task error (the env's error_key)"),
+    ("peak_base_deviation_deg", "peak base deviation (deg)"),
+    ("peak_base_deviation_deg_x", "peak base deviation about x (deg)"),
+    ("peak_base_deviation_deg_y", "peak base deviation about y (deg)"),
+    ("peak_base_deviation_deg_z", "peak base deviation about z (deg)"),
+    ("rms_base_deviation_deg", "RMS base deviation over the steps (deg)"),
+    ("rms_base_deviation_deg_x", "RMS base deviation about x (deg)"),
+    ("rms_base_deviation_deg_y", "RMS base deviation about y (deg)"),
+    ("rms_base_deviation_deg_z", "RMS base deviation about z (deg)"),
+    ("fraction_within_tolerance", "fraction of steps within 0.05 deg"),
+    ("collision_rate", "collision"),
+    ("episode_length", "episode length (steps)"),
+    ("joint_path_length_rad", "joint path length, sum of |dq| (rad)"),
+    ("control_effort", "control effort, sum of |qdot|^2 dt (rad^2/s)"),
+)
+"""The metrics of an episode, each with its description; lower is better except success. The one
+set: the evaluator's summary (:data:`SUMMARY`), the curves, side by side, the benchmark and the
+model-error studies all read it (the trajectory's
+:func:`~rn_gym.evaluation.trajectory.episode_metrics` gives every one)."""
+
+RETURN = "episode_return"
+"""The episode's return: summarised by the evaluator, not scored by the benchmark."""
+
+SUMMARY = (
+    ("success_rate", "success_rate", "mean"),
+    ("collision_rate", "collision_rate", "mean"),
+    ("mean_length", "episode_length", "mean"),
+    ("mean_final_{error_key}", "final_task_error", "mean"),
+    ("mean_return", RETURN, "mean"),
+    ("std_return", RETURN, "std"),
+    ("mean_peak_base_deviation_deg", "peak_base_deviation_deg", "mean"),
+    ("std_peak_base_deviation_deg", "peak_base_deviation_deg", "std"),
+    ("max_peak_base_deviation_deg", "peak_base_deviation_deg", "max"),
+)
+"""The evaluator's summary, ``(key, metric, reduction)``: each key one reduction over the episodes
+of a metric of :data:`METRICS` (or of the return); ``{error_key}`` is the env's task error."""
+
+REDUCTIONS: dict[str, Callable[[list[float]], Any]] = {"mean": np.mean, "std": np.std, "max": np.max}
+
 
 EVALUATION_SEED = 1_000_000
 """First seed of held-out evaluation (test) episodes: far from the seeds agents train on."""
@@ -62,6 +104,23 @@ class EpisodeMetrics:
     final_task_error: float
     collision: bool
 
+    def metric(self, name: str) -> float:
+        """The episode's value of the metric ``name`` (of :data:`METRICS` that a rollout's
+        statistics hold, or :data:`RETURN`)."""
+        x, y, z = self.peak_base_deviation_deg_xyz
+        values = {
+            "success_rate": self.success,
+            "collision_rate": self.collision,
+            "episode_length": self.length,
+            "final_task_error": self.final_task_error,
+            RETURN: self.episode_return,
+            "peak_base_deviation_deg": self.peak_base_deviation_deg,
+            "peak_base_deviation_deg_x": x,
+            "peak_base_deviation_deg_y": y,
+            "peak_base_deviation_deg_z": z,
+        }
+        return values[name]
+
 
 @dataclass(frozen=True)
 class Evaluation:
@@ -75,20 +134,12 @@ class Evaluation:
         return float(np.mean([e.success for e in self.episodes]))
 
     def summary(self) -> dict[str, float]:
-        """Success rate, collision rate, mean episode length, mean final task error (natural
-        units of ``error_key``), and mean and standard deviation of return and peak base deviation."""
-        peaks = [e.peak_base_deviation_deg for e in self.episodes]
-        returns = [e.episode_return for e in self.episodes]
+        """Each entry of :data:`SUMMARY`: success rate, collision rate, mean episode length, mean
+        final task error (natural units of ``error_key``), and mean and standard deviation of return
+        and peak base deviation (and its largest)."""
         return {
-            "success_rate": self.success_rate,
-            "collision_rate": float(np.mean([e.collision for e in self.episodes])),
-            "mean_length": float(np.mean([e.length for e in self.episodes])),
-            f"mean_final_{self.error_key}": float(np.mean([e.final_task_error for e in self.episodes])),
-            "mean_return": float(np.mean(returns)),
-            "std_return": float(np.std(returns)),
-            "mean_peak_base_deviation_deg": float(np.mean(peaks)),
-            "std_peak_base_deviation_deg": float(np.std(peaks)),
-            "max_peak_base_deviation_deg": float(np.max(peaks)),
+            key.format(error_key=self.error_key): float(REDUCTIONS[how]([e.metric(metric) for e in self.episodes]))
+            for key, metric, how in SUMMARY
         }
 
 

@@ -4,7 +4,8 @@
 keeps, at the reset and after every step, the time, the base deviation (rotation vector on
 the initial base axes, deg), the task error (the env's ``error_key``), the joint angles and the
 measured joint rates (from the env's :attr:`~rn_gym.envs.env.SpaceRobotEnv.robot_state`).
-:func:`episode_metrics` reduces one trajectory to the numbers of :data:`METRICS`;
+:func:`episode_metrics` reduces one trajectory to the numbers of the one metric set,
+:data:`~rn_gym.evaluation.episodes.METRICS`;
 :func:`metrics_with_intervals` gives each one's mean over episodes with its 95% bootstrap interval.
 """
 
@@ -19,28 +20,9 @@ import gymnasium as gym
 import numpy as np
 
 from rn_gym.envs.task import ATTITUDE_TOLERANCE_DEG
-from rn_gym.evaluation.episodes import Predictor, task_error_key
+from rn_gym.evaluation.episodes import METRICS, Predictor, task_error_key
 from rn_gym.evaluation.rollout import Step, rollout
 from rn_gym.evaluation.statistics import bootstrap_ci
-
-METRICS = (
-    ("success_rate", "success"),
-    ("final_task_error", "final task error (the env's error_key)"),
-    ("peak_base_deviation_deg", "peak base deviation (deg)"),
-    ("peak_base_deviation_deg_x", "peak base deviation about x (deg)"),
-    ("peak_base_deviation_deg_y", "peak base deviation about y (deg)"),
-    ("peak_base_deviation_deg_z", "peak base deviation about z (deg)"),
-    ("rms_base_deviation_deg", "RMS base deviation over the steps (deg)"),
-    ("rms_base_deviation_deg_x", "RMS base deviation about x (deg)"),
-    ("rms_base_deviation_deg_y", "RMS base deviation about y (deg)"),
-    ("rms_base_deviation_deg_z", "RMS base deviation about z (deg)"),
-    ("fraction_within_tolerance", "fraction of steps within 0.05 deg"),
-    ("collision_rate", "collision"),
-    ("episode_length", "episode length (steps)"),
-    ("joint_path_length_rad", "joint path length, sum of |dq| (rad)"),
-    ("control_effort", "control effort, sum of |qdot|^2 dt (rad^2/s)"),
-)
-"""The metrics of an episode, each with its description; lower is better except success."""
 
 
 @dataclass(frozen=True)
@@ -122,7 +104,8 @@ def _row(env: gym.Env, info: dict[str, Any], error_key: str) -> tuple[Any, ...]:
 
 
 def episode_metrics(trajectory: Trajectory) -> dict[str, float]:
-    """The numbers of :data:`METRICS` for one episode (over its steps, the reset excluded)."""
+    """The numbers of :data:`~rn_gym.evaluation.episodes.METRICS` for one episode (over its steps,
+    the reset excluded)."""
     deviation = np.abs(trajectory.base_deviation_deg_xyz[1:])
     total = np.linalg.norm(trajectory.base_deviation_deg_xyz[1:], axis=1)
     dt = np.diff(trajectory.t)
