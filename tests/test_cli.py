@@ -169,7 +169,7 @@ MISTAKES = [
     ("missing run folder to resume", ["train", "--resume", "{tmp}/no_such_run"], "no_such_run"),
     ("missing run folder to evaluate", ["evaluate", "--model", "{tmp}/no_such_run"], "no_such_run"),
     ("folder that is not a run", ["evaluate", "--model", "{tmp}"], "config.yaml"),
-    ("model on another env", ["evaluate", "--model", "{run}", "--env", "rn_gym/Inspect-v1"], "shape"),
+    ("model on another env", ["evaluate", "--model", "{run}", "--env", "rn_gym/Inspect-v1"], "trained on"),
     ("--env-kwargs not a mapping", ["evaluate", "--model", "{run}", "--env-kwargs", "[1]"], "mapping"),
     (
         "--env-kwargs the env refuses",
@@ -224,14 +224,20 @@ def test_a_short_run_ends_on_an_evaluation(null_space_run: Path) -> None:
 
 
 def test_evaluate_scores_a_run_on_the_env_it_was_trained_on(null_space_run: Path, tmp_path: Path) -> None:
-    out = tmp_path / "score.json"
+    """``--model RUN`` is ``--policy RUN`` on the run's env and episode kwargs: the same numbers."""
+    out, spelt = tmp_path / "model", tmp_path / "policy"
     assert main(["evaluate", "--model", str(null_space_run), "--episodes", "2", "--seed", "7", "--out", str(out)]) == 0
-    summary = json.loads(out.read_text())
-    assert summary["env_id"] == "rn_gym/Deploy-v1" and summary["env_kwargs"] == {"action_mode": "null_space"}
+    argv = ["--policy", str(null_space_run), "--env", "rn_gym/Deploy-v1", "--episodes", "2", "--seed", "7"]
+    assert main(["evaluate", *argv, "--out", str(spelt)]) == 0
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics == json.loads((spelt / "metrics.json").read_text())
     model = PPO.load(null_space_run / "best_model.zip", device="cpu")
     with gym.make("rn_gym/Deploy-v1", action_mode="null_space") as env:
         expected = evaluate(model, env, 2, 7, {"scenario": "random"}).summary()
-    assert {key: summary[key] for key in expected} == expected
+    scored = metrics[str(null_space_run)]
+    assert scored["success_rate"]["mean"] == expected["success_rate"]
+    assert scored["episode_length"]["mean"] == expected["mean_length"]
+    assert scored["peak_base_deviation_deg"]["mean"] == expected["mean_peak_base_deviation_deg"]
 
 
 def test_an_interrupted_run_resumes_to_its_total_and_keeps_everything(
@@ -260,7 +266,9 @@ def test_an_interrupted_run_resumes_to_its_total_and_keeps_everything(
     assert len(np.load(run / "evaluations.npz")["timesteps"]) == 3
 
 
-def test_a_resumed_sac_run_goes_on_with_its_replay_buffer(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+def test_a_resumed_sac_run_goes_on_with_its_replay_buffer(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
     interrupt_at(monkeypatch, 150)
     assert main(["train", "--runs", str(tmp_path), "--timesteps", "300", *SAC_TINY]) == 130
     monkeypatch.undo()
@@ -269,9 +277,10 @@ def test_a_resumed_sac_run_goes_on_with_its_replay_buffer(tmp_path: Path, monkey
     steps_before = saved_timesteps(run / "interrupted_model.zip")
     size_before = load_from_pkl(run / "interrupted_replay_buffer.pkl").size()
 
-    out = tmp_path / "interrupted.json"  # a folder with an interrupted model only can be evaluated
+    out = tmp_path / "interrupted"  # a folder with an interrupted model only can be evaluated
     assert main(["evaluate", "--model", str(run), "--episodes", "1", "--out", str(out)]) == 0
-    assert json.loads(out.read_text())["policy"] == str(run / "interrupted_model.zip")
+    assert f"--model {run}: {run / 'interrupted_model.zip'}" in capsys.readouterr().out
+    assert (out / "metrics.json").is_file()
 
     assert main(["train", "--resume", str(run)]) == 0
     steps_after = saved_timesteps(run / "final_model.zip")

@@ -84,12 +84,12 @@ def test_the_final_model_is_a_stock_ppo_zip_scored_by_evaluate(
         model = PPO.load(dagger_run / name, device="cpu")
         assert torch.allclose(model.policy.log_std, torch.full_like(model.policy.log_std, -3.0))
     assert model.num_timesteps > 0  # the env steps it was trained on
-    out = tmp_path / "score.json"
+    out = tmp_path / "score"
     argv = ["evaluate", "--model", str(dagger_run), "--episodes", "1", "--out", str(out)]  # its best_model.zip
     assert main(argv) == 0
-    summary = json.loads(out.read_text())
-    assert summary["env_id"] == DEPLOY and summary["env_kwargs"] == {"max_base_deviation_deg": 0.02}
-    assert summary["mean_length"] >= 1
+    assert f"{dagger_run / 'best_model.zip'}, trained on {DEPLOY}" in capsys.readouterr().out
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics[str(dagger_run)]["episode_length"]["mean"] >= 1
 
 
 def test_the_bc_loss_decreases_on_a_fixed_batch() -> None:

@@ -37,9 +37,9 @@ def test_a_shipped_agent_loads_with_stock_sb3_and_acts_on_its_own_env(name: str)
 
 
 def test_evaluate_scores_a_shipped_agent_by_name(tmp_path: Path) -> None:
-    out = tmp_path / "deploy.json"
+    out = tmp_path / "deploy"
     assert main(["evaluate", "--model", "pretrained:deploy", "--episodes", "1", "--out", str(out)]) == 0
-    assert '"pretrained:deploy"' in out.read_text()
+    assert '"pretrained:deploy"' in (out / "metrics.json").read_text()
 
 
 def test_an_unknown_shipped_agent_is_one_line(capsys: pytest.CaptureFixture[str]) -> None:
@@ -80,7 +80,8 @@ def test_a_wheel_installed_in_a_fresh_venv_carries_the_shipped_agents(tmp_path: 
 
 def shipped_table(root: Path) -> str:
     """The README's table of the shipped agents and the analytic controllers on the same test
-    episodes, from the evaluation files of ``rn-gym evaluate``."""
+    episodes, from their committed evaluation files (the evaluator's summary,
+    :meth:`~rn_gym.evaluation.episodes.Evaluation.summary`)."""
     import json
 
     rows = [

@@ -4,7 +4,6 @@ demos``) and filmed (``rn-gym enjoy``)."""
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 from typing import Any
 
 from rn_gym import flags
@@ -23,86 +22,67 @@ from rn_gym.cli.options import (
 from rn_gym.envs.choices import CAMERAS, RANDOM_SCENARIO, SCENARIOS, VIEWS
 from rn_gym.validation import UsageError
 
-EVALUATE_OUT = flags.OutputPath((".json",), or_folder=True)
-"""``evaluate --out``: the summary's JSON file, or with ``--policy`` the output folder."""
 
+def _specs_and_env(
+    args: argparse.Namespace, env_kwargs: dict[str, Any]
+) -> tuple[list[str], str | None, dict[str, Any]]:
+    """The ``--policy`` specs, the env id and the env arguments: ``--controller NAME`` is
+    ``--policy controller:NAME``, and ``--model RUN`` is ``--policy RUN`` on the env of its run
+    and the episode arguments of its run, ``--env-kwargs`` replacing those it names."""
+    from rn_gym.agents.scoring.resolver import CONTROLLER
 
-def _policy_and_env(args: argparse.Namespace, env_kwargs: dict[str, Any]) -> tuple[Any, str, str, dict[str, Any]]:
-    """The policy, its name in the summary, the env id and the env arguments: a run's model is
-    scored on the env of its run, ``--env`` and ``--env-kwargs`` replacing what they name."""
+    if args.policy is not None:
+        return args.policy, args.env, env_kwargs
     if args.controller is not None:
-        if args.env is None:
-            raise UsageError("--controller needs --env, an env of the controller's task")
-        return args.controller, args.controller, args.env, env_kwargs
-    from rn_gym.agents.pretrained import PREFIX, resolve_model
+        return [f"{CONTROLLER}{args.controller}"], args.env, env_kwargs
+    from rn_gym.agents.pretrained import resolve_model
     from rn_gym.agents.scoring.evaluate import load_agent
+    from rn_gym.agents.scoring.resolver import ACTION_KEYS
 
     with refusing():
         agent = load_agent(resolve_model(args.model))
-    name = args.model if args.model.startswith(PREFIX) else str(agent.path)
-    return agent.model, name, args.env or agent.env_id, {**agent.env_kwargs, **env_kwargs}
+    print(f"--model {args.model}: {agent.path}, trained on {agent.env_id}")
+    episode = {key: value for key, value in agent.env_kwargs.items() if key not in ACTION_KEYS}
+    return [args.model], args.env or agent.env_id, {**episode, **env_kwargs}
 
 
 def _evaluate(args: argparse.Namespace) -> None:
-    """Score the policy with the one evaluator; the summary names the env and arguments it ran on."""
-    if args.out is not None and EVALUATE_OUT.is_file(args.out) == (args.policy is not None):
-        needed = "an output folder with --policy" if args.policy is not None else "a .json file"
-        raise UsageError(f"--out must be {needed}, got {args.out}")
-    if args.policy is not None:
-        _evaluate_side_by_side(args, parse_env_kwargs(args.env_kwargs))
-    else:
-        _evaluate_one(args, parse_env_kwargs(args.env_kwargs))
-
-
-def _evaluate_one(args: argparse.Namespace, env_kwargs: dict[str, Any]) -> None:
-    """``--model`` or ``--controller``: the summary printed, and written to ``--out`` if given."""
-    import json
-
-    from rn_gym.agents.scoring.evaluate import evaluate_policy_on
-    from rn_gym.files import write_json_whole
-
-    policy, name, env_id, env_kwargs = _policy_and_env(args, env_kwargs)
-    with refusing():
-        result = evaluate_policy_on(policy, env_id, args.episodes, args.seed, args.scenario, env_kwargs, progress=True)
-    summary = {
-        "env_id": env_id,
-        "env_kwargs": env_kwargs,
-        "policy": name,
-        "episodes": args.episodes,
-        "first_seed": args.seed,
-        "scenario": args.scenario,
-        **result.summary(),
-    }
-    print(json.dumps(summary, indent=2))
-    if args.out is not None:
-        write_json_whole(args.out, summary)
-        print(f"wrote {args.out}")
-
-
-def _evaluate_side_by_side(args: argparse.Namespace, env_kwargs: dict[str, Any]) -> None:
+    """Score the policies side by side on the same episodes, each metric with its 95% bootstrap
+    interval, written to the ``--out`` folder (``--model`` and ``--controller`` are spellings of
+    ``--policy``)."""
     from rn_gym.agents.scoring.side_by_side import evaluate_side_by_side, table, write_side_by_side
 
-    if args.env is None:
-        raise UsageError("--policy needs --env: every policy is scored on the same episodes of that env")
+    specs, env_id, env_kwargs = _specs_and_env(args, parse_env_kwargs(args.env_kwargs))
+    if env_id is None:
+        flag = "--policy" if args.policy is not None else "--controller"
+        raise UsageError(f"{flag} needs --env: every policy is scored on the same episodes of that env")
     with refusing():
         results = evaluate_side_by_side(
-            args.env, args.policy, args.episodes, args.seed, args.scenario, env_kwargs, progress=True
+            env_id, specs, args.episodes, args.seed, args.scenario, env_kwargs, progress=True
         )
-    out = args.out or Path("out/evaluate")
-    print(table(write_side_by_side(results, out, args.env)))
-    print(f"wrote {out / 'metrics.json'}, {out / 'metrics.csv'} and the first episode's figure")
+    print(table(write_side_by_side(results, args.out, env_id)))
+    print(f"wrote {args.out / 'metrics.json'}, {args.out / 'metrics.csv'} and the first episode's figure")
 
 
 def add_evaluate(sub: Subparsers) -> None:
-    evaluate = command(sub, "evaluate", "score a trained agent or an analytic controller on an env", _evaluate)
+    evaluate = command(
+        sub,
+        "evaluate",
+        "score policies (runs, shipped agents, controllers) on the same episodes, with bootstrap intervals",
+        _evaluate,
+    )
     policy = evaluate.add_mutually_exclusive_group(required=True)
     policy.add_argument(
         "--model",
         type=flags.NAME,
         help="a run folder (its best model, else its latest), a model .zip in one, or a shipped agent "
-        "pretrained:<name> (inspect, deploy, ptp, ...)",
+        "pretrained:<name> (inspect, deploy, ptp, ...): --policy RUN on the env and episode kwargs of its run",
     )
-    policy.add_argument("--controller", type=flags.NAME, help="an analytic controller of rn_gym.baselines.CONTROLLERS")
+    policy.add_argument(
+        "--controller",
+        type=flags.NAME,
+        help="an analytic controller of rn_gym.baselines.CONTROLLERS: --policy controller:NAME (needs --env)",
+    )
     add_policy(
         policy,
         "repeatable: policies scored side by side on the same episodes, with 95%% bootstrap intervals "
@@ -110,17 +90,12 @@ def add_evaluate(sub: Subparsers) -> None:
         action="append",
         metavar="SPEC",
     )
-    add_env(evaluate, "the env (needed with --controller; with --model the run's env by default)")
+    add_env(evaluate, "the env the policies are scored on (needed but with --model: the run's env)")
     add_episodes(evaluate, 20, note="(with --model replacing the run's own of the same name)")
     evaluate.add_argument(
         "--scenario", choices=SCENARIOS, default=RANDOM_SCENARIO, help="random start states, or the paper's case"
     )
-    add_out(
-        evaluate,
-        None,
-        "also write the summary to this JSON file; with --policy, the output folder (None: out/evaluate)",
-        EVALUATE_OUT,
-    )
+    add_out(evaluate, "out/evaluate", "output folder: metrics.json, metrics.csv, the first episode's figure")
 
 
 def _demos(args: argparse.Namespace) -> None:
