@@ -146,6 +146,16 @@ def test_readme_imports_resolve() -> None:
         exec(statement.split("#")[0], {})
 
 
+def test_every_package_is_listed_for_the_wheel() -> None:
+    """``pyproject.toml`` lists the packages a wheel holds: a new subpackage left out of the list
+    imports from the source tree and is missing from every installed copy."""
+    import tomllib
+
+    listed = set(tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"])
+    packages = {name for name, path in MODULES.items() if path.name == "__init__.py"}
+    assert packages == listed - {"rn_gym.physics.assets", "rn_gym.configs"}  # those two: data only
+
+
 # ---------------------------------------------------------------------- the rooms of agents/ and evaluation/
 AGENTS = ROOT / "agents"
 MAX_LOOSE_MODULES = 8
