@@ -163,28 +163,11 @@ def test_a_file_written_whole_keeps_the_old_one_when_writing_fails(tmp_path: Pat
 
 
 def test_evaluate_command_scores_an_analytic_controller(tmp_path: Path) -> None:
-    out = tmp_path / "deploy.json"
-    assert (
-        main(
-            [
-                "evaluate",
-                "--env",
-                "rn_gym/Deploy-v1",
-                "--controller",
-                "rns_deploy",
-                "--episodes",
-                "1",
-                "--scenario",
-                "paper",
-                "--out",
-                str(out),
-            ]
-        )
-        == 0
-    )
-    summary = json.loads(out.read_text())
-    assert summary["success_rate"] == 1.0
-    assert summary["max_peak_base_deviation_deg"] <= 0.005
+    argv = ["--env", "rn_gym/Deploy-v1", "--controller", "rns_deploy", "--episodes", "1", "--scenario", "paper"]
+    assert main(["evaluate", *argv, "--out", str(tmp_path)]) == 0
+    scored = json.loads((tmp_path / "metrics.json").read_text())["controller:rns_deploy"]  # --policy's name
+    assert scored["success_rate"]["mean"] == 1.0
+    assert scored["peak_base_deviation_deg"]["ci95"][1] <= 0.005
 
 
 def test_evaluate_command_needs_exactly_one_policy() -> None:
