@@ -340,28 +340,39 @@ STEPPING_ALLOWED = {
     ("rn_gym.evaluation.paper.scenario_runner", "run_scenario"): "steps the simulator, not an env",
 }
 """The functions that may step in a loop, each with why."""
-STEPPING_MODULES = {"rn_gym.bench": "its benches measure stepping itself"}
+STEPPING_MODULES = {"rn_gym.bench": "its benches time stepping itself, the env's and the simulator's"}
+"""The modules whose every function may step in a loop, each with why."""
 NOT_ENVS = {"optimizer", "schedule"}
 """Receivers of ``.step()`` that are no env: torch's optimisers and learning-rate schedules."""
+LOOPS = (ast.For, ast.AsyncFor, ast.While, ast.ListComp, ast.SetComp, ast.DictComp, ast.GeneratorExp)
+
+
+def steps_an_env(node: ast.AST) -> bool:
+    """Whether ``node`` is a call ``x.step(...)`` with ``x`` not one of :data:`NOT_ENVS`."""
+    return (
+        isinstance(node, ast.Call)
+        and isinstance(node.func, ast.Attribute)
+        and node.func.attr == "step"
+        and ast.unparse(node.func.value).split(".")[-1] not in NOT_ENVS
+    )
 
 
 def stepping_loops(source: str) -> set[str]:
-    """The functions of ``source`` that call ``.step(...)`` on an env inside a ``for`` or ``while``."""
-    found = set()
-    for function in ast.walk(ast.parse(source)):
-        if not isinstance(function, ast.FunctionDef | ast.AsyncFunctionDef):
-            continue
-        for loop in ast.walk(function):
-            if not isinstance(loop, ast.For | ast.AsyncFor | ast.While):
-                continue
-            for call in ast.walk(loop):
-                if (
-                    isinstance(call, ast.Call)
-                    and isinstance(call.func, ast.Attribute)
-                    and call.func.attr == "step"
-                    and ast.unparse(call.func.value).split(".")[-1] not in NOT_ENVS
-                ):
-                    found.add(function.name)
+    """The functions of ``source`` (``<module>``: its top level) that call ``.step(...)`` on an env
+    inside a loop of their own: a ``for``, a ``while`` or a comprehension."""
+    found: set[str] = set()
+
+    def visit(node: ast.AST, function: str, in_loop: bool) -> None:
+        if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
+            function, in_loop = node.name, False
+        elif isinstance(node, LOOPS):
+            in_loop = True
+        elif in_loop and steps_an_env(node):
+            found.add(function)
+        for child in ast.iter_child_nodes(node):
+            visit(child, function, in_loop)
+
+    visit(ast.parse(source), "<module>", False)
     return found
 
 
@@ -376,15 +387,29 @@ def test_only_the_rollout_steps_an_env_in_a_loop() -> None:
 
 
 @pytest.mark.parametrize(
-    "snippet",
+    ("snippet", "found"),
     [
-        "def f(env, policy):\n    obs, _ = env.reset()\n    for _ in range(9):\n        obs, *_ = env.step(obs)",
-        "class A:\n    def g(self):\n        while True:\n            self.env.step(0)\n",
+        ("def f(env, policy):\n    obs, _ = env.reset()\n    for _ in range(9):\n        obs, *_ = env.step(obs)", "f"),
+        ("class A:\n    def g(self):\n        while True:\n            self.env.step(0)\n", "g"),
+        ("def h(env, actions):\n    return [env.step(a) for a in actions]\n", "h"),
+        ("for a in range(3):\n    env.step(a)\n", "<module>"),
     ],
 )
-def test_the_stepping_check_catches_a_new_episode_loop(snippet: str) -> None:
-    assert stepping_loops(snippet)
-    assert not stepping_loops("def h(optimizer):\n    for _ in range(3):\n        optimizer.step()\n")
+def test_the_stepping_check_catches_a_new_episode_loop(snippet: str, found: str) -> None:
+    assert stepping_loops(snippet) == {found}
+
+
+@pytest.mark.parametrize(
+    "snippet",
+    [
+        "def h(optimizer):\n    for _ in range(3):\n        optimizer.step()\n",
+        "def once(env):\n    return env.step(0)\n",
+        "def k(env):\n    for _ in range(3):\n        def once():\n            return env.step(0)\n",
+    ],
+)
+def test_the_stepping_check_passes_an_optimiser_and_a_single_step(snippet: str) -> None:
+    """A function defined in a loop steps once per call: only its own loops count."""
+    assert not stepping_loops(snippet)
 
 
 def test_each_env_has_controllers_of_its_task_and_one_expert() -> None:
