@@ -91,17 +91,18 @@ def markdown_table(rows: list[dict[str, Any]]) -> str:
     return "\n".join(lines)
 
 
+COMPARED = ("success_rate", "peak_base_deviation_deg")
+"""The metrics of :data:`~rn_gym.evaluation.episodes.METRICS` the comparison gives, each with its
+interval (the peak base deviation also episode by episode, for the paired differences)."""
+
+
 def _row(env_id: str, policy: str, how: str, evaluation: Evaluation) -> dict[str, Any]:
-    peaks = [e.peak_base_deviation_deg for e in evaluation.episodes]
-    successes = [float(e.success) for e in evaluation.episodes]
-    return {
-        "env_id": env_id,
-        "policy": policy,
-        "how": how,
-        "success_rate": {"mean": evaluation.success_rate, "ci95": list(bootstrap_ci(successes))},
-        "peak_base_deviation_deg": {"mean": float(sum(peaks) / len(peaks)), "ci95": list(bootstrap_ci(peaks))},
-        "peak_base_deviation_deg_per_episode": peaks,
-    }
+    row: dict[str, Any] = {"env_id": env_id, "policy": policy, "how": how}
+    for metric in COMPARED:
+        values = [float(episode.metric(metric)) for episode in evaluation.episodes]
+        row[metric] = {"mean": sum(values) / len(values), "ci95": list(bootstrap_ci(values))}
+    row["peak_base_deviation_deg_per_episode"] = [e.peak_base_deviation_deg for e in evaluation.episodes]
+    return row
 
 
 def add_paired_differences(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
