@@ -1,4 +1,7 @@
-"""Score a trained agent or an analytic controller with the one evaluator (`rn-gym evaluate`).
+"""A trained agent loaded from its run (``rn-gym evaluate --model RUN``, ``--policy RUN``), checked
+against the env it is to act on, and scored from Python with the one evaluator
+(:func:`evaluate_policy_on`, an analytic controller too; the command scores side by side,
+:mod:`rn_gym.agents.scoring.side_by_side`).
 
 A trained agent is scored on the env its run trained it on: the env id and ``env_kwargs`` of the
 run's ``config.yaml`` (an ``action_mode`` changes what its actions mean, so the same network
