@@ -20,6 +20,7 @@ from rn_gym.agents.imitation.config import load_imitation_config
 from rn_gym.agents.imitation.regression import Normalization, actor_mean, bc_loss, fit_actor, fold_normalization
 from rn_gym.cli import main
 from rn_gym.evaluation.episodes import TRAINING_POOL_SEED
+from rn_gym.evaluation.rollout import ExpertMixture
 from rn_gym.policies import ControllerPolicy
 from tests.test_cli import run_cli
 
@@ -83,12 +84,12 @@ def test_the_final_model_is_a_stock_ppo_zip_scored_by_evaluate(
         model = PPO.load(dagger_run / name, device="cpu")
         assert torch.allclose(model.policy.log_std, torch.full_like(model.policy.log_std, -3.0))
     assert model.num_timesteps > 0  # the env steps it was trained on
-    out = tmp_path / "score.json"
+    out = tmp_path / "score"
     argv = ["evaluate", "--model", str(dagger_run), "--episodes", "1", "--out", str(out)]  # its best_model.zip
     assert main(argv) == 0
-    summary = json.loads(out.read_text())
-    assert summary["env_id"] == DEPLOY and summary["env_kwargs"] == {"max_base_deviation_deg": 0.02}
-    assert summary["mean_length"] >= 1
+    assert f"{dagger_run / 'best_model.zip'}, trained on {DEPLOY}" in capsys.readouterr().out
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics[str(dagger_run)]["episode_length"]["mean"] >= 1
 
 
 def test_the_bc_loss_decreases_on_a_fixed_batch() -> None:
@@ -113,7 +114,7 @@ def test_the_expert_is_asked_at_every_step_of_a_learner_rollout() -> None:
                 return np.zeros(env.action_space.shape, np.float32), state
 
         rng = np.random.default_rng(0)
-        record = collect_episode(env, expert, Still(), 0.0, 0.0, rng, seed=5)
+        record = collect_episode(env, ExpertMixture(expert, Still(), 0.0, rng=rng), seed=5)
         observations, labels = record.labelled()
         replay = [expert.predict(obs)[0] for obs in observations]  # a fresh episode: the same labels
     assert len(record.observations) == len(record.expert_actions) == len(record.actions) + 1

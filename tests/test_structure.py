@@ -146,7 +146,17 @@ def test_readme_imports_resolve() -> None:
         exec(statement.split("#")[0], {})
 
 
-# ---------------------------------------------------------------------- the rooms of agents/
+def test_every_package_is_listed_for_the_wheel() -> None:
+    """``pyproject.toml`` lists the packages a wheel holds: a new subpackage left out of the list
+    imports from the source tree and is missing from every installed copy."""
+    import tomllib
+
+    listed = set(tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"])
+    packages = {name for name, path in MODULES.items() if path.name == "__init__.py"}
+    assert packages == listed - {"rn_gym.physics.assets", "rn_gym.configs"}  # those two: data only
+
+
+# ---------------------------------------------------------------------- the rooms of agents/ and evaluation/
 AGENTS = ROOT / "agents"
 MAX_LOOSE_MODULES = 8
 MAX_LINES = 450
@@ -158,7 +168,8 @@ def is_shim(path: Path) -> bool:
 
 
 SHIMS = sorted(path for path in AGENTS.glob("*.py") if is_shim(path))
-ROOMS = sorted({path.parent for path in AGENTS.rglob("*.py")})
+EVALUATION = ROOT / "rn_gym" / "evaluation"
+ROOMS = sorted({path.parent for folder in (AGENTS, EVALUATION) for path in folder.rglob("*.py")})
 
 
 def one_letter_apart(a: str, b: str) -> bool:
@@ -265,6 +276,8 @@ ONE_OWNER = [
     "LOG_STD_BOUNDS",
     "ACTION_MODES",
     "SCENARIOS",
+    "METRICS",
+    "SUMMARY",
 ]
 
 
@@ -318,8 +331,85 @@ def test_one_episode_loop_per_purpose_and_one_state_reader() -> None:
     defined: Counter[str] = Counter()
     for path in set(MODULES.values()):
         defined.update(node.name for node in ast.walk(ast.parse(path.read_text())) if isinstance(node, ast.FunctionDef))
-    assert defined["run_episode"] == 0
-    assert defined["run_policy_episode"] == defined["run_scenario"] == defined["read_state"] == 1
+    assert defined["run_episode"] == defined["record_episode"] == defined["_episode_frames"] == 0
+    assert defined["rollout"] == defined["run_scenario"] == defined["read_state"] == 1
+
+
+STEPPING_ALLOWED = {
+    ("rn_gym.evaluation.rollout", "rollout"): "the one rollout: a policy stepped through an env",
+    ("rn_gym.evaluation.paper.scenario_runner", "run_scenario"): "steps the simulator, not an env",
+}
+"""The functions that may step in a loop, each with why."""
+STEPPING_MODULES = {"rn_gym.bench": "its benches time stepping itself, the env's and the simulator's"}
+"""The modules whose every function may step in a loop, each with why."""
+NOT_ENVS = {"optimizer", "schedule"}
+"""Receivers of ``.step()`` that are no env: torch's optimisers and learning-rate schedules."""
+LOOPS = (ast.For, ast.AsyncFor, ast.While, ast.ListComp, ast.SetComp, ast.DictComp, ast.GeneratorExp)
+
+
+def steps_an_env(node: ast.AST) -> bool:
+    """Whether ``node`` is a call ``x.step(...)`` with ``x`` not one of :data:`NOT_ENVS`."""
+    return (
+        isinstance(node, ast.Call)
+        and isinstance(node.func, ast.Attribute)
+        and node.func.attr == "step"
+        and ast.unparse(node.func.value).split(".")[-1] not in NOT_ENVS
+    )
+
+
+def stepping_loops(source: str) -> set[str]:
+    """The functions of ``source`` (``<module>``: its top level) that call ``.step(...)`` on an env
+    inside a loop of their own: a ``for``, a ``while`` or a comprehension."""
+    found: set[str] = set()
+
+    def visit(node: ast.AST, function: str, in_loop: bool) -> None:
+        if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
+            function, in_loop = node.name, False
+        elif isinstance(node, LOOPS):
+            in_loop = True
+        elif in_loop and steps_an_env(node):
+            found.add(function)
+        for child in ast.iter_child_nodes(node):
+            visit(child, function, in_loop)
+
+    visit(ast.parse(source), "<module>", False)
+    return found
+
+
+def test_only_the_rollout_steps_an_env_in_a_loop() -> None:
+    stepping = {
+        (module, function)
+        for module, path in MODULES.items()
+        if module not in STEPPING_MODULES
+        for function in stepping_loops(path.read_text())
+    }
+    assert stepping == set(STEPPING_ALLOWED)
+
+
+@pytest.mark.parametrize(
+    ("snippet", "found"),
+    [
+        ("def f(env, policy):\n    obs, _ = env.reset()\n    for _ in range(9):\n        obs, *_ = env.step(obs)", "f"),
+        ("class A:\n    def g(self):\n        while True:\n            self.env.step(0)\n", "g"),
+        ("def h(env, actions):\n    return [env.step(a) for a in actions]\n", "h"),
+        ("for a in range(3):\n    env.step(a)\n", "<module>"),
+    ],
+)
+def test_the_stepping_check_catches_a_new_episode_loop(snippet: str, found: str) -> None:
+    assert stepping_loops(snippet) == {found}
+
+
+@pytest.mark.parametrize(
+    "snippet",
+    [
+        "def h(optimizer):\n    for _ in range(3):\n        optimizer.step()\n",
+        "def once(env):\n    return env.step(0)\n",
+        "def k(env):\n    for _ in range(3):\n        def once():\n            return env.step(0)\n",
+    ],
+)
+def test_the_stepping_check_passes_an_optimiser_and_a_single_step(snippet: str) -> None:
+    """A function defined in a loop steps once per call: only its own loops count."""
+    assert not stepping_loops(snippet)
 
 
 def test_each_env_has_controllers_of_its_task_and_one_expert() -> None:

@@ -1,10 +1,11 @@
 """One episode recorded step by step, and the benchmark's metrics over such episodes.
 
-:func:`record_trajectory` runs a policy like :func:`~rn_gym.evaluation.episodes.run_policy_episode`
-and keeps, at the reset and after every step, the time, the base deviation (rotation vector on
+:class:`TrajectoryRecorder` is the :func:`~rn_gym.evaluation.rollout.rollout` observer that
+keeps, at the reset and after every step, the time, the base deviation (rotation vector on
 the initial base axes, deg), the task error (the env's ``error_key``), the joint angles and the
 measured joint rates (from the env's :attr:`~rn_gym.envs.env.SpaceRobotEnv.robot_state`).
-:func:`episode_metrics` reduces one trajectory to the numbers of :data:`METRICS`;
+:func:`episode_metrics` reduces one trajectory to the numbers of the one metric set,
+:data:`~rn_gym.evaluation.episodes.METRICS`;
 :func:`metrics_with_intervals` gives each one's mean over episodes with its 95% bootstrap interval.
 """
 
@@ -19,27 +20,9 @@ import gymnasium as gym
 import numpy as np
 
 from rn_gym.envs.task import ATTITUDE_TOLERANCE_DEG
-from rn_gym.evaluation.episodes import Predictor, task_error_key
+from rn_gym.evaluation.episodes import METRICS, Predictor, task_error_key
+from rn_gym.evaluation.rollout import Step, rollout
 from rn_gym.evaluation.statistics import bootstrap_ci
-
-METRICS = (
-    ("success_rate", "success"),
-    ("final_task_error", "final task error (the env's error_key)"),
-    ("peak_base_deviation_deg", "peak base deviation (deg)"),
-    ("peak_base_deviation_deg_x", "peak base deviation about x (deg)"),
-    ("peak_base_deviation_deg_y", "peak base deviation about y (deg)"),
-    ("peak_base_deviation_deg_z", "peak base deviation about z (deg)"),
-    ("rms_base_deviation_deg", "RMS base deviation over the steps (deg)"),
-    ("rms_base_deviation_deg_x", "RMS base deviation about x (deg)"),
-    ("rms_base_deviation_deg_y", "RMS base deviation about y (deg)"),
-    ("rms_base_deviation_deg_z", "RMS base deviation about z (deg)"),
-    ("fraction_within_tolerance", "fraction of steps within 0.05 deg"),
-    ("collision_rate", "collision"),
-    ("episode_length", "episode length (steps)"),
-    ("joint_path_length_rad", "joint path length, sum of |dq| (rad)"),
-    ("control_effort", "control effort, sum of |qdot|^2 dt (rad^2/s)"),
-)
-"""The metrics of an episode, each with its description; lower is better except success."""
 
 
 @dataclass(frozen=True)
@@ -52,6 +35,8 @@ class Trajectory:
     task_error: np.ndarray
     q: np.ndarray
     qdot: np.ndarray
+    reward: np.ndarray  # one per step
+    peak_base_deviation_deg: float  # the env's info["peak_base_deviation_deg"] at the end
     success: bool
     collision: bool
     error_key: str
@@ -63,34 +48,48 @@ class Trajectory:
         return len(self.t) - 1
 
 
+class TrajectoryRecorder:
+    """The observer that keeps an episode's :class:`Trajectory`."""
+
+    def on_reset(self, env: gym.Env, observation: np.ndarray, info: dict[str, Any]) -> None:
+        self.error_key = task_error_key(env)
+        self.reset_observation, self.digest = observation.copy(), robot_digest(env)
+        self.rows, self.info = [_row(env, info, self.error_key)], info
+        self.rewards: list[float] = []
+
+    def on_step(self, env: gym.Env, step: Step) -> None:
+        self.rows.append(_row(env, step.info, self.error_key))
+        self.rewards.append(step.reward)
+        self.info = step.info
+
+    def trajectory(self, seed: int) -> Trajectory:
+        """The episode recorded, as a :class:`Trajectory` of the episode seeded ``seed``."""
+        t, deviation, error, q, qdot = (np.array(column) for column in zip(*self.rows, strict=True))
+        info = self.info
+        return Trajectory(
+            seed,
+            t,
+            deviation,
+            error,
+            q,
+            qdot,
+            np.array(self.rewards),
+            float(info["peak_base_deviation_deg"]),
+            bool(info["is_success"]),
+            bool(info["collision"]),
+            self.error_key,
+            self.reset_observation,
+            self.digest,
+        )
+
+
 def record_trajectory(
     policy: Predictor, env: gym.Env, seed: int, options: dict[str, Any] | None = None, deterministic: bool = True
 ) -> Trajectory:
     """Reset ``env`` with ``seed`` and ``options``, run ``policy`` to the episode's end, record it."""
-    error_key = task_error_key(env)
-    obs, info = env.reset(seed=seed, options=options)
-    reset_observation, digest = obs.copy(), robot_digest(env)
-    rows = [_row(env, info, error_key)]
-    done = False
-    while not done:
-        action, _ = policy.predict(obs, deterministic=deterministic)
-        obs, _, terminated, truncated, info = env.step(action)
-        rows.append(_row(env, info, error_key))
-        done = terminated or truncated
-    t, deviation, error, q, qdot = (np.array(column) for column in zip(*rows, strict=True))
-    return Trajectory(
-        seed,
-        t,
-        deviation,
-        error,
-        q,
-        qdot,
-        bool(info["is_success"]),
-        bool(info["collision"]),
-        error_key,
-        reset_observation,
-        digest,
-    )
+    recorder = TrajectoryRecorder()
+    rollout(policy, env, seed, [recorder], options, deterministic)
+    return recorder.trajectory(seed)
 
 
 def robot_digest(env: gym.Env) -> str:
@@ -105,14 +104,15 @@ def _row(env: gym.Env, info: dict[str, Any], error_key: str) -> tuple[Any, ...]:
 
 
 def episode_metrics(trajectory: Trajectory) -> dict[str, float]:
-    """The numbers of :data:`METRICS` for one episode (over its steps, the reset excluded)."""
+    """The numbers of :data:`~rn_gym.evaluation.episodes.METRICS` for one episode (over its steps,
+    the reset excluded)."""
     deviation = np.abs(trajectory.base_deviation_deg_xyz[1:])
     total = np.linalg.norm(trajectory.base_deviation_deg_xyz[1:], axis=1)
     dt = np.diff(trajectory.t)
     metrics = {
         "success_rate": float(trajectory.success),
         "final_task_error": float(trajectory.task_error[-1]),
-        "peak_base_deviation_deg": float(total.max()),
+        "peak_base_deviation_deg": trajectory.peak_base_deviation_deg,
         "rms_base_deviation_deg": float(np.sqrt(np.mean(total**2))),
         "fraction_within_tolerance": float(np.mean(total <= ATTITUDE_TOLERANCE_DEG)),
         "collision_rate": float(trajectory.collision),
