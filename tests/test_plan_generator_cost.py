@@ -1,5 +1,6 @@
 """The generator fitted on the planner's cost: the mean cost's gradient is the cost's, chained
-through the generator's linear map, and the fit lowers the cost it is given."""
+through the generator's linear map, the fit lowers the cost it is given, and the study refits
+its best regression on the cost."""
 
 from __future__ import annotations
 
@@ -7,7 +8,16 @@ import numpy as np
 import pytest
 
 from rn_gym.agents.plan_generator.amortized import MeanPathCost, TrainingEpisodes, fit_on_cost
-from rn_gym.agents.plan_generator.generator import fit_generator, three_phase_at
+from rn_gym.agents.plan_generator.generator import FEATURES, fit_generator, three_phase_at
+from rn_gym.agents.plan_generator.study import (
+    COST_MARGINS_M,
+    GUARD_M,
+    RIDGES,
+    Variant,
+    best_row,
+    regression_variants,
+    unguarded_and_cost_variants,
+)
 from rn_gym.control.path_optimization import PathCost
 from rn_gym.control.scenarios import paper_scenarios
 from rn_gym.physics.model import SpaceRobotModel
@@ -61,3 +71,19 @@ def test_the_fit_lowers_the_mean_cost_and_keeps_the_map(model: SpaceRobotModel, 
     assert np.array_equal(fitted.center, generator.center) and fitted.weights.shape == generator.weights.shape
     mean_cost = MeanPathCost(generator, episodes, model, COST)
     assert mean_cost(np.vstack([fitted.mean_loops[None], fitted.weights]).ravel())[0] == pytest.approx(history[-1])
+
+
+def test_the_study_refits_its_best_regression_on_the_cost_and_keeps_the_best() -> None:
+    regressions = regression_variants(100)
+    assert len(regressions) == len(FEATURES) * len(RIDGES) and all(v.guard_m == GUARD_M for v in regressions)
+    best = Variant("linear", 10.0, 100)
+    later = unguarded_and_cost_variants(best)
+    assert [v.guard_m for v in later] == [None] + [GUARD_M] * len(COST_MARGINS_M)
+    assert [v.cost_margin_m for v in later] == [None, *COST_MARGINS_M]
+    assert len({v.name for v in regressions + later}) == len(regressions) + len(later)
+    rows = [
+        {"success": 0.9, "mean_peak_deg": 1.5, "name": "a"},
+        {"success": 1.0, "mean_peak_deg": 2.0, "name": "b"},
+        {"success": 1.0, "mean_peak_deg": 1.8, "name": "c"},
+    ]
+    assert best_row(rows)["name"] == "c"  # the most successes, then the least mean peak

@@ -28,13 +28,11 @@ from rn_gym.agents.plan_generator.tracker import nominal_model
 from rn_gym.control.path_optimization import PathCost, PathObjective, PathProblem
 from rn_gym.control.path_reaction import BaseRateMap
 from rn_gym.envs.choices import RANDOM_SCENARIO
-from rn_gym.evaluation.ptp_study import parallel_rows
+from rn_gym.evaluation.ptp_study import PTP_ENV, parallel_rows
 from rn_gym.physics.collision_model import CollisionModel
 from rn_gym.physics.model import SpaceRobotModel
 from rn_gym.policies import ControllerPolicy
 from rn_gym.progress import progress_bar
-
-PTP_ENV_ID = "rn_gym/PTP-v1"
 
 
 @dataclass(frozen=True)
@@ -64,7 +62,7 @@ def training_episodes(n_episodes: int, seed: int, times: np.ndarray, jobs: int =
 
 def _episode_row(task: tuple[int, np.ndarray]) -> list[dict[str, Any]]:
     seed, times = task
-    env = gym.make(PTP_ENV_ID)
+    env = gym.make(PTP_ENV)
     try:
         observation, _ = env.reset(seed=seed, options={"scenario": RANDOM_SCENARIO})
         policy = ControllerPolicy.for_env("joint_interpolation", env)  # its plan is its start and goal

@@ -1,23 +1,36 @@
-"""``rn-gym ptp-study generator``: generators fitted on a pool of plans, each variant (features,
-ridge penalty, pool size) scored on the validation episodes by the one evaluator; the best is
-kept and scored on the test episodes beside the planner and the paper's three-phase PTP."""
+"""``rn-gym ptp-study generator``: plan generators fitted on a pool of plans, each variant scored
+on the validation episodes by the one evaluator, the best kept.
+
+Three stages: the regression (:func:`~rn_gym.agents.plan_generator.generator.fit_generator`) with
+each kind of features and ridge penalty, its path guarded (and the best once unguarded, to show
+what the guard does); then the best regression refitted on the planner's own cost over the
+pool's episodes (:func:`~rn_gym.agents.plan_generator.amortized.fit_on_cost`) at each clearance
+margin of :data:`COST_MARGINS_M`. Every variant's generator is kept in ``variants/``, the best
+as ``generator.npz``.
+"""
 
 from __future__ import annotations
 
+import shutil
+import time
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 
+from rn_gym.agents.plan_generator.amortized import fit_on_cost
 from rn_gym.agents.plan_generator.generator import FEATURES, PlanGenerator, fit_generator
-from rn_gym.agents.plan_generator.pool import PTP_ENV_ID, PlanPool, plan_pool
-from rn_gym.agents.plan_generator.tracker import generator_policy
+from rn_gym.agents.plan_generator.pool import PlanPool, plan_pool
+from rn_gym.agents.plan_generator.tracker import generator_policy, nominal_model
+from rn_gym.control.path_optimization import PathCost
+from rn_gym.control.ptp_planner import PlannerOptions
 from rn_gym.envs.choices import RANDOM_SCENARIO
 from rn_gym.evaluation.episodes import VALIDATION_SEED, evaluate
-from rn_gym.evaluation.ptp_study import parallel_rows, write_study
+from rn_gym.evaluation.ptp_study import PTP_ENV, parallel_rows, write_study
+from rn_gym.physics.params import DEFAULT_ROBOT
 
 GENERATOR_EXPERT_OPTIONS: dict[str, Any] = {
     "duration": 25.0,
@@ -32,55 +45,70 @@ refines the same reference loops, so plans vary smoothly with start and goal), a
 (room for the generator's error), ending 5 s early, at a uniform pace."""
 RIDGES = (0.1, 1.0, 10.0, 100.0)
 """Ridge penalties tried for each kind of features."""
+GUARD_M = 0.02
+"""The clearance (m) a generated path is held to (:func:`~rn_gym.agents.plan_generator.generator.guarded_knots`)."""
+COST_MARGINS_M = (0.03, 0.05)
+"""Clearance margins (m) of the cost a generator is refitted on."""
+COST_BETA = 30.0
+"""The cost's sharpness (1/deg): the planner's last stage's."""
+COST_ITERATIONS = 300
+"""L-BFGS-B iterations of a fit on the cost."""
 VALIDATION_EPISODES = 20
-
-
-GUARDS_M = (0.01, 0.02, 0.03, 0.04)
-"""Clearances (m) a guarded generator's path is held to (its loops shrunk until it keeps them)."""
 
 
 @dataclass(frozen=True)
 class Variant:
-    """One way to fit a generator: features, ridge penalty, the pool's first ``size`` plans, and
-    the clearance guard (m, or ``None``: the predicted path as it is)."""
+    """One way to fit a generator: the regression's features and ridge penalty on the pool's
+    first ``size`` plans, the clearance guard (m, or ``None``: the predicted path as it is), and
+    the margin (m) of the cost it is then refitted on (``None``: the regression alone)."""
 
     kind: str
     ridge: float
     size: int
-    guard_m: float | None = None
+    guard_m: float | None = GUARD_M
+    cost_margin_m: float | None = None
+
+    @property
+    def name(self) -> str:
+        guard = "unguarded" if self.guard_m is None else f"guard{100 * self.guard_m:g}cm"
+        fit = "" if self.cost_margin_m is None else f"_cost{100 * self.cost_margin_m:g}cm"
+        return f"{self.kind}_ridge{self.ridge:g}_{self.size}plans_{guard}{fit}"
 
     def fit(self, pool: PlanPool, about: dict[str, Any]) -> PlanGenerator:
-        n = self.size
+        """The regression on the pool, then, with a cost margin, its refit on the pool's episodes."""
+        mine = pool.first(self.size)
         about = {**about, "guard_m": self.guard_m}
-        return fit_generator(
-            pool.q_starts[:n], pool.q_goals[:n], pool.loops[:n], pool.times, self.kind, self.ridge, about
+        generator = fit_generator(mine.q_starts, mine.q_goals, mine.loops, mine.times, self.kind, self.ridge, about)
+        if self.cost_margin_m is None:
+            return generator
+        defaults = PlannerOptions()
+        cost = PathCost(
+            self.cost_margin_m, COST_BETA, defaults.clearance_weight, smoothness_weight=defaults.smoothness_weight
         )
+        fit_about = {"cost_margin_m": self.cost_margin_m, "cost_beta": COST_BETA, "cost_iterations": COST_ITERATIONS}
+        return fit_on_cost(generator, mine.episodes(), nominal_model(DEFAULT_ROBOT), cost, COST_ITERATIONS, fit_about)[
+            0
+        ]
 
     @classmethod
     def of(cls, row: dict[str, Any]) -> Variant:
-        return cls(row["kind"], row["ridge"], row["plans"], row["guard_m"])
+        return cls(row["kind"], row["ridge"], row["plans"], row["guard_m"], row["cost_margin_m"])
 
 
-def fit_variants(pool_size: int) -> list[Variant]:
-    """Every kind of features at every ridge penalty, on the whole pool, unguarded."""
+def regression_variants(pool_size: int) -> list[Variant]:
+    """Every kind of features at every ridge penalty, on the whole pool, guarded."""
     return [Variant(kind, ridge, pool_size) for kind in FEATURES for ridge in RIDGES]
 
 
-def guard_variants(best: Variant) -> list[Variant]:
-    """The best fit with each clearance guard of :data:`GUARDS_M`."""
-    return [Variant(best.kind, best.ridge, best.size, guard) for guard in GUARDS_M]
-
-
-def size_variants(best: Variant) -> list[Variant]:
-    """The best variant fitted on halves of the pool down to 25 plans: how many plans it takes."""
-    sizes = [best.size // 2**k for k in range(1, 5) if best.size // 2**k >= 25]
-    return [Variant(best.kind, best.ridge, size, best.guard_m) for size in sizes]
+def unguarded_and_cost_variants(best: Variant) -> list[Variant]:
+    """The best regression unguarded, and refitted on the cost at each of :data:`COST_MARGINS_M`."""
+    return [replace(best, guard_m=None)] + [replace(best, cost_margin_m=margin) for margin in COST_MARGINS_M]
 
 
 def score_generator(generator: PlanGenerator, n_episodes: int, seed: int) -> dict[str, Any]:
     """Success, contact and peak base deviation of the generator tracked on ``n_episodes``
     episodes of the PTP env seeded ``seed`` on."""
-    env = gym.make(PTP_ENV_ID)
+    env = gym.make(PTP_ENV)
     try:
         evaluation = evaluate(generator_policy(generator, env), env, n_episodes, seed, {"scenario": RANDOM_SCENARIO})
     finally:
@@ -95,11 +123,18 @@ def score_generator(generator: PlanGenerator, n_episodes: int, seed: int) -> dic
     }
 
 
-def _variant_row(task: tuple[Variant, PlanPool, dict[str, Any]]) -> list[dict[str, Any]]:
-    variant, pool, about = task
-    scores = score_generator(variant.fit(pool, about), VALIDATION_EPISODES, VALIDATION_SEED)
-    row = {"kind": variant.kind, "ridge": variant.ridge, "plans": variant.size, "guard_m": variant.guard_m}
-    return [{**row, **scores}]
+def _variant_row(task: tuple[Variant, PlanPool, dict[str, Any], Path]) -> list[dict[str, Any]]:
+    """Fit one variant, keep its generator in ``folder`` and score it (one worker's job)."""
+    variant, pool, about, folder = task
+    started = time.process_time()
+    generator = variant.fit(pool, about)
+    fit_cpu_s = time.process_time() - started
+    generator.save(folder / f"{variant.name}.npz")
+    scores = score_generator(generator, VALIDATION_EPISODES, VALIDATION_SEED)
+    row = {"name": variant.name, "kind": variant.kind, "ridge": variant.ridge, "plans": variant.size}
+    return [
+        {**row, "guard_m": variant.guard_m, "cost_margin_m": variant.cost_margin_m, "fit_cpu_s": fit_cpu_s, **scores}
+    ]
 
 
 def best_row(rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
@@ -108,20 +143,20 @@ def best_row(rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
 
 
 def run_generator_study(n_episodes: int, seed: int, options: dict[str, Any], jobs: int, out: Path) -> Iterable[Path]:
-    """Plan (or read) the pool; score every fit, then the best with each clearance guard, then the
-    best on smaller pools; keep the best as ``generator.npz``, write the table, rows and figure."""
+    """Plan (or read) the pool; score every regression, then the best unguarded and refitted on
+    the cost; keep the best as ``generator.npz``, write the table, rows and figure."""
     pool = plan_pool(n_episodes, seed, options, jobs=jobs)
     about = {"pool_seed": seed, "pool_episodes": n_episodes, "options": options, **_tracking(options)}
+    folder = out / "variants"
+    folder.mkdir(parents=True, exist_ok=True)
 
     def scored(candidates: list[Variant]) -> list[dict[str, Any]]:
-        return parallel_rows(_variant_row, [(v, pool, about) for v in candidates], jobs, "generators")
+        return parallel_rows(_variant_row, [(v, pool, about, folder) for v in candidates], jobs, "generators")
 
-    rows = scored(fit_variants(n_episodes))
-    rows += scored(guard_variants(Variant.of(best_row(rows))))
-    rows += scored(size_variants(Variant.of(best_row(rows))))
+    rows = scored(regression_variants(n_episodes))
+    rows += scored(unguarded_and_cost_variants(Variant.of(best_row(rows))))
     best = best_row(rows)
-    generator = Variant.of(best).fit(pool, about)
-    generator.save(out / "generator.npz")
+    shutil.copyfile(folder / f"{best['name']}.npz", out / "generator.npz")
     table = markdown_table(rows, best)
     print(table)
     summary = {"pool": about, "best": {k: v for k, v in best.items() if k != "peaks_deg"}}
@@ -137,25 +172,28 @@ def _tracking(options: dict[str, Any]) -> dict[str, Any]:
 def markdown_table(rows: Sequence[dict[str, Any]], best: dict[str, Any]) -> str:
     lines = [
         f"Generators scored on {VALIDATION_EPISODES} validation episodes (seeds {VALIDATION_SEED:,} on); "
-        "the best (marked) is kept.",
+        "the best (marked) is kept. Fit: the regression on the pool's plans, or it refitted on the "
+        "planner's cost at a margin; CPU: the fit's, one core.",
         "",
-        "| features | ridge | plans | guard (cm) | success | contact | mean peak (deg) | largest peak (deg) |",
-        "|---|---|---|---|---|---|---|---|",
+        "| features | ridge | plans | guard (cm) | fit | success | contact | mean peak (deg) | largest peak (deg) "
+        "| fit CPU (s) |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for row in rows:
         mark = " **best**" if row is best else ""
         guard = "none" if row["guard_m"] is None else f"{100 * row['guard_m']:g}"
+        fit = "regression" if row["cost_margin_m"] is None else f"cost, {100 * row['cost_margin_m']:g} cm"
         lines.append(
-            f"| {row['kind']}{mark} | {row['ridge']:g} | {row['plans']} | {guard} | {row['success']:.0%} "
-            f"| {row['contact']:.0%} "
-            f"| {row['mean_peak_deg']:.2f} | {row['largest_peak_deg']:.2f} |"
+            f"| {row['kind']}{mark} | {row['ridge']:g} | {row['plans']} | {guard} | {fit} | {row['success']:.0%} "
+            f"| {row['contact']:.0%} | {row['mean_peak_deg']:.2f} | {row['largest_peak_deg']:.2f} "
+            f"| {row['fit_cpu_s']:.0f} |"
         )
     return "\n".join(lines)
 
 
 def _figure(rows: Sequence[dict[str, Any]], out: Path) -> Path:
-    """Mean peak and success of each stage's variants: the fits by ridge penalty, the best fit by
-    clearance guard, the best variant by pool size."""
+    """The regressions by ridge penalty; the best regression, unguarded, guarded and refitted on
+    the cost; and the validation episodes' peaks of the best regression and of the best."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -163,29 +201,33 @@ def _figure(rows: Sequence[dict[str, Any]], out: Path) -> Path:
 
     from rn_gym.evaluation.figures import save_figures
 
-    fig, (by_ridge, by_guard, by_size) = plt.subplots(1, 3, figsize=(14, 3.8))
-    largest = max(row["plans"] for row in rows)
+    fig, (by_ridge, by_fit, by_episode) = plt.subplots(1, 3, figsize=(15, 4))
+    regressions = [r for r in rows if r["cost_margin_m"] is None and r["guard_m"] is not None]
     for kind in FEATURES:
-        mine = [r for r in rows if r["kind"] == kind and r["plans"] == largest and r["guard_m"] is None]
+        mine = [r for r in regressions if r["kind"] == kind]
         by_ridge.plot([r["ridge"] for r in mine], [r["mean_peak_deg"] for r in mine], "o-", label=kind)
     by_ridge.set(xscale="log", xlabel="ridge penalty", ylabel="mean peak base deviation (deg)",
-                 title=f"unguarded, {largest} plans")  # fmt: skip
+                 title="the regression, guarded")  # fmt: skip
     by_ridge.legend()
+    regression = best_row(regressions)
+    stage = [r for r in rows if (r["kind"], r["ridge"]) == (regression["kind"], regression["ridge"])]
+    labels = [_label(r) for r in stage]
+    by_fit.bar(labels, [r["mean_peak_deg"] for r in stage], color="C0")
+    for k, row in enumerate(stage):
+        by_fit.annotate(f"{row['success']:.0%}", (k, row["mean_peak_deg"]), ha="center", va="bottom")
+    by_fit.set(ylabel="mean peak base deviation (deg)", title=f"{regression['kind']}, ridge {regression['ridge']:g} "
+               "(success above each bar)")  # fmt: skip
+    by_fit.tick_params(axis="x", labelsize=7)
     best = best_row(rows)
-    same = [r for r in rows if (r["kind"], r["ridge"]) == (best["kind"], best["ridge"])]
-    guarded = sorted((r for r in same if r["plans"] == largest), key=lambda r: r["guard_m"] or 0.0)
-    _peak_and_success(by_guard, [100 * (r["guard_m"] or 0.0) for r in guarded], guarded)
-    by_guard.set(xlabel="clearance guard (cm; 0: none)", title=f"{best['kind']}, ridge {best['ridge']:g}")
-    sized = sorted((r for r in same if r["guard_m"] == best["guard_m"]), key=lambda r: r["plans"])
-    _peak_and_success(by_size, [r["plans"] for r in sized], sized)
-    by_size.set(xscale="log", xlabel="plans in the pool", title="the best: how many plans it takes")
-    fig.suptitle(f"plan generators on {VALIDATION_EPISODES} validation episodes (seeds {VALIDATION_SEED:,} on)")
+    for row, style in ((regression, "o"), (best, "s")):
+        by_episode.plot(row["peaks_deg"], style, label=_label(row))
+    by_episode.set(xlabel=f"validation episode (seed - {VALIDATION_SEED:,})", ylabel="peak base deviation (deg)",
+                   title="every validation episode")  # fmt: skip
+    by_episode.legend(fontsize=8)
     return save_figures({fig: out / "generators.png"}, dpi=110)[0]
 
 
-def _peak_and_success(axis: Any, x: list[float], rows: Sequence[dict[str, Any]]) -> None:
-    axis.plot(x, [r["mean_peak_deg"] for r in rows], "o-", label="mean peak (deg)")
-    axis.set(ylabel="mean peak base deviation (deg)")
-    twin = axis.twinx()
-    twin.plot(x, [100 * r["success"] for r in rows], "s--", color="C2", label="success (%)")
-    twin.set(ylabel="success (%)", ylim=(0, 105))
+def _label(row: dict[str, Any]) -> str:
+    if row["cost_margin_m"] is not None:
+        return f"cost, {100 * row['cost_margin_m']:g} cm"
+    return "regression" if row["guard_m"] is not None else "unguarded"

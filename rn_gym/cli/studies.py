@@ -95,7 +95,7 @@ def _planner_options(text: str | None) -> dict[str, Any]:
     return options
 
 
-PTP_STUDY_EPISODES = {"episodes": 50, "plans": 50, "generator": 400}
+PTP_STUDY_EPISODES = {"episodes": 50, "plans": 50, "generator": 100}
 """Each study's number of episodes unless ``--episodes`` gives it (the generator's: its pool)."""
 
 
@@ -163,7 +163,7 @@ def add_ptp_study(sub: Subparsers) -> None:
         study,
         None,
         None,
-        "number of episodes (episodes, plans: 50; generator: its pool's plans, 400)",
+        "number of episodes (episodes, plans: 50; generator: its pool's plans, 100)",
         f"seed of the first episode, then +1 each (episodes, plans: {TEST_SEED}; generator: the pool's, "
         f"{TRAINING_POOL_SEED}, the training pool)",
     )
