@@ -4,14 +4,14 @@
 # of PPO("MlpPolicy", policy_kwargs=...) is fitted on n_demos expert episodes collected on the fly
 # (with Gaussian noise demo_noise on the executed actions, the expert's own recorded; a --dataset
 # adds its episodes): epochs passes, at most max_grad_steps minibatches of batch_size, Adam at
-# learning_rate. log_std is the saved policy's (low: a PPO fine-tune then starts with little
+# learning_rate. log_std_init is the saved policy's (low: a PPO fine-tune then starts with little
 # exploration noise). env_kwargs go to gym.make and are recorded in the run's config.yaml.
 default:
   env_kwargs: {}
   expert: null  # null: the env task's expert (rn_gym.baselines.expert_for)
   expert_options: {}  # the expert's constructor options
   policy_kwargs: {net_arch: [256, 256]}
-  log_std: -3.0
+  log_std_init: -3.0
   learning_rate: 1.0e-3
   final_learning_rate: null  # a number: each fit's rate falls on a cosine from learning_rate to it
   batch_size: 256

@@ -6,7 +6,7 @@
 # policy (the expert acts with probability beta0 * decay**i in round i = 0, 1, ...), labels every
 # visited state with the expert's action and fits the actor again on the aggregate: epochs
 # passes, at most max_grad_steps minibatches of batch_size, Adam at learning_rate. policy_kwargs
-# go to PPO("MlpPolicy", ...); log_std is the saved policy's (low: a PPO fine-tune then starts
+# go to PPO("MlpPolicy", ...); log_std_init is the saved policy's (low: a PPO fine-tune then starts
 # with little exploration noise). env_kwargs go to gym.make and are recorded in the run's
 # config.yaml: rn-gym evaluate scores the run on that same env.
 default:
@@ -14,7 +14,7 @@ default:
   expert: null  # null: the env task's expert (rn_gym.baselines.expert_for)
   expert_options: {}  # the expert's constructor options
   policy_kwargs: {net_arch: [256, 256]}
-  log_std: -3.0
+  log_std_init: -3.0
   learning_rate: 1.0e-3
   final_learning_rate: null  # a number: each fit's rate falls on a cosine from learning_rate to it
   batch_size: 256

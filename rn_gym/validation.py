@@ -4,7 +4,7 @@ checked value or raises ``ValueError`` saying what was wrong."""
 from __future__ import annotations
 
 import difflib
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 
 import numpy as np
 
@@ -19,6 +19,15 @@ def unknown_name(what: str, name: str, known: Sequence[str], owner: str) -> Usag
     close = difflib.get_close_matches(name, known, n=3)
     hint = f"did you mean {' or '.join(close)}?" if close else f"{owner} takes {list(known)}"
     return UsageError(f"unknown {what} {name!r} for {owner}; {hint}")
+
+
+def check_keys(keys: Iterable[str], known: Sequence[str], what: str, owner: str, hints: Sequence[str] = ()) -> None:
+    """Every one of ``keys`` one of ``known``; the first other refused by :func:`unknown_name`,
+    which suggests among ``known`` and ``hints`` (names that belong elsewhere, as a misspelt
+    trainer key among an algorithm's arguments)."""
+    for key in keys:
+        if key not in known:
+            raise unknown_name(what, key, [*known, *hints], owner)
 
 
 def check_vector(x: object, n: int, name: str) -> np.ndarray:

@@ -118,7 +118,7 @@ def test_a_grid_is_a_file_or_the_bare_name_of_a_shipped_grid(
     ("change", "message"),
     [
         (lambda g: g.update(evaluations={}), "unknown key 'evaluations'"),
-        (lambda g: g["methods"]["dagger"].update(parms={}), "unknown key 'parms' in method dagger"),
+        (lambda g: g["methods"]["dagger"].update(parms={}), "'parms' for method dagger; did you mean params"),
         (lambda g: g["envs"].append("rn_gym/Reach-v1"), "unknown env 'rn_gym/Reach-v1'"),
         (lambda g: g["methods"]["dagger"].update(algo="a2c"), "unknown algorithm 'a2c'"),
         (lambda g: g["methods"]["finetune"].update(init="gail"), "init of method finetune must name a trained method"),

@@ -15,9 +15,11 @@ import torch
 import yaml
 from stable_baselines3 import PPO
 
+from rn_gym.agents.algos import IMITATION
 from rn_gym.agents.datasets.aggregate import DATASET, Dataset, collect_episode
 from rn_gym.agents.imitation.config import load_imitation_config
 from rn_gym.agents.imitation.regression import Normalization, actor_mean, bc_loss, fit_actor, fold_normalization
+from rn_gym.agents.training.config import load_config, run_identity
 from rn_gym.cli import main
 from rn_gym.evaluation.episodes import TRAINING_POOL_SEED
 from rn_gym.policies import ControllerPolicy
@@ -173,6 +175,35 @@ def test_an_imitation_run_is_not_resumed(dagger_run: Path, capsys: pytest.Captur
 def test_the_default_expert_is_the_tasks() -> None:
     assert load_imitation_config("dagger", "rn_gym/PTP-v1").expert == "three_phase"
     assert load_imitation_config("bc", "rn_gym/Inspect-v1").env_kwargs == {"action_mode": "null_space"}
+
+
+def test_the_old_log_std_key_reads_as_sb3_s_log_std_init_with_a_warning() -> None:
+    with pytest.warns(DeprecationWarning, match="log_std is now log_std_init"):
+        old = load_imitation_config("bc", DEPLOY, {"log_std": -2.0})
+    assert old == load_imitation_config("bc", DEPLOY, {"log_std_init": -2.0})
+    assert old.as_dict()["log_std_init"] == -2.0 and "log_std" not in old.as_dict()
+    with pytest.raises(ValueError, match="give log_std_init alone"):
+        load_imitation_config("bc", DEPLOY, {"log_std": -2.0, "log_std_init": -2.0})
+
+
+def test_a_benchmark_run_id_hashes_log_std_init_in_its_old_spelling() -> None:
+    """The ids of runs made before the rename stay theirs (the committed benchmark's hash)."""
+    identity = run_identity(load_imitation_config("bc", DEPLOY).as_dict())
+    assert identity["log_std"] == -3.0 and "log_std_init" not in identity
+
+
+@pytest.mark.parametrize(
+    ("algo", "overrides"),
+    [
+        ("bc", {"log_std_init": 3.0}),
+        ("ppo", {"policy_kwargs": {"log_std_init": -30.0}}),
+        ("ppo", {"init_log_std": 5.0}),
+    ],
+)
+def test_every_log_std_is_held_to_the_one_bound(algo: str, overrides: dict) -> None:
+    load = load_imitation_config if algo in IMITATION else load_config
+    with pytest.raises(ValueError, match=r"log_std_init|init_log_std.* must be a number in \[-20, 2\]"):
+        load(algo, DEPLOY, overrides)
 
 
 def test_the_normalization_folds_into_a_stock_policy_that_reads_raw_observations() -> None:

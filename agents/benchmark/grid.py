@@ -44,19 +44,19 @@ from typing import Any
 
 from rn_gym import ENV_IDS
 from rn_gym.agents.training.config import (
-    KEEPING_KEYS,
     TrainConfig,
     algo_class,
     build_config,
     check_env_kwargs,
     config_values,
     make_env,
+    run_identity,
 )
 from rn_gym.baselines import controllers_for
 from rn_gym.envs import task_of
 from rn_gym.envs.choices import SCENARIOS, check_choice
 from rn_gym.evaluation.episodes import EVALUATION_SEED
-from rn_gym.validation import check_integer
+from rn_gym.validation import check_integer, check_keys
 from rn_gym.yaml_text import load_yaml, parse_yaml
 
 GRID_KEYS = ("evaluation", "env_kwargs", "envs", "seeds", "methods")
@@ -102,11 +102,10 @@ class RunSpec:
         return tuple(dict.fromkeys(run for run in (self.init, self.demos) if run is not None))
 
     def describe(self) -> dict[str, Any]:
-        """What decides the run's result (its configuration but KEEPING_KEYS), as plain data."""
+        """What decides the run's result (its configuration's :func:`run_identity`), as plain data."""
         if self.kind == "policy":
             return {"policy": self.policy}
-        config = {key: value for key, value in self.config.as_dict().items() if key not in KEEPING_KEYS}
-        return {"config": config, "init": self.init, "demos": self.demos}
+        return {"config": run_identity(self.config.as_dict()), "init": self.init, "demos": self.demos}
 
 
 @dataclass(frozen=True)
@@ -165,10 +164,8 @@ def _mapping(value: object, where: str) -> dict[str, Any]:
 
 def _check_keys(value: object, keys: tuple[str, ...], where: str) -> dict[str, Any]:
     value = _mapping(value, where)
-    unknown = [key for key in value if key not in keys]
-    if unknown:
-        raise ValueError(f"unknown key {unknown[0]!r} in {where}; the keys are {list(keys)}")
-    return dict(value)
+    check_keys(value, keys, "key", where)
+    return value
 
 
 def _seeds(value: object, where: str) -> tuple[int, ...]:

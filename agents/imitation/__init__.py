@@ -36,7 +36,7 @@ validation score: success rate, then the lower peak base deviation), ``final_mod
 them), rewritten after every round; at the end, with Minari installed, the run's own episodes
 (executed actions, the expert's labels in ``infos``) also become the Minari dataset
 ``rn_gym/<task>/<run folder>-v0``, its id in ``minari_dataset.txt``. The models are stock SB3
-zips (``PPO.load(path)``) with the policy's ``log_std`` at ``log_std``, low, so that a PPO
+zips (``PPO.load(path)``) with the policy's ``log_std`` at ``log_std_init``, low, so that a PPO
 fine-tune starts with little exploration noise; ``rn-gym evaluate --model RUN`` scores them like
 any run.
 

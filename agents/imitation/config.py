@@ -3,19 +3,18 @@
 from __future__ import annotations
 
 import dataclasses
-import math
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
 from rn_gym.agents.algos import IMITATION
 from rn_gym.agents.datasets.minari_demos import check_dataset_source, load_dataset
-from rn_gym.agents.training.config import LOG_STD_BOUNDS, check_env_kwargs, config_values, make_env
+from rn_gym.agents.training.config import check_env_kwargs, check_values, config_values, make_env, renamed
 from rn_gym.baselines import check_controller_task, expert_for
 from rn_gym.envs import task_of
 from rn_gym.evaluation.episodes import TRAINING_POOL_SEED
 from rn_gym.policies import ControllerPolicy
-from rn_gym.validation import unknown_name
+from rn_gym.validation import check_keys
 
 DEMO_KEYS = (
     "env_kwargs",
@@ -23,7 +22,7 @@ DEMO_KEYS = (
     "expert_options",
     "dataset",
     "policy_kwargs",
-    "log_std",
+    "log_std_init",
     "learning_rate",
     "final_learning_rate",
     "batch_size",
@@ -35,45 +34,13 @@ DEMO_KEYS = (
     "torch_threads",
     "episode_pool",
 )
-"""The keys of ``bc``; ``dagger`` adds :data:`ROUND_KEYS`."""
+"""The keys of ``bc``; ``dagger`` adds :data:`ROUND_KEYS`. Their rules are
+:data:`rn_gym.agents.training.config.RULES`, the RL runs' too."""
 
 ROUND_KEYS = ("n_rounds", "episodes_per_round", "beta0", "decay")
 
 OPTIONAL_KEYS = ("expert", "expert_options", "dataset", "final_learning_rate", "episode_pool")
 """Keys a configuration may leave out (the task's expert with its defaults; no dataset)."""
-
-
-def _integer(low: int) -> tuple[str, Callable[[Any], bool]]:
-    return f"an integer >= {low}", lambda v: not isinstance(v, bool) and isinstance(v, int) and v >= low
-
-
-def _number(low: float, high: float = math.inf, open_low: bool = False) -> tuple[str, Callable[[Any], bool]]:
-    def ok(v: Any) -> bool:
-        return (
-            not isinstance(v, bool) and isinstance(v, int | float) and low <= v <= high and not (open_low and v == low)
-        )
-
-    bound = f"> {low}" if open_low else f"in [{low}, {high}]" if high < math.inf else f">= {low}"
-    return f"a number {bound}", ok
-
-
-_RULES: dict[str, tuple[str, Callable[[Any], bool]]] = {
-    "learning_rate": _number(0.0, open_low=True),
-    "final_learning_rate": ("null or a number > 0", lambda v: v is None or _number(0.0, open_low=True)[1](v)),
-    "batch_size": _integer(1),
-    "epochs": _integer(1),
-    "max_grad_steps": _integer(1),
-    "n_demos": _integer(0),
-    "demo_noise": _number(0.0),
-    "torch_threads": _integer(1),
-    "log_std": _number(*LOG_STD_BOUNDS),
-    "n_rounds": _integer(1),
-    "episodes_per_round": _integer(1),
-    "beta0": _number(0.0, 1.0),
-    "decay": _number(0.0, 1.0),
-    "normalize": ("true or false", lambda v: isinstance(v, bool)),
-    "episode_pool": _integer(0),
-}
 
 
 @dataclass(frozen=True)
@@ -90,7 +57,7 @@ class ImitationConfig:
     n_demos: int
     demo_noise: float
     torch_threads: int
-    log_std: float
+    log_std_init: float
     normalize: bool = True
     n_rounds: int = 0
     episodes_per_round: int = 0
@@ -127,15 +94,8 @@ def keys_of(algo: str) -> tuple[str, ...]:
 
 def _check_keys(algo: str, values: Mapping[str, Any]) -> None:
     keys = keys_of(algo)
-    for key in values:
-        if key not in keys:
-            raise unknown_name("hyperparameter", key, keys, algo)
-    missing = [key for key in keys if key not in values and key not in OPTIONAL_KEYS]
-    if missing:
-        raise ValueError(f"configs/{algo}.yaml gives no {', '.join(missing)}")
-    for key in keys:
-        if key in _RULES and key in values and not _RULES[key][1](values[key]):
-            raise ValueError(f"{key} must be {_RULES[key][0]}, got {values[key]!r}")
+    check_keys(values, keys, "hyperparameter", algo)
+    check_values(values, tuple(key for key in keys if key not in OPTIONAL_KEYS), algo)
 
 
 def _check_policy_kwargs(value: object) -> dict[str, Any]:
@@ -144,7 +104,7 @@ def _check_policy_kwargs(value: object) -> dict[str, Any]:
     if not isinstance(value, Mapping) or not all(isinstance(key, str) for key in value):
         raise ValueError(f"policy_kwargs must be a mapping such as {{net_arch: [256, 256]}}, got {value!r}")
     if "log_std_init" in value:
-        raise ValueError("set the policy's log_std with the log_std key, not policy_kwargs' log_std_init")
+        raise ValueError("set the policy's log_std_init as a key of its own, not in policy_kwargs")
     return dict(value)
 
 
@@ -196,7 +156,7 @@ def build_imitation_config(algo: str, env_id: str, values: Mapping[str, Any]) ->
     """The checked configuration of the imitation method ``algo`` on ``env_id`` from flat ``values``."""
     if algo not in IMITATION:
         raise ValueError(f"unknown imitation method {algo!r}; choose one of {list(IMITATION)}")
-    values = dict(values)
+    values = renamed(values)
     _check_keys(algo, values)
     env_kwargs = check_env_kwargs(values.pop("env_kwargs", None), "env_kwargs")
     policy_kwargs = _check_policy_kwargs(values.pop("policy_kwargs", None))

@@ -59,7 +59,7 @@ def _new_model(config: ImitationConfig, env: gym.Env, seed: int) -> PPO:
         return PPO(
             "MlpPolicy",
             env,
-            policy_kwargs={**config.policy_kwargs, "log_std_init": config.log_std},
+            policy_kwargs={**config.policy_kwargs, "log_std_init": config.log_std_init},
             seed=seed,
             device="cpu",
         )

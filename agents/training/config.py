@@ -15,23 +15,24 @@ and the env accepts ``env_kwargs`` (it is made once and closed). Every refusal i
 from __future__ import annotations
 
 import inspect
-from collections.abc import Mapping
+import warnings
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from importlib import resources
 from typing import TYPE_CHECKING, Any
 
 import gymnasium as gym
 
-from rn_gym.validation import UsageError, check_integer, check_positive, unknown_name
+from rn_gym.validation import UsageError, check_integer, check_keys, check_nonnegative, check_positive
 from rn_gym.yaml_text import load_yaml, parse_yaml
 
 if TYPE_CHECKING:
     from stable_baselines3.common.base_class import BaseAlgorithm
 
-#: Keys of an expert-started run (:mod:`rn_gym.agents.training.expert_start`), optional.
 LOG_STD_BOUNDS = (-20.0, 2.0)
 """The range of a policy's log standard deviation that a run may set (SB3 clips SAC's to it)."""
 
+#: Keys of an expert-started run (:mod:`rn_gym.agents.training.expert_start`), optional.
 START_KEYS = ("init", "init_log_std", "init_episodes", "critic_warmup_steps", "demos")
 
 #: Keys the trainer reads itself; every other key goes to the SB3 algorithm's constructor.
@@ -49,10 +50,101 @@ RUN_KEYS = (
 )
 #: Keys that decide how a run is kept, not what it learns: left out of a benchmark run's id.
 KEEPING_KEYS = ("checkpoint_s",)
-_COUNTS = tuple(key for key in RUN_KEYS if key not in ("env_kwargs", "curve_freq", "checkpoint_s", *START_KEYS))
+_REQUIRED = ("n_timesteps", "n_envs", "eval_freq", "n_eval_episodes", "checkpoint_freq", "torch_threads")
+
+RENAMED = {"log_std": "log_std_init"}
+"""Keys by their old spelling: read as the new one for one version, with a
+``DeprecationWarning``; a benchmark run's id hashes the old spelling (:func:`run_identity`),
+so that the runs made before the rename keep their ids."""
 
 #: Constructor arguments the trainer sets (the run's env, --seed, --verbose, the run's tb/ folder).
 TRAINER_ARGUMENTS = ("self", "env", "seed", "verbose", "tensorboard_log", "_init_setup_model")
+
+Check = Callable[[object, str], object]
+"""A rule of one key: the checked value, or ``ValueError`` naming the key."""
+
+
+def check_log_std(value: object, name: str) -> float:
+    """A policy's log standard deviation (``log_std_init``, ``init_log_std``) in :data:`LOG_STD_BOUNDS`."""
+    low, high = LOG_STD_BOUNDS
+    if isinstance(value, bool) or not isinstance(value, int | float) or not low <= value <= high:
+        raise ValueError(f"{name} must be a number in [{low:g}, {high:g}], got {value!r}")
+    return float(value)
+
+
+def _count(low: int) -> Check:
+    return lambda value, name: check_integer(value, name, low)
+
+
+def _fraction(value: object, name: str) -> float:
+    number = check_nonnegative(value, name)
+    if number > 1.0:
+        raise ValueError(f"{name} must be a number in [0, 1], got {value!r}")
+    return number
+
+
+def _optional(check: Check) -> Check:
+    return lambda value, name: None if value is None else check(value, name)
+
+
+def _flag(value: object, name: str) -> bool:
+    if not isinstance(value, bool):
+        raise ValueError(f"{name} must be true or false, got {value!r}")
+    return value
+
+
+RULES: dict[str, Check] = {
+    **dict.fromkeys(_REQUIRED, _count(1)),
+    "checkpoint_s": check_positive,
+    "curve_freq": _count(0),
+    "init_log_std": check_log_std,
+    "init_episodes": _count(1),
+    "critic_warmup_steps": _count(0),
+    "log_std_init": check_log_std,
+    "learning_rate": check_positive,
+    "final_learning_rate": _optional(check_positive),
+    "batch_size": _count(1),
+    "epochs": _count(1),
+    "max_grad_steps": _count(1),
+    "n_demos": _count(0),
+    "demo_noise": check_nonnegative,
+    "n_rounds": _count(1),
+    "episodes_per_round": _count(1),
+    "beta0": _fraction,
+    "decay": _fraction,
+    "normalize": _flag,
+    "episode_pool": _count(0),
+}
+"""The rule of each key the trainers read themselves, RL's and imitation's, each given once."""
+
+
+def check_values(values: Mapping[str, Any], required: tuple[str, ...], owner: str) -> None:
+    """``values`` hold every ``required`` key, and each key with a rule keeps it."""
+    missing = [key for key in required if key not in values]
+    if missing:
+        raise ValueError(f"the configuration of {owner} gives no {', '.join(missing)}")
+    for key, value in values.items():
+        if key in RULES:
+            RULES[key](value, key)
+
+
+def renamed(values: Mapping[str, Any]) -> dict[str, Any]:
+    """``values`` with each old spelling of :data:`RENAMED` read as the new one (a warning each)."""
+    values = dict(values)
+    for old, new in RENAMED.items():
+        if old in values:
+            if new in values:
+                raise ValueError(f"{old} is the old spelling of {new}: give {new} alone")
+            warnings.warn(f"the key {old} is now {new}, SB3's name; give {new}", DeprecationWarning, stacklevel=2)
+            values[new] = values.pop(old)
+    return values
+
+
+def run_identity(record: Mapping[str, Any]) -> dict[str, Any]:
+    """What of a run's record decides its result, as a benchmark run's id hashes it: all but
+    :data:`KEEPING_KEYS`, each renamed key in its old spelling (:data:`RENAMED`)."""
+    old_spelling = {new: old for old, new in RENAMED.items()}
+    return {old_spelling.get(key, key): value for key, value in record.items() if key not in KEEPING_KEYS}
 
 
 @dataclass(frozen=True)
@@ -165,35 +257,14 @@ def _check_env_kwarg_names(env_id: str, env_kwargs: Mapping[str, Any]) -> None:
     """An argument the env's constructor does not take refused with the closest names suggested."""
     from rn_gym.envs import env_class
 
-    accepted = list(inspect.signature(env_class(env_id).__init__).parameters)[1:]
-    for key in env_kwargs:
-        if key not in accepted:
-            raise unknown_name("env argument", key, accepted, env_id)
-
-
-def _check_counts(run: Mapping[str, Any]) -> None:
-    """Every count of the trainer a positive integer (``True`` is not a count)."""
-    for key in _COUNTS:
-        check_integer(run.get(key), key)
-    if "checkpoint_s" in run:
-        check_positive(run["checkpoint_s"], "checkpoint_s")
-    curve_freq = run.get("curve_freq", 0)
-    if isinstance(curve_freq, bool) or not isinstance(curve_freq, int) or curve_freq < 0:
-        raise ValueError(f"curve_freq must be an integer >= 0 (0: no learning curve), got {curve_freq!r}")
+    check_keys(env_kwargs, list(inspect.signature(env_class(env_id).__init__).parameters)[1:], "env argument", env_id)
 
 
 def _check_start(cls: type[BaseAlgorithm], run: Mapping[str, Any]) -> None:
-    """The expert-start keys: sources given as strings, counts and the noise level in range,
-    ``demos`` only for an algorithm with a replay buffer."""
+    """The expert-start sources given as strings, ``demos`` only for an algorithm with a replay buffer."""
     for key in ("init", "demos"):
         if run.get(key) is not None and not isinstance(run[key], str):
             raise ValueError(f"{key} must name a run, a model or a dataset, got {run[key]!r}")
-    log_std = run.get("init_log_std", -3.0)
-    low, high = LOG_STD_BOUNDS
-    if isinstance(log_std, bool) or not isinstance(log_std, int | float) or not low <= log_std <= high:
-        raise ValueError(f"init_log_std must be a number in [{low:g}, {high:g}], got {log_std!r}")
-    for key, low in (("init_episodes", 1), ("critic_warmup_steps", 0)):
-        check_integer(run.get(key, low), key, low)
     if run.get("demos") is not None and "replay_buffer_class" not in inspect.signature(cls.__init__).parameters:
         raise ValueError(f"--demos fills a replay buffer: {cls.__name__} has none (use sac or td3)")
 
@@ -208,8 +279,10 @@ def _check_hyperparameters(cls: type[BaseAlgorithm], algo_kwargs: Mapping[str, A
                 f"{key} is not a hyperparameter: rn-gym train sets it (from --seed, --verbose, the "
                 f"run's env and its tb/ folder)"
             )
-        if key not in accepted:
-            raise unknown_name("hyperparameter", key, [*accepted, *RUN_KEYS], cls.__name__)
+    check_keys(algo_kwargs, accepted, "hyperparameter", cls.__name__, RUN_KEYS)
+    policy_kwargs = algo_kwargs.get("policy_kwargs")
+    if isinstance(policy_kwargs, Mapping) and "log_std_init" in policy_kwargs:
+        check_log_std(policy_kwargs["log_std_init"], "policy_kwargs' log_std_init")
 
 
 def _check_learning_starts(cls: type[BaseAlgorithm], algo_kwargs: Mapping[str, Any], n_timesteps: int) -> None:
@@ -245,7 +318,7 @@ def build_config(algo: str, env_id: str, values: Mapping[str, Any]) -> TrainConf
     cls = algo_class(algo)
     algo_kwargs = dict(values)
     run = {key: algo_kwargs.pop(key) for key in RUN_KEYS if key in algo_kwargs}
-    _check_counts(run)
+    check_values(run, _REQUIRED, algo)
     _check_start(cls, run)
     env_kwargs = check_env_kwargs(run.pop("env_kwargs", None), "env_kwargs")
     _check_hyperparameters(cls, algo_kwargs)
@@ -262,7 +335,8 @@ def config_names() -> list[str]:
 
 def config_values(name: str, env_id: str, overrides: Mapping[str, Any] | None = None) -> dict[str, Any]:
     """The flat values of ``configs/<name>.yaml`` for ``env_id``: its ``default``, then the
-    env's entry, then ``overrides`` (the layering of every hyperparameter file)."""
+    env's entry, then ``overrides`` (the layering of every hyperparameter file), each layer's
+    old spellings read as the new (:func:`renamed`)."""
     file = resources.files("rn_gym.configs").joinpath(f"{name}.yaml")
     if not file.is_file():
         raise ValueError(f"no configs/{name}.yaml; the configs are {config_names()}")
@@ -270,7 +344,8 @@ def config_values(name: str, env_id: str, overrides: Mapping[str, Any] | None = 
     if env_id not in table:
         known = sorted(k for k in table if k != "default")
         raise ValueError(f"configs/{name}.yaml has no entry for {env_id!r}; known: {known}")
-    return {**table["default"], **(table[env_id] or {}), **(overrides or {})}
+    layers = (table["default"], table[env_id] or {}, overrides or {})
+    return {key: value for layer in layers for key, value in renamed(layer).items()}
 
 
 def load_config(
