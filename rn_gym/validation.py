@@ -3,8 +3,9 @@ checked value or raises ``ValueError`` saying what was wrong."""
 
 from __future__ import annotations
 
+import contextlib
 import difflib
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Iterator, Sequence
 
 import numpy as np
 
@@ -12,6 +13,19 @@ import numpy as np
 class UsageError(ValueError):
     """A user's mistake (a bad value, a misspelt name), refused before any work: the command line
     reports it in one line, where a ``ValueError`` of a bug keeps its traceback."""
+
+
+@contextlib.contextmanager
+def refusing() -> Iterator[None]:
+    """Around the checks of what a user gave, and only them: their ``ValueError`` is the user's
+    mistake, a :class:`UsageError` (one line, exit status 2); the work after them stays outside,
+    so that a ``ValueError`` of a bug there keeps its traceback."""
+    try:
+        yield
+    except UsageError:
+        raise
+    except ValueError as exc:
+        raise UsageError(str(exc)) from exc
 
 
 def unknown_name(what: str, name: str, known: Sequence[str], owner: str) -> UsageError:

@@ -64,7 +64,7 @@ def test_a_two_run_grid_runs_on_local_ray_and_a_second_invocation_runs_nothing(
 
 
 def test_a_failing_run_is_reported_and_the_others_finish(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    """PPO refuses a batch of 1 when it is built, in the run: that run fails with its error, the
+    """PPO refuses a batch of 1 when it is built, in the run: that run fails with its refusal, the
     chain of runs starting from it is not run, the zero policy's finishes; the command exits 1
     naming them."""
     grid = {
@@ -86,9 +86,9 @@ def test_a_failing_run_is_reported_and_the_others_finish(tmp_path: Path, capsys:
     assert "1 runs finished, 0 already done, 1 failed, 2 not run" in report
     assert "4 runs to run, 0 done already, at most 2 at a time" in captured.err  # a line per run, kept in a log
     assert f"{runs['zero']} finished" in captured.err
-    assert f"{runs['broken']} failed: ValueError: PPO refused the configuration" in captured.err
+    assert f"{runs['broken']} failed: UsageError: PPO refused the configuration" in captured.err
     assert f"{runs['finetune2']}: not run: it starts from {runs['finetune']}, which did not finish" in report
-    assert f"{runs['broken']}: ValueError: PPO refused the configuration" in report
+    assert f"{runs['broken']}: UsageError: PPO refused the configuration" in report
     assert f"{runs['finetune']}: not run: it starts from {runs['broken']}, which did not finish" in report
     assert summary_path(out, runs["zero"]).is_file()
     assert "PPO refused the configuration" in (out / "runs" / f"{runs['broken']}.error.txt").read_text()

@@ -34,7 +34,7 @@ from rn_gym.agents.benchmark.run import execute_run, finished_training
 from rn_gym.agents.benchmark.store import damaged_summaries, read_summaries, write_invocation, write_summary
 from rn_gym.agents.signals import handled, stopped
 from rn_gym.progress import progress_bar
-from rn_gym.validation import check_integer
+from rn_gym.validation import check_integer, refusing
 
 CANCEL_WAIT_S = 30.0
 """How long a Ctrl-C waits for the runs in flight to save their models."""
@@ -273,13 +273,14 @@ def benchmark(
     from rn_gym.agents.benchmark.grid import load_grid
     from rn_gym.agents.benchmark.results import aggregate, write_results
 
-    _require_extra("rliable", *(() if aggregate_only else ("ray",)))
-    grid = load_grid(config)
-    out, runs = _folders(grid, out, runs)
-    if aggregate_only:
-        damaged = damaged_summaries(grid, out)
+    with refusing():  # the checks; a ValueError of the runs or the aggregates after them is a bug
+        _require_extra("rliable", *(() if aggregate_only else ("ray",)))
+        grid = load_grid(config)
+        out, runs = _folders(grid, out, runs)
+        damaged = damaged_summaries(grid, out) if aggregate_only else []
         if damaged:
             raise ValueError(f"{damaged[0]} does not parse as a run summary: run the grid without --aggregate-only")
+    if aggregate_only:
         outcome = Outcome(skipped=len(read_summaries(grid, out)))
     else:
         outcome = run_grid(grid, out, runs, address, max_concurrent)

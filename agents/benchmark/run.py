@@ -104,12 +104,7 @@ def _train(spec: RunSpec, runs: Path) -> Path:
         if steps:
             return resume(run_dir, command=command)
         _start_clean(spec, run_dir)  # before its first step, or an imitation run (they cannot resume)
-    config = _sources(spec, runs)
-    if spec.kind == "rl":
-        return train(config, spec.seed, runs, command=command, name=spec.run_id)
-    from rn_gym.agents.imitation.rounds import train_imitation
-
-    return train_imitation(config, spec.seed, runs, command=command, name=spec.run_id)
+    return train(_sources(spec, runs), spec.seed, runs, command=command, name=spec.run_id)
 
 
 def _curve(run_dir: Path) -> list[dict[str, Any]]:

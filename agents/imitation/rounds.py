@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import sys
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import gymnasium as gym
 import numpy as np
@@ -19,23 +20,17 @@ from rn_gym.agents.datasets.aggregate import DATASET, Dataset, EpisodeRecord, co
 from rn_gym.agents.datasets.minari_demos import EXPERT_ACTION, load_dataset, write_records
 from rn_gym.agents.imitation.config import ImitationConfig
 from rn_gym.agents.imitation.regression import Normalization, fit_actor, fold_normalization, input_layers
-from rn_gym.agents.signals import stopped
 from rn_gym.agents.training.config import make_env
 from rn_gym.agents.training.learning_curve import append_point, curve_point
-from rn_gym.agents.training.run_folder import (
-    BEST_MODEL,
-    CURVE,
-    append_command,
-    model_file,
-    new_run_dir,
-    run_versions,
-    save_model,
-    write_record,
-)
+from rn_gym.agents.training.run_folder import BEST_MODEL, CURVE, learn_and_save, save_model
 from rn_gym.envs import task_of
 from rn_gym.evaluation.episodes import Predictor
 from rn_gym.policies import ControllerPolicy
 from rn_gym.progress import progress_bar
+from rn_gym.validation import refusing
+
+if TYPE_CHECKING:
+    from rn_gym.agents.training.train import Prepared
 
 MINARI_ID = "minari_dataset.txt"
 """The run folder's note of the Minari dataset id of its episodes."""
@@ -147,26 +142,30 @@ def _report(config: ImitationConfig, point: Mapping[str, Any]) -> None:
 
 
 def _imitate(run: _Imitation, curve_env: gym.Env, verbose: int) -> None:
-    """Every round of the run, then the final model; the interrupted model first on any exception."""
+    """Every round of the run and its Minari dataset, then the final model; the interrupted model
+    first on any exception (:func:`~rn_gym.agents.training.run_folder.learn_and_save`)."""
     config = run.config
-    bar = progress_bar(range(config.n_rounds + 1), desc=config.algo, unit="round")
-    try:
-        for round_index in bar:
-            point = run.round(round_index, curve_env)
-            if verbose:
-                _report(config, point)
-    except BaseException as exc:
-        path = model_file(run.run_dir, "interrupted")
-        save_model(run.model, path)
-        stopped(
-            exc,
+
+    def rounds() -> None:
+        bar = progress_bar(range(config.n_rounds + 1), desc=config.algo, unit="round")
+        try:
+            for round_index in bar:
+                point = run.round(round_index, curve_env)
+                if verbose:
+                    _report(config, point)
+        finally:
+            bar.close()
+        _write_minari(run)  # before the final model: a run folder with it is whole
+
+    learn_and_save(
+        run.model,
+        run.run_dir,
+        rounds,
+        lambda path: (
             f"{config.algo} stopped at {run.counts.env_steps} env steps: the model so far is in {path}, the "
-            f"data in {run.run_dir / DATASET} (start a new run from them with --dataset {run.run_dir})",
-        )
-    finally:
-        bar.close()
-    _write_minari(run)  # before the final model: a run folder with it is whole
-    save_model(run.model, model_file(run.run_dir, "final"))
+            f"data in {run.run_dir / DATASET} (start a new run from them with --dataset {run.run_dir})"
+        ),
+    )
 
 
 def run_dataset_id(env_id: str, run_name: str) -> str:
@@ -203,27 +202,28 @@ def _write_minari(run: _Imitation) -> None:
     (run.run_dir / MINARI_ID).write_text(dataset_id + "\n")
 
 
-def train_imitation(
-    config: ImitationConfig,
-    seed: int,
-    root: Path = Path("runs"),
-    verbose: int = 0,
-    command: str | None = None,
-    name: str | None = None,
-) -> Path:
-    """Run ``config.algo`` on ``config.env_id`` with ``seed`` in a new run folder under ``root``
-    (named ``name`` when given); returns the folder. ``command`` (default: this process's
-    ``sys.argv``) goes to its ``command.txt``. ``verbose`` >= 1 reports each round on stderr."""
+@contextlib.contextmanager
+def imitation_learner(config: ImitationConfig, seed: int, verbose: int) -> Iterator[Prepared]:
+    """The learner of an imitation run (:func:`rn_gym.agents.training.train.train`): its envs
+    and its model, built before the run folder exists; ``verbose`` >= 1 reports each round on
+    stderr."""
     torch.set_num_threads(config.torch_threads)
     env = make_env(config.env_id, config.env_kwargs)
     curve_env = make_env(config.env_id, config.env_kwargs)
     try:
-        model = _new_model(config, env, seed)
-        run_dir = new_run_dir(root, config.env_id, config.algo, seed, name)
-        write_record(run_dir, {**config.as_dict(), "seed": seed, "versions": run_versions()})
-        append_command(run_dir, command)
-        _imitate(_Imitation(config, seed, env, model, run_dir), curve_env, verbose)
+        with refusing():
+            model = _new_model(config, env, seed)
+        yield (lambda run_dir: _imitate(_Imitation(config, seed, env, model, run_dir), curve_env, verbose)), {}
     finally:
         env.close()
         curve_env.close()
-    return run_dir
+
+
+def train_imitation(*args: Any, **kwargs: Any) -> Path:
+    """Kept one version, with a warning: :func:`rn_gym.agents.training.train.train` trains an
+    imitation configuration too, with the same arguments."""
+    from rn_gym.agents.deprecated import warn_moved
+    from rn_gym.agents.training.train import train
+
+    warn_moved(f"{__name__}.train_imitation", "rn_gym.agents.training.train.train")
+    return train(*args, **kwargs)

@@ -38,14 +38,14 @@ import sys
 import time
 import zipfile
 import zlib
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Mapping
 from importlib import metadata
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Protocol
 
 import yaml
 
-from rn_gym.agents.signals import handled
+from rn_gym.agents.signals import handled, stopped
 from rn_gym.files import whole_file, write_text_whole
 from rn_gym.yaml_text import load_yaml
 
@@ -91,14 +91,30 @@ def write_whole(path: Path, write: Callable[[io.BytesIO], object]) -> None:
         partial.write_bytes(buffer.getvalue())
 
 
-def save_model(model: BaseAlgorithm, path: Path) -> None:
+def save_model(model: BaseAlgorithm, path: Path, replay_buffer: bool = True) -> None:
     """Save ``model`` to ``path`` with, for an off-policy algorithm, its replay buffer beside it
-    (:func:`replay_buffer_file`); each file whole or not at all (:func:`write_whole`)."""
+    (:func:`replay_buffer_file`; not with ``replay_buffer`` false, for a best model no run goes
+    on from); each file whole or not at all (:func:`write_whole`)."""
     from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 
     write_whole(path, model.save)
-    if isinstance(model, OffPolicyAlgorithm):
+    if replay_buffer and isinstance(model, OffPolicyAlgorithm):
         write_whole(replay_buffer_file(path), model.save_replay_buffer)
+
+
+def learn_and_save(
+    model: BaseAlgorithm, run_dir: Path, learn: Callable[[], object], note: Callable[[Path], str]
+) -> None:
+    """The end of every run: ``learn()``, then ``model`` saved as the final model; on any
+    exception (a Ctrl-C included) saved first as the interrupted model, and the exception
+    raised again with ``note(path)`` (:func:`rn_gym.agents.signals.stopped`)."""
+    try:
+        learn()
+    except BaseException as exc:
+        path = model_file(run_dir, "interrupted")
+        save_model(model, path)
+        stopped(exc, note(path))
+    save_model(model, model_file(run_dir, "final"))
 
 
 def load_model(cls: type[BaseAlgorithm], path: Path, **kwargs: Any) -> BaseAlgorithm:
@@ -128,6 +144,35 @@ def new_run_dir(root: Path, env_id: str, algo: str, seed: int, name: str | None 
             continue
         return run_dir
     raise AssertionError("unreachable")
+
+
+class RunConfig(Protocol):
+    """What a run folder takes of a run's configuration (an RL ``TrainConfig``, an ``ImitationConfig``)."""
+
+    @property
+    def algo(self) -> str: ...
+
+    @property
+    def env_id(self) -> str: ...
+
+    def as_dict(self) -> dict[str, Any]: ...
+
+
+def open_run(
+    config: RunConfig,
+    seed: int,
+    root: Path,
+    name: str | None = None,
+    command: str | None = None,
+    spent: Mapping[str, int] | None = None,
+) -> Path:
+    """The folder of a new run, of every kind, under ``root`` (:func:`new_run_dir`): its
+    ``config.yaml`` (the configuration, what was ``spent`` before it, the seed, the versions) and
+    its first ``command.txt`` line (:func:`append_command`)."""
+    run_dir = new_run_dir(root, config.env_id, config.algo, seed, name)
+    write_record(run_dir, {**config.as_dict(), **(spent or {}), "seed": seed, "versions": run_versions()})
+    append_command(run_dir, command)
+    return run_dir
 
 
 def run_versions() -> dict[str, str]:

@@ -11,12 +11,14 @@ loses what was trained since the last checkpoint, at most ``checkpoint_freq`` st
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import inspect
 import sys
 import time
+from collections.abc import Callable, Iterator
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import gymnasium as gym
 import numpy as np
@@ -27,7 +29,6 @@ from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from stable_baselines3.common.vec_env import VecEnv
 from tqdm import tqdm
 
-from rn_gym.agents.signals import stopped
 from rn_gym.agents.training.config import TrainConfig, algo_class, config_from_record
 from rn_gym.agents.training.expert_start import CriticWarmup, preload_demos, start_from
 from rn_gym.agents.training.learning_curve import CurveCallback
@@ -41,21 +42,23 @@ from rn_gym.agents.training.run_folder import (
     checkpoint_file,
     clear_run,
     latest_model,
+    learn_and_save,
     load_model,
-    model_file,
     monitor_dir,
-    new_run_dir,
     next_segment,
+    open_run,
     read_record,
     replay_buffer_file,
-    run_versions,
     save_model,
     saved_models,
     saved_timesteps,
     write_record,
-    write_whole,
 )
 from rn_gym.progress import progress_bar
+from rn_gym.validation import UsageError, refusing
+
+if TYPE_CHECKING:
+    from rn_gym.agents.imitation.config import ImitationConfig
 
 EVAL_SEED_OFFSET = 10_000  # the evaluation env's seeds stay clear of the training envs'
 INIT_ENV_STEPS = "init_env_steps"  # config.yaml: env steps the --init source had spent
@@ -130,7 +133,7 @@ class ResumableEval(EvalCallback):
     ``best_model.zip`` whatever its score. This one starts from the saved arrays and their best
     mean reward. It also evaluates at the end of training when the last evaluation is older, so
     every finished run, however short, has evaluations of its final model. Its best model is
-    written whole (:func:`~rn_gym.agents.training.run_folder.write_whole`), unlike SB3's."""
+    written whole (:func:`~rn_gym.agents.training.run_folder.save_model`), unlike SB3's."""
 
     def __init__(self, eval_env: VecEnv, run_dir: Path, **kwargs: Any) -> None:
         super().__init__(eval_env, log_path=str(run_dir), best_model_save_path=None, **kwargs)
@@ -147,13 +150,13 @@ class ResumableEval(EvalCallback):
                     self.evaluations_successes = saved["successes"].tolist()
                 self.best_mean_reward = float(np.max(np.mean(saved["results"], axis=1)))
         except NPZ_ERRORS as exc:
-            raise ValueError(f"{path} is not the evaluations of a run: {exc}") from exc
+            raise UsageError(f"{path} is not the evaluations of a run: {exc}") from exc  # a check, in the work
 
     def _on_step(self) -> bool:
         best = self.best_mean_reward
         go_on = super()._on_step()
         if self.best_mean_reward > best:
-            write_whole(self.run_dir / BEST_MODEL, self.model.save)
+            save_model(self.model, self.run_dir / BEST_MODEL, replay_buffer=False)
         return go_on
 
     def _on_training_end(self) -> None:
@@ -204,13 +207,6 @@ def _load_model(config: TrainConfig, model_path: Path, verbose: int) -> BaseAlgo
         except Exception as exc:
             raise ValueError(f"{buffer} cannot be loaded as a replay buffer: {exc}") from exc
     return model
-
-
-def _save(model: BaseAlgorithm, run_dir: Path, name: str) -> Path:
-    """Save ``model`` as ``<name>_model.zip`` with, for an off-policy algorithm, its replay buffer."""
-    path = model_file(run_dir, name)
-    save_model(model, path)
-    return path
 
 
 def _callbacks(
@@ -268,16 +264,17 @@ def _learn(model: BaseAlgorithm, run_dir: Path, config: TrainConfig, seed: int) 
         model.set_env(env)
         model.tensorboard_log = str(run_dir / "tb")
         callbacks = _callbacks(run_dir, config, eval_env, curve_env, model.verbose)  # they read the folder first
-        try:
-            model.learn(config.n_timesteps - model.num_timesteps, reset_num_timesteps=segment == 0, callback=callbacks)
-        except BaseException as exc:
-            path = _save(model, run_dir, "interrupted")
-            stopped(
-                exc,
+        learn_and_save(
+            model,
+            run_dir,
+            lambda: model.learn(
+                config.n_timesteps - model.num_timesteps, reset_num_timesteps=segment == 0, callback=callbacks
+            ),
+            lambda path: (
                 f"training stopped at {model.num_timesteps} steps: the model so far is in {path}; "
-                f"go on with rn-gym train --resume {run_dir}",
-            )
-        _save(model, run_dir, "final")
+                f"go on with rn-gym train --resume {run_dir}"
+            ),
+        )
         write_record(run_dir, {**read_record(run_dir), TRAINED_TIMESTEPS: model.num_timesteps})
     finally:
         env.close()
@@ -302,8 +299,13 @@ def _start(model: BaseAlgorithm, config: TrainConfig, seed: int) -> dict[str, in
     return spent
 
 
+Prepared = tuple[Callable[[Path], None], dict[str, int]]
+"""What a method's learner gives, its model built and checked before the run folder exists: how
+to train in a run folder, and what the run spent before it (recorded in ``config.yaml``)."""
+
+
 def train(
-    config: TrainConfig,
+    config: TrainConfig | ImitationConfig,
     seed: int,
     root: Path = Path("runs"),
     verbose: int = 0,
@@ -311,15 +313,34 @@ def train(
     name: str | None = None,
 ) -> Path:
     """Train ``config.algo`` on ``config.env_id`` with ``seed`` in a new run folder under
-    ``root`` (named ``name`` when given); returns the folder. ``command`` (default: this
-    process's ``sys.argv``) goes to its ``command.txt``, as each resume's does."""
-    model = _new_model(config, seed, verbose)
-    spent = _start(model, config, seed)
-    run_dir = new_run_dir(root, config.env_id, config.algo, seed, name)
-    write_record(run_dir, {**config.as_dict(), **spent, "seed": seed, "versions": run_versions()})
-    append_command(run_dir, command)
-    _learn(model, run_dir, config, seed)
+    ``root`` (named ``name`` when given); returns the folder. An RL configuration trains by
+    SB3's ``learn``, an imitation one by its rounds (:mod:`rn_gym.agents.imitation.rounds`);
+    either way the model is built first, so that a refusal leaves no folder. ``command``
+    (default: this process's ``sys.argv``) goes to its ``command.txt``, as each resume's does."""
+    with _learner(config, seed, verbose) as (learn, spent):
+        run_dir = open_run(config, seed, root, name, command, spent)
+        learn(run_dir)
     return run_dir
+
+
+def _learner(
+    config: TrainConfig | ImitationConfig, seed: int, verbose: int
+) -> contextlib.AbstractContextManager[Prepared]:
+    """The learner of ``config``'s kind of method."""
+    if isinstance(config, TrainConfig):
+        return _rl_learner(config, seed, verbose)
+    from rn_gym.agents.imitation.rounds import imitation_learner
+
+    return imitation_learner(config, seed, verbose)
+
+
+@contextlib.contextmanager
+def _rl_learner(config: TrainConfig, seed: int, verbose: int) -> Iterator[Prepared]:
+    """The RL learner: the model built, and started from its expert (``init``, ``demos``)."""
+    with refusing():
+        model = _new_model(config, seed, verbose)
+        spent = _start(model, config, seed)
+    yield (lambda run_dir: _learn(model, run_dir, config, seed)), spent
 
 
 def _resumed_total(run_dir: Path, recorded: int, requested: int | None, done: int) -> int:
@@ -351,19 +372,20 @@ def resume(run_dir: Path, n_timesteps: int | None = None, verbose: int = 0, comm
     with the configuration of its ``config.yaml``, up to its ``n_timesteps``, or up to
     ``n_timesteps`` when that raises it (the new total is recorded); a run that holds no model
     starts again from its first step. Everything is checked before anything is written."""
-    record = read_record(run_dir)
-    recorded = config_from_record(record)
-    seed = record.get("seed")
-    if isinstance(seed, bool) or not isinstance(seed, int):
-        raise ValueError(f"{run_dir / CONFIG} records no integer seed")
-    model_path = latest_model(run_dir) if saved_models(run_dir) else None
-    done = 0 if model_path is None else saved_timesteps(model_path)
-    total = _resumed_total(run_dir, recorded.n_timesteps, n_timesteps, done)
-    config = dataclasses.replace(recorded, n_timesteps=total)  # a raise keeps every check of the record
-    if model_path is None:
-        model = _start_again(run_dir, config, seed, verbose)
-    else:
-        model = _load_model(config, model_path, verbose)
+    with refusing():
+        record = read_record(run_dir)
+        recorded = config_from_record(record)
+        seed = record.get("seed")
+        if isinstance(seed, bool) or not isinstance(seed, int):
+            raise ValueError(f"{run_dir / CONFIG} records no integer seed")
+        model_path = latest_model(run_dir) if saved_models(run_dir) else None
+        done = 0 if model_path is None else saved_timesteps(model_path)
+        total = _resumed_total(run_dir, recorded.n_timesteps, n_timesteps, done)
+        config = dataclasses.replace(recorded, n_timesteps=total)  # a raise keeps every check of the record
+        if model_path is None:
+            model = _start_again(run_dir, config, seed, verbose)
+        else:
+            model = _load_model(config, model_path, verbose)
     if total != recorded.n_timesteps:
         write_record(run_dir, {**record, "n_timesteps": total})
     append_command(run_dir, command)

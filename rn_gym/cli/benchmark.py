@@ -5,7 +5,8 @@ from __future__ import annotations
 import argparse
 
 from rn_gym import flags
-from rn_gym.cli.options import Subparsers, add_out, command, refusing
+from rn_gym.cli.options import Subparsers, add_out, command
+from rn_gym.validation import refusing
 
 
 def _benchmark(args: argparse.Namespace) -> int:
@@ -21,9 +22,7 @@ def _benchmark(args: argparse.Namespace) -> int:
         if args.list:
             print(list_runs(args.config, args.out, args.runs))
             return 0
-        outcome, paths = benchmark(
-            args.config, args.out, args.runs, args.address, args.max_concurrent, args.aggregate_only
-        )
+    outcome, paths = benchmark(args.config, args.out, args.runs, args.address, args.max_concurrent, args.aggregate_only)
     print(
         f"{len(outcome.finished)} runs finished, {outcome.skipped} already done, {len(outcome.failed)} failed, "
         f"{len(outcome.blocked)} not run"

@@ -18,10 +18,9 @@ from rn_gym.cli.options import (
     add_policy,
     command,
     parse_env_kwargs,
-    refusing,
 )
 from rn_gym.envs.choices import CAMERAS, RANDOM_SCENARIO, SCENARIOS, VIEWS
-from rn_gym.validation import UsageError
+from rn_gym.validation import UsageError, refusing
 
 EVALUATE_OUT = flags.OutputPath((".json",), or_folder=True)
 """``evaluate --out``: the summary's JSON file, or with ``--policy`` the output folder."""

@@ -1,7 +1,8 @@
 """What the commands of `rn-gym` share: the parser that refuses in one line, a subcommand with its
 defaults in ``--help``, the options several commands take (``--env``, ``--env-kwargs``,
-``--episodes``, ``--seed``, ``--policy``, ``--out``), each declared here once, and the boundary
-where a library's refusal of what the user gave becomes a :class:`~rn_gym.validation.UsageError`.
+``--episodes``, ``--seed``, ``--policy``, ``--out``), each declared here once. A library's checks
+of what the user gave refuse with a :class:`~rn_gym.validation.UsageError` (inside
+:func:`~rn_gym.validation.refusing`), never the work after them.
 
 Seeds have two meanings, each with its default: the first of the episodes a policy is scored
 or filmed on (:data:`TEST_SEED`, the test episodes of the evaluation protocol), and the seed of
@@ -11,13 +12,12 @@ what is made for training, a run or the demonstrations it may learn from (:data:
 from __future__ import annotations
 
 import argparse
-import contextlib
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from typing import Any, NoReturn
 
 from rn_gym import ENV_IDS, flags
 from rn_gym.evaluation.episodes import EVALUATION_SEED
-from rn_gym.validation import UsageError
+from rn_gym.validation import refusing
 
 TEST_SEED = EVALUATION_SEED
 """``--seed`` of the episodes a policy is scored or filmed on: the first test episode."""
@@ -96,15 +96,3 @@ def parse_env_kwargs(text: str | None) -> dict[str, Any]:
 
     with refusing():
         return parse_env_kwargs(text)
-
-
-@contextlib.contextmanager
-def refusing() -> Iterator[None]:
-    """Around a library call that checks what the user gave: its ``ValueError`` is the user's
-    mistake, a :class:`~rn_gym.validation.UsageError` (one line, exit status 2)."""
-    try:
-        yield
-    except UsageError:
-        raise
-    except ValueError as exc:
-        raise UsageError(str(exc)) from exc

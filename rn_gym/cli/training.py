@@ -9,8 +9,8 @@ from pathlib import Path
 from typing import Any
 
 from rn_gym import flags
-from rn_gym.cli.options import TRAINING_SEED, Subparsers, add_env, add_out, command, refusing
-from rn_gym.validation import UsageError
+from rn_gym.cli.options import TRAINING_SEED, Subparsers, add_env, add_out, command
+from rn_gym.validation import UsageError, refusing
 
 
 def _train(args: argparse.Namespace) -> None:
@@ -25,8 +25,7 @@ def _train(args: argparse.Namespace) -> None:
                 f"--resume goes on with the configuration in {args.resume}: drop "
                 f"{' '.join(args.config_flags)} (only --timesteps may go with it, to raise the total)"
             )
-        with refusing():
-            run_dir = resume(args.resume, args.timesteps, args.verbose, args.command_line)
+        run_dir = resume(args.resume, args.timesteps, args.verbose, args.command_line)  # its checks refuse
     elif args.algo in IMITATION:
         run_dir = _train_imitation(args)
     else:
@@ -53,14 +52,14 @@ def _train_rl(args: argparse.Namespace) -> Path:
         if args.demos is not None:
             overrides["demos"] = args.demos
         config = load_config(args.algo, args.env, overrides, args.config)
-        return train(config, args.seed, args.runs, args.verbose, args.command_line)
+    return train(config, args.seed, args.runs, args.verbose, args.command_line)
 
 
 def _train_imitation(args: argparse.Namespace) -> Path:
     """A new imitation run from ``configs/<algo>.yaml``, ``-params``, ``--expert`` and ``--dataset``."""
     from rn_gym.agents.imitation.config import load_imitation_config
-    from rn_gym.agents.imitation.rounds import train_imitation
     from rn_gym.agents.training.config import parse_overrides
+    from rn_gym.agents.training.train import train
 
     if args.init is not None or args.demos is not None or args.config is not None:
         raise UsageError(f"--init, --demos and --config go with an RL run (ppo, sac, td3), not {args.algo}")
@@ -75,7 +74,7 @@ def _train_imitation(args: argparse.Namespace) -> Path:
             if getattr(args, key) is not None:
                 overrides[key] = str(getattr(args, key))
         config = load_imitation_config(args.algo, args.env, overrides)
-        return train_imitation(config, args.seed, args.runs, args.verbose, args.command_line)
+    return train(config, args.seed, args.runs, args.verbose, args.command_line)
 
 
 class _AlgoNames:
@@ -203,10 +202,11 @@ def _add_method_flags(train: argparse.ArgumentParser) -> None:
 
 
 def _curves(args: argparse.Namespace) -> None:
-    from rn_gym.agents.training.curve_figure import seeds_phrase, write_curves
+    from rn_gym.agents.training.curve_figure import load_runs, seeds_phrase, write_curves
 
     with refusing():
-        curves = write_curves(args.runs, args.out)
+        load_runs(args.runs)  # the run folders checked; the figures drawn after, outside
+    curves = write_curves(args.runs, args.out)
     for env_id, methods in curves.items():
         for method, curve in methods.items():
             reached = curve["env_steps_to_reach"]
