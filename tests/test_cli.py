@@ -21,7 +21,7 @@ from stable_baselines3.common.save_util import load_from_pkl
 from rn_gym import __version__, bench
 from rn_gym.agents.training import train as train_module
 from rn_gym.agents.training.run_folder import saved_timesteps
-from rn_gym.cli import build_parser, main
+from rn_gym.cli import DEPRECATED_COMMANDS, build_parser, main
 from rn_gym.evaluation.episodes import evaluate
 from rn_gym.progress import progress_bar
 
@@ -122,8 +122,9 @@ def test_every_flag_of_every_subcommand_has_help_and_shows_its_default() -> None
         "render",
         "curves",
         "benchmark",
-        "bench",
+        "speed",
         "ptp-study",
+        *DEPRECATED_COMMANDS,
     }
     for name, sub in commands.choices.items():
         assert sub.formatter_class is argparse.ArgumentDefaultsHelpFormatter, name
@@ -214,7 +215,40 @@ def test_a_bug_keeps_its_traceback(monkeypatch: pytest.MonkeyPatch) -> None:
 
     monkeypatch.setattr(bench, "bench_model", broken)
     with pytest.raises(ValueError, match="a bug"):
-        main(["bench", "model"])
+        main(["speed", "model"])
+
+
+def test_a_bug_deep_in_training_keeps_its_traceback(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The checks of a run are refusals; a ``ValueError`` of the training after them is not."""
+
+    def broken(*args: object) -> None:
+        raise ValueError("a bug deep in training")
+
+    monkeypatch.setattr(train_module, "_learn", broken)
+    with pytest.raises(ValueError, match="a bug deep in training"):
+        main(["train", "--runs", str(tmp_path), "--timesteps", "256", *PPO_TINY])
+
+
+def command_names() -> list[str]:
+    """The commands of ``rn-gym``, in the order ``--help`` lists them (not their old names)."""
+    (commands,) = [a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction)]
+    return [action.dest for action in commands._choices_actions]
+
+
+def test_no_command_name_is_the_start_of_another() -> None:
+    names = command_names()
+    assert not [(a, b) for a in names for b in names if a != b and b.startswith(a)]
+    assert not set(DEPRECATED_COMMANDS) & set(names)
+
+
+def test_an_old_command_name_runs_its_command_with_a_one_line_notice(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    ran = []
+    monkeypatch.setattr(bench, "bench_model", ran.append)
+    assert main(["bench", "model"]) == 0
+    (line,) = capsys.readouterr().err.strip().splitlines()
+    assert len(ran) == 1 and line == "rn-gym bench: deprecated, now rn-gym speed; the old name goes in the next version"
 
 
 def test_a_short_run_ends_on_an_evaluation(null_space_run: Path) -> None:

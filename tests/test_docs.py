@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 import rn_gym
-from rn_gym.cli import build_parser
+from rn_gym.cli import DEPRECATED_COMMANDS, build_parser
 from tests.readme_blocks import DOCS, README, ROOT, pages
 
 README_MAX_LINES = 250
@@ -73,7 +73,7 @@ def test_the_readme_has_one_line_per_command() -> None:
     parser = build_parser()
     commands = next(a for a in parser._actions if a.dest == "command").choices
     shown = re.findall(r"^\| `rn-gym ([\w-]+)` \|", README.read_text(), flags=re.M)
-    assert shown == list(commands)
+    assert shown == [name for name in commands if name not in DEPRECATED_COMMANDS]  # old names listed nowhere
 
 
 @pytest.mark.parametrize("env_id", rn_gym.ENV_IDS)

@@ -16,7 +16,7 @@ from pathlib import Path
 import pytest
 
 from rn_gym import flags
-from rn_gym.cli import build_parser, main
+from rn_gym.cli import DEPRECATED_COMMANDS, build_parser, main
 
 BASES: dict[str, tuple[list[str], dict[str, str]]] = {
     "analyze": ([], {}),
@@ -30,7 +30,7 @@ BASES: dict[str, tuple[list[str], dict[str, str]]] = {
     "render": ([], {}),
     "curves": (["."], {}),
     "benchmark": (["benchmark-quick"], {}),
-    "bench": (["model"], {}),
+    "speed": (["model"], {}),
 }
 """Per command, a command line it takes (positionals, then flags) for a bad value to spoil."""
 
@@ -42,8 +42,9 @@ SKIPPED = (argparse._HelpAction, argparse._VersionAction, argparse._StoreTrueAct
 
 
 def commands() -> dict[str, argparse.ArgumentParser]:
+    """Each command by its name (not the old names kept one version, the same parsers)."""
     (sub,) = [a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction)]
-    return dict(sub.choices)
+    return {name: parser for name, parser in sub.choices.items() if name not in DEPRECATED_COMMANDS}
 
 
 def valued_actions(parser: argparse.ArgumentParser) -> Iterator[argparse.Action]:

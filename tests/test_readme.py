@@ -93,7 +93,7 @@ def saved_output(name: str) -> str:
 
 
 def test_readme_shows_the_saved_benchmark_outputs() -> None:
-    """The bench blocks are `rn-gym bench` outputs saved under docs/results/ (machine figures: the
+    """The bench blocks are `rn-gym speed` outputs saved under docs/results/ (machine figures: the
     files are the record, the README shows them as they are)."""
     check_block("bench-model", saved_output("bench_model"), page="docs/site/speed.md")
     check_block("bench-env", saved_output("bench_env"), page="docs/site/speed.md")

@@ -1,5 +1,7 @@
 """The `rn-gym` command: analyze, reproduce, model-error, ptp-study, train, evaluate, demos, enjoy, render,
-curves, benchmark, bench; a module per group of commands, each command's parser beside its handler.
+curves, benchmark, speed; a module per group of commands, each command's parser beside its handler.
+No command's name is the start of another's (``bench``, ``speed``'s old name, is kept one version
+as :data:`DEPRECATED_COMMANDS`).
 
 A user's mistake ends the command with one line ``rn-gym <command>: error: <message>`` on stderr
 and exit status 2, before anything is written: a bad flag value where argparse reads it (each
@@ -38,18 +40,24 @@ COMMANDS = (
     tools.add_render,
     training.add_curves,
     benchmark.add_benchmark,
-    tools.add_bench,
+    tools.add_speed,
 )
 """Each command's parser, in the order ``--help`` lists them."""
+
+DEPRECATED_COMMANDS = {"bench": "speed"}
+"""Old names of commands, kept one version: each runs its command, listed nowhere, with a one-line
+notice on stderr."""
 
 
 def build_parser() -> argparse.ArgumentParser:
     """The parser of every subcommand."""
     parser = Parser(prog="rn-gym", description=DESCRIPTION, formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     parser.add_argument("--version", action="version", version=f"rn-gym {__version__}")
-    sub: Subparsers = parser.add_subparsers(dest="command", required=True)
+    sub: Subparsers = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for add in COMMANDS:
         add(sub)
+    for old, new in DEPRECATED_COMMANDS.items():
+        sub.choices[old] = sub.choices[new]
     return parser
 
 
@@ -75,6 +83,9 @@ def main(argv: list[str] | None = None) -> int:
         if isinstance(args, int):
             return args
         prog = f"rn-gym {args.command}"
+        if args.command in DEPRECATED_COMMANDS:
+            new = DEPRECATED_COMMANDS[args.command]
+            print(f"{prog}: deprecated, now rn-gym {new}; the old name goes in the next version", file=sys.stderr)
         args.command_line = shlex.join(sys.argv if argv is None else ["rn-gym", *argv])
         return args.func(args) or 0
     except KeyboardInterrupt as exc:
@@ -86,4 +97,4 @@ def main(argv: list[str] | None = None) -> int:
         return 2
 
 
-__all__ = ["build_parser", "main"]
+__all__ = ["DEPRECATED_COMMANDS", "build_parser", "main"]

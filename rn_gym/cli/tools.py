@@ -1,5 +1,5 @@
 """Tools around the robot and the code: ``rn-gym render`` (a picture of the robot) and ``rn-gym
-bench`` (micro-benchmarks)."""
+speed`` (micro-benchmarks; ``rn-gym bench``, its old name, for one version)."""
 
 from __future__ import annotations
 
@@ -31,17 +31,17 @@ def add_render(sub: Subparsers) -> None:
     add_out(render, "out/robot.png", "output image (.png, .jpg, .pdf, .svg)", flags.IMAGE_FILE)
 
 
-def _bench(args: argparse.Namespace) -> None:
+def _speed(args: argparse.Namespace) -> None:
     from rn_gym import bench
 
     {"model": bench.bench_model, "env": bench.bench_env, "train": bench.bench_train}[args.what](args)
 
 
-def add_bench(sub: Subparsers) -> None:
-    bench = command(sub, "bench", "micro-benchmarks (figures printed, nothing asserted)", _bench)
-    bench.add_argument(
+def add_speed(sub: Subparsers) -> None:
+    speed = command(sub, "speed", "micro-benchmarks (figures printed, nothing asserted)", _speed)
+    speed.add_argument(
         "what",
         choices=["model", "env", "train"],
         help="model: per-call costs; env: env steps/s, the held mode, the physics floor; train: PPO steps/s",
     )
-    bench.add_argument("--seconds", type=flags.SECONDS, default=3.0, help="time spent on each measurement")
+    speed.add_argument("--seconds", type=flags.SECONDS, default=3.0, help="time spent on each measurement")

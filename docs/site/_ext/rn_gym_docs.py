@@ -96,7 +96,11 @@ def cli_reference() -> str:
 
     parser = cli.build_parser()
     head = f"{inspect.cleandoc(parser.description or '')}\n\n```text\n{_usage(parser)}\n```"
-    commands = [command_markdown(f"{parser.prog} {name}", sub) for name, sub in _subcommands(parser).items()]
+    commands = [
+        command_markdown(f"{parser.prog} {name}", sub)
+        for name, sub in _subcommands(parser).items()
+        if name not in cli.DEPRECATED_COMMANDS
+    ]
     return "\n\n".join([head, *commands])
 
 
