@@ -2,8 +2,8 @@
 
 :class:`OptimizedPTP` plans at reset, on the analytic model and the robot's own collision
 geometry, the joint path from start to goal whose peak base rotation is least
-(:mod:`rn_gym.control.ptp_planner`), then tracks it as every path tracker does. Plans are cached
-on disk (:mod:`rn_gym.control.plan_cache`), so the same episode is planned once.
+(:mod:`rn_gym.control.planning.ptp_planner`), then tracks it as every path tracker does. Plans are cached
+on disk (:mod:`rn_gym.control.planning.plan_cache`), so the same episode is planned once.
 """
 
 from __future__ import annotations
@@ -14,9 +14,9 @@ from typing import Any
 import numpy as np
 
 from rn_gym.baselines.ptp import PathTracker
-from rn_gym.control.joint_paths import JointPath
-from rn_gym.control.plan_cache import cached_plan, plan_key
-from rn_gym.control.ptp_planner import PlannedPath, PlannerOptions, PTPPlanner
+from rn_gym.control.planning.joint_paths import JointPath
+from rn_gym.control.planning.plan_cache import cached_plan, plan_key
+from rn_gym.control.planning.ptp_planner import PlannedPath, PlannerOptions, PTPPlanner
 from rn_gym.control.scenarios import paper_scenarios
 from rn_gym.physics.model import SpaceRobotModel
 
@@ -36,12 +36,12 @@ class OptimizedPTP(PathTracker):
     Args:
         duration: the task's duration (s); the plan ends ``settle_s`` before it.
         gain, settle_gain: as every path tracker's.
-        cache: keep plans on disk (the folder of :func:`rn_gym.control.plan_cache.cache_folder`).
+        cache: keep plans on disk (the folder of :func:`rn_gym.control.planning.plan_cache.cache_folder`).
         pace: ``"even"``, the plan's own timing (the whole path at one fraction of the speed
             limits), or ``"uniform"``, its knots at the optimiser's equal segment times (within
             the speed limits too; the same path, so the same base rotation, its loops at the same
             times in every episode). Not a planner option: the same cached plan serves both.
-        **planner: :class:`rn_gym.control.ptp_planner.PlannerOptions` fields.
+        **planner: :class:`rn_gym.control.planning.ptp_planner.PlannerOptions` fields.
 
     After :meth:`reset`, ``plan_info`` holds the plan's predicted peak (deg), its clearance (m),
     the CPU time it took (s, when it was made) and whether it came from the cache.

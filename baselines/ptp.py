@@ -18,7 +18,7 @@ import numpy as np
 
 from rn_gym.baselines.controller import Controller
 from rn_gym.control.control_input import ControlInput
-from rn_gym.control.joint_paths import FOLD_Q4, JointPath, phase_at, quintic_path, three_phase_path
+from rn_gym.control.planning.joint_paths import FOLD_Q4, JointPath, phase_at, quintic_path, three_phase_path
 from rn_gym.physics.limits import scale_to_limit
 from rn_gym.physics.model import SpaceRobotModel
 from rn_gym.validation import check_positive

@@ -11,7 +11,7 @@ import pytest
 
 from rn_gym.baselines import OptimizedPTP, ThreePhasePTP
 from rn_gym.control.control_input import ControlInput
-from rn_gym.control.path_optimization import (
+from rn_gym.control.planning.path_optimization import (
     DENSE_SHARES,
     PathCost,
     PathObjective,
@@ -19,7 +19,7 @@ from rn_gym.control.path_optimization import (
     clearance_samples,
     segment_clearances,
 )
-from rn_gym.control.path_reaction import (
+from rn_gym.control.planning.path_reaction import (
     BaseRateMap,
     compose,
     path_rotation,
@@ -27,8 +27,8 @@ from rn_gym.control.path_reaction import (
     rotation_angle_axis,
     so3_exp,
 )
-from rn_gym.control.plan_cache import cached_plan, plan_key
-from rn_gym.control.ptp_planner import PlannedPath, PlannerOptions, PTPPlanner
+from rn_gym.control.planning.plan_cache import cached_plan, plan_key
+from rn_gym.control.planning.ptp_planner import PlannedPath, PlannerOptions, PTPPlanner
 from rn_gym.control.references import GoalReference
 from rn_gym.control.scenarios import paper_scenarios
 from rn_gym.evaluation.scenario_runner import common_metrics, run_scenario

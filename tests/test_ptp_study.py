@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from rn_gym.cli import main
-from rn_gym.control.ptp_planner import PlannerOptions
+from rn_gym.control.planning.ptp_planner import PlannerOptions
 from rn_gym.evaluation.paper_bounds import OPTIMIZED_PTP_MAX_DEG, OPTIMIZED_TO_THREE_PHASE_MAX
 from rn_gym.evaluation.ptp_study import (
     PLANNER,

@@ -6,7 +6,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from rn_gym.control.joint_paths import FOLD_Q4, reactionless_fold
+from rn_gym.control.planning.joint_paths import FOLD_Q4, reactionless_fold
 from rn_gym.control.reaction_null_space import FOLD_SPLIT
 from rn_gym.control.references import GoalReference
 from rn_gym.control.scenarios import paper_scenarios

@@ -14,7 +14,7 @@ The path is piecewise linear through ``N + 1`` knots at equal times over the pla
 with ``softmax_beta(x) = log(sum exp(beta x)) / beta``, a smooth upper bound of the largest
 deviation that tends to it as ``beta`` grows (the optimiser sharpens ``beta`` stage by stage).
 The deviation is the exact rotation angle of the composed base attitude
-(:mod:`rn_gym.control.path_reaction`), not a sum of angles. Solved by L-BFGS-B with analytic
+(:mod:`rn_gym.control.planning.path_reaction`), not a sum of angles. Solved by L-BFGS-B with analytic
 gradients, within the joint position limits.
 """
 
@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rn_gym.control.path_reaction import (
+from rn_gym.control.planning.path_reaction import (
     BaseRateMap,
     angle_gradient_per_increment,
     compose,
@@ -78,7 +78,7 @@ def soft_maximum(values: np.ndarray, beta: float) -> tuple[float, np.ndarray]:
 
 
 class PathObjective:
-    """The cost of :mod:`this module <rn_gym.control.path_optimization>` and its gradient."""
+    """The cost of :mod:`this module <rn_gym.control.planning.path_optimization>` and its gradient."""
 
     def __init__(self, problem: PathProblem, rate_map: BaseRateMap, collision: CollisionModel, cost: PathCost) -> None:
         self.problem, self.rate_map, self.collision, self.cost = problem, rate_map, collision, cost

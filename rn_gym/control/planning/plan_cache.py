@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from rn_gym.control.ptp_planner import PLANNER_VERSION, PlannedPath
+from rn_gym.control.planning.ptp_planner import PLANNER_VERSION, PlannedPath
 
 CACHE_ENV = "RN_GYM_PLAN_CACHE"
 """The environment variable naming the plan cache's folder."""

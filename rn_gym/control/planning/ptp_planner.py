@@ -1,7 +1,7 @@
 """The optimised point-to-point plan: a joint path from start to goal with the least peak base
 rotation, keeping a clearance margin, within the speed limits and the task's duration.
 
-The plan is :func:`rn_gym.control.path_optimization.optimize_path` from one or more seeds, the
+The plan is :func:`rn_gym.control.planning.path_optimization.optimize_path` from one or more seeds, the
 best kept: the paper's three-phase path (fold, transfer, unfold) resampled at the knots, and
 that path with small cyclic motions added (loops in pairs of arm joints a quarter period apart,
 the non-holonomic counter-rotation that zero momentum allows: a closed loop in joint space turns
@@ -24,9 +24,9 @@ from typing import Any
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from rn_gym.control.joint_paths import FOLD_Q4, PLAN_STEP_S, JointPath, phase_at, three_phase_path
-from rn_gym.control.path_optimization import PathCost, PathProblem, optimize_path, segment_clearances
-from rn_gym.control.path_reaction import BaseRateMap, path_rotation
+from rn_gym.control.planning.joint_paths import FOLD_Q4, PLAN_STEP_S, JointPath, phase_at, three_phase_path
+from rn_gym.control.planning.path_optimization import PathCost, PathProblem, optimize_path, segment_clearances
+from rn_gym.control.planning.path_reaction import BaseRateMap, path_rotation
 from rn_gym.physics.collision_model import CollisionModel
 from rn_gym.physics.model import SpaceRobotModel
 from rn_gym.validation import check_integer, check_nonnegative, check_positive
@@ -103,7 +103,7 @@ class PlannerOptions:
 class PlannedPath:
     """A plan: knot times (s) and joint angles (rad) of the piecewise-linear path, its predicted
     peak base deviation (deg, analytic model), its smallest clearance (m, coal, checked at
-    every :data:`rn_gym.control.path_optimization.DENSE_SHARES` point of every segment) and the
+    every :data:`rn_gym.control.planning.path_optimization.DENSE_SHARES` point of every segment) and the
     CPU time it took (s)."""
 
     times: np.ndarray
