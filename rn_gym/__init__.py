@@ -12,6 +12,7 @@ startup.guard()  # before the heavy imports below
 
 from gymnasium.envs.registration import register  # noqa: E402
 
+from rn_gym.deprecated import moved_modules  # noqa: E402
 from rn_gym.physics.model import SpaceRobotModel  # noqa: E402
 from rn_gym.physics.params import DEFAULT_ROBOT, RobotParams  # noqa: E402
 from rn_gym.physics.simulator import FreeFloatingSimulator  # noqa: E402
@@ -31,6 +32,8 @@ ENV_IDS: list[str] = list(ENV_ENTRY_POINTS)
 
 for _env_id, _entry_point in ENV_ENTRY_POINTS.items():
     register(id=_env_id, entry_point=_entry_point)
+
+moved_modules(__name__, {"bench": "rn_gym.cli.speed"})  # the old path of the speed command's module, one version
 
 __all__ = [
     "DEFAULT_ROBOT",

@@ -18,10 +18,10 @@ import pytest
 from stable_baselines3 import PPO
 from stable_baselines3.common.save_util import load_from_pkl
 
-from rn_gym import __version__, bench
+from rn_gym import __version__
 from rn_gym.agents.training import train as train_module
 from rn_gym.agents.training.run_folder import saved_timesteps
-from rn_gym.cli import DEPRECATED_COMMANDS, build_parser, main
+from rn_gym.cli import DEPRECATED_COMMANDS, build_parser, main, speed
 from rn_gym.evaluation.episodes import evaluate
 from rn_gym.progress import progress_bar
 
@@ -213,7 +213,7 @@ def test_a_bug_keeps_its_traceback(monkeypatch: pytest.MonkeyPatch) -> None:
     def broken(args: argparse.Namespace) -> None:
         raise ValueError("a bug, not a mistake")
 
-    monkeypatch.setattr(bench, "bench_model", broken)
+    monkeypatch.setattr(speed, "bench_model", broken)
     with pytest.raises(ValueError, match="a bug"):
         main(["speed", "model"])
 
@@ -229,23 +229,11 @@ def test_a_bug_deep_in_training_keeps_its_traceback(tmp_path: Path, monkeypatch:
         main(["train", "--runs", str(tmp_path), "--timesteps", "256", *PPO_TINY])
 
 
-def command_names() -> list[str]:
-    """The commands of ``rn-gym``, in the order ``--help`` lists them (not their old names)."""
-    (commands,) = [a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction)]
-    return [action.dest for action in commands._choices_actions]
-
-
-def test_no_command_name_is_the_start_of_another() -> None:
-    names = command_names()
-    assert not [(a, b) for a in names for b in names if a != b and b.startswith(a)]
-    assert not set(DEPRECATED_COMMANDS) & set(names)
-
-
 def test_an_old_command_name_runs_its_command_with_a_one_line_notice(
     monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
     ran = []
-    monkeypatch.setattr(bench, "bench_model", ran.append)
+    monkeypatch.setattr(speed, "bench_model", ran.append)
     assert main(["bench", "model"]) == 0
     (line,) = capsys.readouterr().err.strip().splitlines()
     assert len(ran) == 1 and line == "rn-gym bench: deprecated, now rn-gym speed; the old name goes in the next version"
@@ -319,8 +307,8 @@ def test_bench_peers_are_found_without_importing_them(
     installed: bool, peers: list[str], monkeypatch: pytest.MonkeyPatch
 ) -> None:
     found = {"panda_gym": installed, "mujoco": installed}
-    monkeypatch.setattr(bench.importlib.util, "find_spec", lambda name: object() if found[name] else None)
-    assert bench._peer_ids() == peers
+    monkeypatch.setattr(speed.importlib.util, "find_spec", lambda name: object() if found[name] else None)
+    assert speed._peer_ids() == peers
 
 
 def test_progress_off_a_terminal_is_plain_lines(capsys: pytest.CaptureFixture[str]) -> None:

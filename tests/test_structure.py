@@ -6,6 +6,7 @@ checks hold for code paths no other test runs.
 
 from __future__ import annotations
 
+import argparse
 import ast
 import importlib
 import inspect
@@ -17,22 +18,29 @@ from pathlib import Path
 import pytest
 
 import rn_gym
+import rn_gym.agents
 from rn_gym.baselines import CONTROLLERS, controllers_for, expert_for
+from rn_gym.cli import DEPRECATED_COMMANDS, build_parser
+from rn_gym.deprecated import MOVED_MODULES
 from rn_gym.envs import DeployEnv, InspectEnv, PTPEnv, task_of
+from rn_gym.envs.choices import CAMERAS
+from rn_gym.evaluation.episodes import EVALUATION_SEED, TRAINING_POOL_SEED, VALIDATION_SEED
 
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGE_DIRS = {"rn_gym": ROOT / "rn_gym", "rn_gym.baselines": ROOT / "baselines", "rn_gym.agents": ROOT / "agents"}
 
 LAYERS: tuple[tuple[str, ...], ...] = (
-    ("rn_gym.validation", "rn_gym.progress", "rn_gym.yaml_text", "rn_gym.files", "rn_gym.flags"),
+    ("rn_gym.validation", "rn_gym.progress", "rn_gym.yaml_text", "rn_gym.files", "rn_gym.flags", "rn_gym.startup"),
+    ("rn_gym.deprecated",),  # old import paths served one version
     ("rn_gym.physics", "rn_gym"),  # the package's __init__ exports physics names and registers the envs
     ("rn_gym.control",),
+    ("rn_gym.control.planning",),  # joint paths and the PTP planner, on the reaction null space
     ("rn_gym.baselines",),
     ("rn_gym.envs",),
     ("rn_gym.policies",),
     ("rn_gym.evaluation",),
     ("rn_gym.agents",),
-    ("rn_gym.cli", "rn_gym.bench"),
+    ("rn_gym.cli",),
 )
 """From the bottom: a module may import only from its own layer or below."""
 
@@ -72,9 +80,9 @@ def imported_modules(path: Path) -> set[str]:
         if isinstance(node, ast.Import):
             found |= {alias.name for alias in node.names}
         elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
-            for alias in node.names:  # `from rn_gym import bench` imports the module rn_gym.bench
+            for alias in node.names:  # `from rn_gym import cli` imports the module rn_gym.cli
                 candidate = f"{node.module}.{alias.name}"
-                found.add(candidate if candidate in MODULES else node.module)
+                found.add(candidate if candidate in MODULES or candidate in MOVED_MODULES else node.module)
     return {name for name in found if name == "rn_gym" or name.startswith("rn_gym.")}
 
 
@@ -146,19 +154,43 @@ def test_readme_imports_resolve() -> None:
         exec(statement.split("#")[0], {})
 
 
-# ---------------------------------------------------------------------- the rooms of agents/
-AGENTS = ROOT / "agents"
+# ---------------------------------------------------------------------- folders, names, old paths
 MAX_LOOSE_MODULES = 8
 MAX_LINES = 450
+FOLDERS = sorted({path.parent for path in MODULES.values()})
+"""Every folder of the package (``rn_gym/``, ``agents/``, ``baselines/`` and their subpackages)."""
+
+OVER_THE_LIMIT = {"rn_gym/envs", "rn_gym/evaluation"}
+"""Folders still over eight loose modules: their regrouping belongs to the work on the envs' and
+the evaluation's insides. Expected to fail (strictly: a folder back under the limit must leave
+this set)."""
 
 
-def is_shim(path: Path) -> bool:
-    """A module kept at an old flat path of ``agents/`` for one version (it warns on import)."""
-    return path.parent == AGENTS and "warn_moved(__name__" in path.read_text()
+def folder_id(folder: Path) -> str:
+    return str(folder.relative_to(ROOT))
 
 
-SHIMS = sorted(path for path in AGENTS.glob("*.py") if is_shim(path))
-ROOMS = sorted({path.parent for path in AGENTS.rglob("*.py")})
+def loose_modules(folder: Path) -> list[Path]:
+    return sorted(path for path in folder.glob("*.py") if path.name != "__init__.py")
+
+
+@pytest.mark.parametrize(
+    "folder",
+    [
+        pytest.param(folder, marks=pytest.mark.xfail(strict=True, reason="regrouped with the work on its insides"))
+        if folder_id(folder) in OVER_THE_LIMIT
+        else folder
+        for folder in FOLDERS
+    ],
+    ids=folder_id,
+)
+def test_a_folder_has_at_most_eight_loose_modules(folder: Path) -> None:
+    assert len(loose_modules(folder)) <= MAX_LOOSE_MODULES, [path.name for path in loose_modules(folder)]
+
+
+@pytest.mark.parametrize("path", sorted(set(MODULES.values())), ids=lambda path: str(path.relative_to(ROOT)))
+def test_no_module_is_over_450_lines(path: Path) -> None:
+    assert len(path.read_text().splitlines()) <= MAX_LINES
 
 
 def one_letter_apart(a: str, b: str) -> bool:
@@ -170,33 +202,15 @@ def one_letter_apart(a: str, b: str) -> bool:
     return len(b) == len(a) + 1 and any(b[:i] + b[i + 1 :] == a for i in range(len(b)))
 
 
-def test_the_shims_are_the_old_flat_modules() -> None:
-    assert [path.stem for path in SHIMS] == sorted(
-        ["config", "run_folder", "train", "expert_start", "curve", "curves", "dataset", "demos", "benchmark_grid",
-         "benchmark_run", "benchmark_results", "ray_cluster", "evaluate", "side_by_side", "policy_spec", "enjoy",
-         "model_error_comparison"]
-    )  # fmt: skip
+LETTER_APART_LEFT = [("env", "envs")]
+"""Pairs of names still a letter apart: ``rn_gym.envs.env`` (the shared env) in ``rn_gym.envs``,
+renamed with the work on the envs' insides (then this list empties)."""
 
 
-@pytest.mark.parametrize("room", ROOMS, ids=lambda room: str(room.relative_to(ROOT)))
-def test_a_room_has_at_most_eight_loose_modules(room: Path) -> None:
-    loose = [path for path in room.glob("*.py") if path.name != "__init__.py" and not is_shim(path)]
-    assert len(loose) <= MAX_LOOSE_MODULES, sorted(path.name for path in loose)
-
-
-@pytest.mark.parametrize("path", sorted(AGENTS.rglob("*.py")), ids=lambda path: str(path.relative_to(ROOT)))
-def test_no_module_of_agents_is_over_450_lines(path: Path) -> None:
-    assert len(path.read_text().splitlines()) <= MAX_LINES
-
-
-def test_no_module_of_agents_is_named_a_letter_away_from_another() -> None:
-    def name(path: Path) -> str:
-        return path.parent.name if path.name == "__init__.py" else path.stem
-
-    ours = {name(path) for path in AGENTS.rglob("*.py") if not is_shim(path)}
-    others = {name(path) for path in MODULES.values() if not is_shim(path)}
-    close = sorted({tuple(sorted((a, b))) for a in ours for b in others if one_letter_apart(a, b)})
-    assert not close
+def test_no_two_modules_are_named_a_letter_apart() -> None:
+    names = {module.rsplit(".", 1)[-1] for module in MODULES}
+    close = sorted({tuple(sorted((a, b))) for a in names for b in names if one_letter_apart(a, b)})
+    assert close == LETTER_APART_LEFT
 
 
 def test_the_letter_check_finds_curve_and_curves() -> None:
@@ -204,23 +218,88 @@ def test_the_letter_check_finds_curve_and_curves() -> None:
     assert one_letter_apart("demos", "demo") and not one_letter_apart("train", "training")
 
 
-def test_the_package_imports_no_old_flat_path() -> None:
-    """Only the shims import from where a module was before; the package imports where it is."""
-    old = {f"rn_gym.agents.{path.stem}" for path in SHIMS}
+def command_names() -> list[str]:
+    """The commands of ``rn-gym``, in the order ``--help`` lists them (not their old names)."""
+    (commands,) = [a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction)]
+    return [action.dest for action in commands._choices_actions]
+
+
+def test_no_command_name_is_the_start_of_another() -> None:
+    names = command_names()
+    assert len(names) > 10
+    assert not [(a, b) for a in names for b in names if a != b and b.startswith(a)]
+    assert not set(DEPRECATED_COMMANDS) & set(names)
+
+
+OLD_PATHS = {
+    **{
+        f"rn_gym.agents.{old}": f"rn_gym.agents.{new}"
+        for old, new in {
+            "config": "training.config",
+            "run_folder": "training.run_folder",
+            "train": "training.train",
+            "expert_start": "training.expert_start",
+            "curve": "training.learning_curve",
+            "curves": "training.curve_figure",
+            "dataset": "datasets.aggregate",
+            "demos": "datasets.minari_demos",
+            "benchmark_grid": "benchmark.grid",
+            "benchmark_run": "benchmark.run",
+            "benchmark_results": "benchmark.results",
+            "ray_cluster": "benchmark.ray_cluster",
+            "evaluate": "scoring.evaluate",
+            "side_by_side": "scoring.side_by_side",
+            "policy_spec": "scoring.resolver",
+            "enjoy": "scoring.enjoy",
+            "model_error_comparison": "scoring.model_error_comparison",
+        }.items()
+    },
+    **{
+        f"rn_gym.control.{name}": f"rn_gym.control.planning.{name}"
+        for name in ("joint_paths", "path_optimization", "path_reaction", "plan_cache", "ptp_planner")
+    },
+    "rn_gym.bench": "rn_gym.cli.speed",
+}
+"""The modules that moved, from their old paths: served one version by :mod:`rn_gym.deprecated`."""
+
+
+def test_the_old_paths_served_are_the_modules_that_moved_and_no_file_is_left_there() -> None:
+    assert MOVED_MODULES == OLD_PATHS
+    assert not set(OLD_PATHS) & set(MODULES)
+    assert set(OLD_PATHS.values()) <= set(MODULES)
+
+
+def test_the_package_imports_no_old_path() -> None:
+    """Only users' code imports from where a module was before; the package imports where it is."""
     for module, path in MODULES.items():
-        if not is_shim(path):
-            assert not imported_modules(path) & old, module
+        assert not imported_modules(path) & set(OLD_PATHS), module
 
 
-@pytest.mark.parametrize("shim", SHIMS, ids=lambda path: path.stem)
-def test_an_old_flat_path_warns_and_serves_the_new_names(shim: Path) -> None:
-    name = f"rn_gym.agents.{shim.stem}"
-    sys.modules.pop(name, None)  # imported afresh, so that it warns again
-    with pytest.warns(DeprecationWarning, match=name):
-        old = importlib.import_module(name)
-    new = importlib.import_module(old.__doc__.split("`")[1])
-    public = [name for name in vars(new) if not name.startswith("_")]
-    assert public and all(getattr(old, name) is getattr(new, name) for name in public)
+@pytest.mark.parametrize(("old", "new"), sorted(OLD_PATHS.items()))
+def test_an_old_path_warns_and_serves_the_new_names(old: str, new: str) -> None:
+    sys.modules.pop(old, None)  # imported afresh, so that it warns again
+    with pytest.warns(DeprecationWarning, match=f"{old} moved to {new}"):
+        module = importlib.import_module(old)
+    moved = importlib.import_module(new)
+    public = [name for name in vars(moved) if not name.startswith("_")]
+    assert public and all(getattr(module, name) is getattr(moved, name) for name in public)
+    private = [name for name in vars(moved) if name.startswith("_") and not name.startswith("__")]
+    assert all(getattr(module, name) is getattr(moved, name) for name in private)
+
+
+def test_an_old_path_serves_the_forms_of_import_a_user_writes() -> None:
+    for name in ("rn_gym.agents.train", "rn_gym.control.ptp_planner"):  # as in a fresh process
+        sys.modules.pop(name, None)
+        package, _, child = name.rpartition(".")
+        vars(sys.modules[package]).pop(child, None)
+    with pytest.warns(DeprecationWarning):
+        from rn_gym.agents.train import train  # type: ignore[import-not-found]
+    with pytest.warns(DeprecationWarning):
+        from rn_gym.control import ptp_planner  # type: ignore[attr-defined]
+    assert train is importlib.import_module("rn_gym.agents.training.train").train
+    assert ptp_planner.PTPPlanner is importlib.import_module("rn_gym.control.planning.ptp_planner").PTPPlanner
+    with pytest.raises(ModuleNotFoundError):
+        importlib.import_module("rn_gym.agents.no_such_module")
 
 
 @pytest.mark.parametrize(("package", "name"), [("imitation", "train_imitation"), ("benchmark", "read_summaries")])
@@ -265,12 +344,71 @@ ONE_OWNER = [
     "LOG_STD_BOUNDS",
     "ACTION_MODES",
     "SCENARIOS",
+    "CAMERAS",
+    "INIT_ENV_STEPS",
+    "VALIDATION_SEED",
+    "TRAINING_POOL_SEED",
+    "TEST_SEED",
+    "TRAINING_SEED",
+    "EVAL_SEED_OFFSET",
+    "BOOTSTRAP_SEED",
+    "SEED_HIGH",
 ]
 
 
 @pytest.mark.parametrize("name", ONE_OWNER)
 def test_each_fact_is_assigned_once(name: str) -> None:
     assert assignments()[name] == 1
+
+
+def constants(value: object) -> list[Path]:
+    """The modules where ``value`` is written as a constant (docstrings are other constants)."""
+    return sorted(
+        path
+        for path in set(MODULES.values())
+        for node in ast.walk(ast.parse(path.read_text()))
+        if isinstance(node, ast.Constant) and type(node.value) is type(value) and node.value == value
+    )
+
+
+@pytest.mark.parametrize(
+    ("value", "owner"),
+    [
+        (EVALUATION_SEED, "rn_gym/evaluation/episodes.py"),
+        (VALIDATION_SEED, "rn_gym/evaluation/episodes.py"),
+        (TRAINING_POOL_SEED, "rn_gym/evaluation/episodes.py"),
+        ("init_env_steps", "agents/training/run_folder.py"),
+    ],
+)
+def test_a_seed_or_a_record_key_is_written_once(value: object, owner: str) -> None:
+    """The seeds of the test, validation and training episodes, and the key of the env steps an
+    --init run started with, are written where they are defined and read by name elsewhere."""
+    assert constants(value) == [ROOT / owner]
+
+
+def annotations_of(tree: ast.AST) -> set[int]:
+    """The ids of the nodes inside a type annotation (``Literal["a", "b"]`` spells out a type)."""
+    inside = set()
+    for node in ast.walk(tree):
+        for annotation in (
+            [node.annotation] if isinstance(node, ast.arg | ast.AnnAssign) and node.annotation else []
+        ) + ([node.returns] if isinstance(node, ast.FunctionDef) and node.returns else []):
+            inside |= {id(sub) for sub in ast.walk(annotation)}
+    return inside
+
+
+def test_the_cameras_are_listed_once() -> None:
+    """CAMERAS is the list; elsewhere a camera is named one at a time (a type annotation aside)."""
+    lists = []
+    for path in set(MODULES.values()):
+        tree = ast.parse(path.read_text())
+        typed = annotations_of(tree)
+        for node in ast.walk(tree):
+            if isinstance(node, ast.Tuple | ast.List | ast.Set) and id(node) not in typed:
+                strings = {e.value for e in node.elts if isinstance(e, ast.Constant)}
+                if set(CAMERAS) <= strings:
+                    lists.append(path)
+    assert lists == [ROOT / "rn_gym/envs/choices.py"]
 
 
 def literal_collections() -> list[tuple[Path, set[str]]]:

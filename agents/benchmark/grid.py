@@ -43,17 +43,9 @@ from pathlib import Path
 from typing import Any
 
 from rn_gym import ENV_IDS
-from rn_gym.agents.training.config import (
-    TrainConfig,
-    algo_class,
-    build_config,
-    check_env_kwargs,
-    config_values,
-    make_env,
-    run_identity,
-)
+from rn_gym.agents.training.config import TrainConfig, algo_class, build_config, config_values, run_identity
 from rn_gym.baselines import controllers_for
-from rn_gym.envs import task_of
+from rn_gym.envs import check_env_kwargs, make_env, task_of
 from rn_gym.envs.choices import SCENARIOS, check_choice
 from rn_gym.evaluation.episodes import EVALUATION_SEED
 from rn_gym.validation import check_integer, check_keys
@@ -343,7 +335,7 @@ def _check_sources(name: str, config: Any, sources: Mapping[str, RunSpec]) -> No
     hidden layers; ``demos`` recorded on an env made otherwise."""
     from stable_baselines3 import PPO
 
-    from rn_gym.agents.training.config import action_mode_of
+    from rn_gym.envs import action_mode_of
 
     init, demos = sources.get("init"), sources.get("demos")
     if init is not None:

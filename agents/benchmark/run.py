@@ -30,6 +30,7 @@ from rn_gym.agents.signals import handled
 from rn_gym.agents.training.learning_curve import read_curve
 from rn_gym.agents.training.run_folder import (
     CURVE,
+    INIT_ENV_STEPS,
     latest_model,
     model_file,
     read_record,
@@ -118,7 +119,7 @@ def _env_steps(run_dir: Path) -> int:
     curve = _curve(run_dir)
     if curve:
         return int(curve[-1]["env_steps"])
-    return saved_timesteps(latest_model(run_dir)) + int(read_record(run_dir).get("init_env_steps", 0))
+    return saved_timesteps(latest_model(run_dir)) + int(read_record(run_dir).get(INIT_ENV_STEPS, 0))
 
 
 def _evaluations(run_dir: Path) -> dict[str, list[float]]:

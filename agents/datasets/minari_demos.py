@@ -29,9 +29,8 @@ import numpy as np
 
 from rn_gym import __version__
 from rn_gym.agents.datasets.aggregate import Dataset, EpisodeRecord, collect_episode, dataset_file
-from rn_gym.agents.training.config import check_env_kwargs, make_env
 from rn_gym.baselines import check_controller_task, expert_for
-from rn_gym.envs import task_of
+from rn_gym.envs import check_env_kwargs, make_env, task_of
 from rn_gym.policies import ControllerPolicy, RandomPolicy
 from rn_gym.progress import progress_bar
 from rn_gym.validation import check_integer

@@ -9,9 +9,9 @@ from typing import Any
 
 from rn_gym.agents.algos import IMITATION
 from rn_gym.agents.datasets.minari_demos import check_dataset_source, load_dataset
-from rn_gym.agents.training.config import check_env_kwargs, check_values, config_values, make_env, renamed
+from rn_gym.agents.training.config import check_values, config_values, renamed
 from rn_gym.baselines import check_controller_task, expert_for
-from rn_gym.envs import task_of
+from rn_gym.envs import check_env_kwargs, make_env, task_of
 from rn_gym.evaluation.episodes import TRAINING_POOL_SEED
 from rn_gym.policies import ControllerPolicy
 from rn_gym.validation import check_keys

@@ -20,10 +20,9 @@ from rn_gym.agents.datasets.aggregate import DATASET, Dataset, EpisodeRecord, co
 from rn_gym.agents.datasets.minari_demos import EXPERT_ACTION, load_dataset, write_records
 from rn_gym.agents.imitation.config import ImitationConfig
 from rn_gym.agents.imitation.regression import Normalization, fit_actor, fold_normalization, input_layers
-from rn_gym.agents.training.config import make_env
 from rn_gym.agents.training.learning_curve import append_point, curve_point
 from rn_gym.agents.training.run_folder import BEST_MODEL, CURVE, learn_and_save, save_model
-from rn_gym.envs import task_of
+from rn_gym.envs import make_env, task_of
 from rn_gym.evaluation.episodes import Predictor
 from rn_gym.policies import ControllerPolicy
 from rn_gym.progress import progress_bar
@@ -222,8 +221,8 @@ def imitation_learner(config: ImitationConfig, seed: int, verbose: int) -> Itera
 def train_imitation(*args: Any, **kwargs: Any) -> Path:
     """Kept one version, with a warning: :func:`rn_gym.agents.training.train.train` trains an
     imitation configuration too, with the same arguments."""
-    from rn_gym.agents.deprecated import warn_moved
     from rn_gym.agents.training.train import train
+    from rn_gym.deprecated import warn_moved
 
     warn_moved(f"{__name__}.train_imitation", "rn_gym.agents.training.train.train")
     return train(*args, **kwargs)

@@ -17,10 +17,10 @@ from typing import Any
 import numpy as np
 
 from rn_gym.agents.scoring.resolver import resolve_policy
-from rn_gym.agents.training.config import make_env
+from rn_gym.envs import make_env
 from rn_gym.envs.choices import CAMERAS, VIEWS, check_choice
 from rn_gym.envs.task import ATTITUDE_TOLERANCE_DEG
-from rn_gym.evaluation.episodes import task_error_key
+from rn_gym.evaluation.episodes import EVALUATION_SEED, task_error_key
 from rn_gym.files import whole_file
 from rn_gym.progress import progress_bar
 from rn_gym.validation import check_integer
@@ -95,7 +95,7 @@ def record_video(
     spec: str,
     video: Path,
     episodes: int = 1,
-    seed: int = 1_000_000,
+    seed: int = EVALUATION_SEED,
     camera: str = CAMERAS[0],
     env_kwargs: dict[str, Any] | None = None,
     frame_skip: int = 1,

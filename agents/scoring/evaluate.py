@@ -13,8 +13,9 @@ from typing import TYPE_CHECKING, Any
 
 import gymnasium as gym
 
-from rn_gym.agents.training.config import algo_class, check_env_kwargs, make_env
+from rn_gym.agents.training.config import algo_class
 from rn_gym.agents.training.run_folder import BEST_MODEL, CONFIG, latest_model, load_model, read_record
+from rn_gym.envs import check_env_kwargs, make_env
 from rn_gym.evaluation.episodes import EVALUATION_SEED, Evaluation, Predictor, evaluate
 from rn_gym.validation import UsageError
 

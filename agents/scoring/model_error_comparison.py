@@ -25,9 +25,8 @@ import gymnasium as gym
 
 from rn_gym import ENV_IDS
 from rn_gym.agents.pretrained import PretrainedAgent, load_pretrained, pretrained_names
-from rn_gym.agents.training.config import action_mode_of
 from rn_gym.baselines import controllers_for, expert_for
-from rn_gym.envs import task_of
+from rn_gym.envs import action_mode_of, task_of
 from rn_gym.evaluation.episodes import EVALUATION_SEED, Evaluation, Predictor, evaluate
 from rn_gym.evaluation.statistics import bootstrap_ci, paired_difference
 from rn_gym.policies import ControllerPolicy

@@ -21,9 +21,9 @@ from dataclasses import dataclass, field
 from importlib import resources
 from typing import TYPE_CHECKING, Any
 
-import gymnasium as gym
-
-from rn_gym.validation import UsageError, check_integer, check_keys, check_nonnegative, check_positive
+from rn_gym.deprecated import moved_names
+from rn_gym.envs import check_env_kwargs, make_env
+from rn_gym.validation import check_integer, check_keys, check_nonnegative, check_positive
 from rn_gym.yaml_text import load_yaml, parse_yaml
 
 if TYPE_CHECKING:
@@ -215,51 +215,6 @@ def parse_overrides(items: list[str]) -> dict[str, Any]:
     return overrides
 
 
-def check_env_kwargs(value: object, name: str) -> dict[str, Any]:
-    """``value`` (``None`` for none) as a dict of env arguments; ``ValueError`` unless a mapping
-    with string keys."""
-    if value is None:
-        return {}
-    if not isinstance(value, Mapping) or not all(isinstance(key, str) for key in value):
-        raise ValueError(
-            f"{name} must be a mapping of env arguments such as {{action_mode: null_space}}, got {value!r}"
-        )
-    return dict(value)
-
-
-def parse_env_kwargs(text: str | None) -> dict[str, Any]:
-    """The env arguments of a YAML mapping such as ``"{action_mode: null_space}"`` (the
-    ``--env-kwargs`` of ``rn-gym evaluate``)."""
-    return check_env_kwargs(None if text is None else parse_yaml(text, "--env-kwargs"), "--env-kwargs")
-
-
-def action_mode_of(env_kwargs: Mapping[str, Any]) -> str:
-    """The action mode env arguments ask for (the envs' default when they name none)."""
-    from rn_gym.envs.env import DEFAULT_ACTION_MODE
-
-    return str(env_kwargs.get("action_mode", DEFAULT_ACTION_MODE))
-
-
-def make_env(env_id: str, env_kwargs: Mapping[str, Any]) -> gym.Env:
-    """``gym.make(env_id, **env_kwargs)``, with a refusal of the id or of an argument as one
-    ``ValueError`` naming both (Gymnasium raises its own errors for an unknown id and
-    ``TypeError`` for an unknown argument; the envs raise ``ValueError`` for a bad value)."""
-    try:
-        return gym.make(env_id, **env_kwargs)
-    except TypeError as exc:
-        _check_env_kwarg_names(env_id, env_kwargs)
-        raise UsageError(f"cannot make {env_id} with env_kwargs {dict(env_kwargs)}: {exc}") from exc
-    except (gym.error.Error, ValueError) as exc:
-        raise UsageError(f"cannot make {env_id} with env_kwargs {dict(env_kwargs)}: {exc}") from exc
-
-
-def _check_env_kwarg_names(env_id: str, env_kwargs: Mapping[str, Any]) -> None:
-    """An argument the env's constructor does not take refused with the closest names suggested."""
-    from rn_gym.envs import env_class
-
-    check_keys(env_kwargs, list(inspect.signature(env_class(env_id).__init__).parameters)[1:], "env argument", env_id)
-
-
 def _check_start(cls: type[BaseAlgorithm], run: Mapping[str, Any]) -> None:
     """The expert-start sources given as strings, ``demos`` only for an algorithm with a replay buffer."""
     for key in ("init", "demos"):
@@ -371,3 +326,7 @@ def config_from_record(record: Mapping[str, Any], n_timesteps: int | None = None
             "the run's config.yaml lacks its algo, env_id or algo_kwargs: it was not written by rn-gym train"
         )
     return build_config(algo, env_id, {**values, **algo_kwargs})
+
+
+__getattr__ = moved_names(__name__, {name: "rn_gym.envs" for name in ("action_mode_of", "parse_env_kwargs")})
+"""The env helpers this module had, served from :mod:`rn_gym.envs` (where they are now) with a warning."""

@@ -20,9 +20,9 @@ from typing import Any
 import numpy as np
 
 from rn_gym.agents.pretrained import PREFIX
-from rn_gym.agents.training.config import action_mode_of
 from rn_gym.agents.training.learning_curve import read_curve
 from rn_gym.agents.training.run_folder import CURVE, read_record
+from rn_gym.envs import action_mode_of
 from rn_gym.files import write_text_whole
 
 GRID_POINTS = 50

@@ -39,7 +39,8 @@ from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from rn_gym.agents.datasets.aggregate import collect_episode
 from rn_gym.agents.pretrained import PREFIX, resolve_model
 from rn_gym.agents.scoring.evaluate import load_agent
-from rn_gym.agents.training.config import TrainConfig, action_mode_of, make_env
+from rn_gym.agents.training.config import TrainConfig
+from rn_gym.envs import action_mode_of, make_env
 
 DISTILL_EPOCHS = 30
 """Passes over the source's episodes when fitting a squashed actor (SAC, TD3)."""

@@ -59,6 +59,8 @@ MONITOR = "monitor"
 CHECKPOINTS = "checkpoints"
 BEST_MODEL = "best_model.zip"
 CURVE = "curve.jsonl"
+INIT_ENV_STEPS = "init_env_steps"  # config.yaml: env steps the --init source had spent
+TRAINED_TIMESTEPS = "trained_timesteps"  # config.yaml: the timesteps the final model had learned
 NPZ_ERRORS = (OSError, KeyError, ValueError, EOFError, zipfile.BadZipFile, zlib.error)
 """What reading a damaged ``.npz`` (evaluations, an imitation run's dataset) raises, from NumPy's
 loader, ``zipfile`` or ``zlib``."""

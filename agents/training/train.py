@@ -37,7 +37,9 @@ from rn_gym.agents.training.run_folder import (
     CHECKPOINTS,
     CONFIG,
     CURVE,
+    INIT_ENV_STEPS,
     NPZ_ERRORS,
+    TRAINED_TIMESTEPS,
     append_command,
     checkpoint_file,
     clear_run,
@@ -61,8 +63,6 @@ if TYPE_CHECKING:
     from rn_gym.agents.imitation.config import ImitationConfig
 
 EVAL_SEED_OFFSET = 10_000  # the evaluation env's seeds stay clear of the training envs'
-INIT_ENV_STEPS = "init_env_steps"  # config.yaml: env steps the --init source had spent
-TRAINED_TIMESTEPS = "trained_timesteps"
 """config.yaml: the steps the final model trained, beside the ``n_timesteps`` asked for (PPO
 ends on whole rollouts: ``n_steps * n_envs`` may carry it past)."""
 

@@ -92,7 +92,7 @@ def add_out(
 
 def parse_env_kwargs(text: str | None) -> dict[str, Any]:
     """``--env-kwargs`` as a mapping (none given: empty), refused as a usage error."""
-    from rn_gym.agents.training.config import parse_env_kwargs
+    from rn_gym.envs import parse_env_kwargs
 
     with refusing():
         return parse_env_kwargs(text)

@@ -32,9 +32,9 @@ def add_render(sub: Subparsers) -> None:
 
 
 def _speed(args: argparse.Namespace) -> None:
-    from rn_gym import bench
+    from rn_gym.cli import speed
 
-    {"model": bench.bench_model, "env": bench.bench_env, "train": bench.bench_train}[args.what](args)
+    {"model": speed.bench_model, "env": speed.bench_env, "train": speed.bench_train}[args.what](args)
 
 
 def add_speed(sub: Subparsers) -> None:

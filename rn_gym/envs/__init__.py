@@ -3,17 +3,25 @@
 ``task.py`` (what a task is), ``layout.py`` (the observation vector), ``choices.py`` (cameras
 and scenarios), ``action_modes.py`` (how an action becomes joint rates), ``env.py`` (simulator,
 reward, info), ``model_error.py`` (the perturbed simulated robot), then one file per task:
-``inspect.py``, ``deploy.py``, ``ptp.py``.
+``inspect.py``, ``deploy.py``, ``ptp.py``. Here: an env by id (:func:`env_class`,
+:func:`task_of`) and made from a user's arguments (:func:`make_env`, :func:`parse_env_kwargs`,
+:func:`action_mode_of`), for the runs, the evaluators and the command line alike.
 """
+
+from collections.abc import Mapping
+from inspect import signature
+from typing import Any
 
 import gymnasium as gym
 from gymnasium.envs.registration import load_env_creator
 
 from rn_gym import ENV_IDS
 from rn_gym.envs.deploy import DeployEnv
-from rn_gym.envs.env import SpaceRobotEnv
+from rn_gym.envs.env import DEFAULT_ACTION_MODE, SpaceRobotEnv
 from rn_gym.envs.inspect import InspectEnv
 from rn_gym.envs.ptp import PTPEnv
+from rn_gym.validation import UsageError, check_keys
+from rn_gym.yaml_text import parse_yaml
 
 
 def env_class(env_id: str) -> type[SpaceRobotEnv]:
@@ -33,4 +41,56 @@ def task_of(env_id: str) -> str:
     return env_class(env_id).task_class.name
 
 
-__all__ = ["DeployEnv", "InspectEnv", "PTPEnv", "SpaceRobotEnv", "env_class", "task_of"]
+def check_env_kwargs(value: object, name: str) -> dict[str, Any]:
+    """``value`` (``None`` for none) as a dict of env arguments; ``ValueError`` unless a mapping
+    with string keys."""
+    if value is None:
+        return {}
+    if not isinstance(value, Mapping) or not all(isinstance(key, str) for key in value):
+        raise ValueError(
+            f"{name} must be a mapping of env arguments such as {{action_mode: null_space}}, got {value!r}"
+        )
+    return dict(value)
+
+
+def parse_env_kwargs(text: str | None) -> dict[str, Any]:
+    """The env arguments of a YAML mapping such as ``"{action_mode: null_space}"`` (the
+    ``--env-kwargs`` of ``rn-gym evaluate``)."""
+    return check_env_kwargs(None if text is None else parse_yaml(text, "--env-kwargs"), "--env-kwargs")
+
+
+def action_mode_of(env_kwargs: Mapping[str, Any]) -> str:
+    """The action mode env arguments ask for (the envs' default when they name none)."""
+    return str(env_kwargs.get("action_mode", DEFAULT_ACTION_MODE))
+
+
+def make_env(env_id: str, env_kwargs: Mapping[str, Any]) -> gym.Env:
+    """``gym.make(env_id, **env_kwargs)``, with a refusal of the id or of an argument as one
+    ``ValueError`` naming both (Gymnasium raises its own errors for an unknown id and
+    ``TypeError`` for an unknown argument; the envs raise ``ValueError`` for a bad value)."""
+    try:
+        return gym.make(env_id, **env_kwargs)
+    except TypeError as exc:
+        _check_env_kwarg_names(env_id, env_kwargs)
+        raise UsageError(f"cannot make {env_id} with env_kwargs {dict(env_kwargs)}: {exc}") from exc
+    except (gym.error.Error, ValueError) as exc:
+        raise UsageError(f"cannot make {env_id} with env_kwargs {dict(env_kwargs)}: {exc}") from exc
+
+
+def _check_env_kwarg_names(env_id: str, env_kwargs: Mapping[str, Any]) -> None:
+    """An argument the env's constructor does not take refused with the closest names suggested."""
+    check_keys(env_kwargs, list(signature(env_class(env_id).__init__).parameters)[1:], "env argument", env_id)
+
+
+__all__ = [
+    "DeployEnv",
+    "InspectEnv",
+    "PTPEnv",
+    "SpaceRobotEnv",
+    "action_mode_of",
+    "check_env_kwargs",
+    "env_class",
+    "make_env",
+    "parse_env_kwargs",
+    "task_of",
+]

@@ -22,7 +22,7 @@ from plan_variation import heldout_rms  # this folder's: the same regression
 
 import rn_gym  # noqa: F401  (registers the envs)
 from rn_gym.baselines import OptimizedPTP
-from rn_gym.control.plan_cache import cache_folder, plan_key
+from rn_gym.control.planning.plan_cache import cache_folder, plan_key
 from rn_gym.evaluation.episodes import TRAINING_POOL_SEED
 
 DURATION = 25.0

@@ -25,7 +25,7 @@ import numpy as np
 
 import rn_gym  # noqa: F401  (registers the envs)
 from rn_gym.baselines import OptimizedPTP
-from rn_gym.control.ptp_planner import three_phase_knots
+from rn_gym.control.planning.ptp_planner import three_phase_knots
 from rn_gym.evaluation.episodes import TRAINING_POOL_SEED
 
 matplotlib.use("Agg")

@@ -1,4 +1,4 @@
-"""Benchmarks that print figures (`rn-gym bench model|env|train`); nothing here asserts a speed."""
+"""Micro-benchmarks that print figures (`rn-gym speed model|env|train`); nothing here asserts a speed."""
 
 from __future__ import annotations
 
@@ -257,7 +257,8 @@ def _ppo_rate(env_id: str, env_kwargs: dict[str, Any], zero_cost: bool, rollouts
     from stable_baselines3 import PPO
     from stable_baselines3.common.env_util import make_vec_env
 
-    from rn_gym.agents.training.config import load_config, make_env
+    from rn_gym.agents.training.config import load_config
+    from rn_gym.envs import make_env
 
     config = load_config("ppo", env_id, {"env_kwargs": env_kwargs})
     torch.set_num_threads(config.torch_threads)

@@ -1,6 +1,0 @@
-"""Moved to :mod:`rn_gym.agents.training.train`: this path is kept, with a warning, for one version."""
-
-from rn_gym.agents.deprecated import warn_moved
-from rn_gym.agents.training.train import *  # noqa: F403
-
-warn_moved(__name__, "rn_gym.agents.training.train")
