@@ -411,6 +411,21 @@ def test_the_cameras_are_listed_once() -> None:
     assert lists == [ROOT / "rn_gym/envs/choices.py"]
 
 
+def test_every_model_is_saved_whole_by_the_run_folder() -> None:
+    """No module calls an SB3 ``save`` itself: a model, its replay buffer included, goes through
+    ``run_folder.save_model`` (``write_whole(path, model.save)``), so that a crash leaves the old
+    file or none. The one ``.save(`` call is the imitation dataset's own, written whole too."""
+    calls = sorted(
+        (str(path.relative_to(ROOT)), ast.unparse(node.func))
+        for path in set(MODULES.values())
+        for node in ast.walk(ast.parse(path.read_text()))
+        if isinstance(node, ast.Call)
+        and isinstance(node.func, ast.Attribute)
+        and node.func.attr in {"save", "save_replay_buffer", "save_policy"}
+    )
+    assert calls == [("agents/imitation/rounds.py", "self.data.save")]
+
+
 def literal_collections() -> list[tuple[Path, set[str]]]:
     """The string constants of every literal tuple, list, set and dict keys in the package."""
     found = []
