@@ -1,6 +1,6 @@
 """The kinds of value a flag of `rn-gym` takes, each checked where argparse reads it, before any
 work: every flag of the command line declares one of these as its ``type``, and
-``tests/test_flags.py`` derives the bad values of each flag from its kind.
+``tests/cli/test_flags.py`` derives the bad values of each flag from its kind.
 
 A refusal is an ``argparse.ArgumentTypeError`` saying what the value must be; argparse names the
 flag, and the command prints it as one line. Output paths are checked, not created: a missing

@@ -33,7 +33,7 @@ def test_every_generated_block_is_checked_by_a_test() -> None:
     """Each block of the README and the docs pages is compared with its command's output by some
     test, on the page that shows it; a block name is on one page only."""
     checked = set()
-    for path in (ROOT / "tests").glob("test_*.py"):
+    for path in (ROOT / "tests").rglob("test_*.py"):
         calls = re.findall(r'check_block\(\s*"([\w-]+)".*?page="([^"]+)"', path.read_text(), flags=re.S)
         checked |= set(calls)
     shown = block_names()

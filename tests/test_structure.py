@@ -231,6 +231,20 @@ def test_no_command_name_is_the_start_of_another() -> None:
     assert not set(DEPRECATED_COMMANDS) & set(names)
 
 
+TESTS = ROOT / "tests"
+REPOSITORY_WIDE_TESTS = ["test_docs.py", "test_readme.py", "test_structure.py"]
+"""The tests of the repository as a whole, on top of ``tests/``; every other sits in a room."""
+
+
+def test_the_tests_mirror_the_packages() -> None:
+    """``tests/envs/`` holds the tests of ``rn_gym.envs``, ``tests/agents/benchmark/`` those of
+    ``rn_gym.agents.benchmark``, and so on: each folder of ``tests/`` is named after a package."""
+    rooms = sorted(path.parent.relative_to(TESTS) for path in TESTS.rglob("test_*.py") if path.parent != TESTS)
+    assert rooms and all(".".join(("rn_gym", *room.parts)) in MODULES for room in rooms), rooms
+    assert all((TESTS / room / "__init__.py").is_file() for room in rooms)
+    assert sorted(path.name for path in TESTS.glob("test_*.py")) == REPOSITORY_WIDE_TESTS
+
+
 OLD_PATHS = {
     **{
         f"rn_gym.agents.{old}": f"rn_gym.agents.{new}"

@@ -17,7 +17,7 @@ from rn_gym.physics.simulator import FreeFloatingSimulator
 
 ENV_ID, KWARGS, SEED, STEPS = "rn_gym/Inspect-v1", {"model_error": 0.2, "action_mode": "null_space"}, 7, 40
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def _episode(env: gym.Env, seed: int, steps: int) -> np.ndarray:
@@ -46,7 +46,9 @@ def _other_work() -> None:
 
 def test_a_perturbed_episode_is_the_same_after_other_work_as_in_a_fresh_process() -> None:
     """Measured before the fix: 5 of 12 such rounds drifted (from the 4th digit on)."""
-    code = "import sys; from tests.test_same_episode import episode_bytes; sys.stdout.buffer.write(episode_bytes())"
+    code = (
+        "import sys; from tests.envs.test_same_episode import episode_bytes; sys.stdout.buffer.write(episode_bytes())"
+    )
     fresh = subprocess.run([sys.executable, "-c", code], capture_output=True, check=True, timeout=120, cwd=ROOT).stdout
     for _ in range(6):
         _other_work()

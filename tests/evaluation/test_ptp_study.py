@@ -24,7 +24,7 @@ from rn_gym.evaluation.ptp_study import (
 )
 from tests.readme_blocks import check_block
 
-RESULTS = Path(__file__).resolve().parents[1] / "docs" / "results" / "optimized_ptp"
+RESULTS = Path(__file__).resolve().parents[2] / "docs" / "results" / "optimized_ptp"
 PTP_MEAN_MAX_DEG = 2.5  # the project's bound on the optimised PTP's mean peak over the test episodes
 MIN_CLEARANCE_M = 0.015  # pybullet's clearance along every test episode
 

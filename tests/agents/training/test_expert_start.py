@@ -18,7 +18,7 @@ from rn_gym.agents.training.expert_start import actor_parameters, copy_ppo_actor
 from rn_gym.agents.training.learning_curve import read_curve
 from rn_gym.agents.training.train import train
 from rn_gym.cli import main
-from tests.test_cli import assert_refused, run_cli
+from tests.cli.test_cli import assert_refused, run_cli
 
 DEPLOY = "rn_gym/Deploy-v1"
 SHORT = "env_kwargs:{max_base_deviation_deg: 0.02}"

@@ -25,8 +25,8 @@ from rn_gym.agents.datasets.aggregate import Dataset
 from rn_gym.agents.training.run_folder import CHECKPOINTS, latest_model, saved_models, saved_timesteps
 from rn_gym.agents.training.train import resume
 from rn_gym.cli import main
-from tests.test_benchmark_grid import GRID, write_grid
-from tests.test_cli import run_cli
+from tests.agents.benchmark.test_benchmark_grid import GRID, write_grid
+from tests.cli.test_cli import run_cli
 
 TOTAL = 4096  # long enough (seconds) that the run cannot end before its first timed checkpoint
 TRAIN = [

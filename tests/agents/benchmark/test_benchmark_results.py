@@ -15,10 +15,10 @@ import pytest
 from rn_gym.agents.benchmark.grid import Grid, load_grid
 from rn_gym.agents.benchmark.results import aggregate, primary_score, results_table, write_results
 from rn_gym.agents.benchmark.store import read_summaries
+from tests.agents.benchmark.test_benchmark_grid import write_grid
 from tests.readme_blocks import check_block
-from tests.test_benchmark_grid import write_grid
 
-COMMITTED = Path(__file__).resolve().parents[1] / "docs" / "results" / "benchmark"
+COMMITTED = Path(__file__).resolve().parents[3] / "docs" / "results" / "benchmark"
 GRID = {
     "evaluation": {"episodes": 2},
     "envs": ["rn_gym/Deploy-v1", "rn_gym/PTP-v1"],
@@ -145,7 +145,7 @@ def test_the_results_record_the_commit_of_the_code_wherever_the_command_runs(
     grid_and_summaries: tuple[Grid, dict[str, dict[str, Any]]], tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     """The commit is rn-gym's, not that of the repository (or none) the command runs in."""
-    repository = Path(__file__).resolve().parents[1]
+    repository = Path(__file__).resolve().parents[3]
     head = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True, cwd=repository)
     if head.returncode != 0:
         pytest.skip("rn-gym is not a git checkout here")

@@ -12,7 +12,7 @@ import pytest
 
 from rn_gym.agents.scoring.side_by_side import evaluate_side_by_side, side_by_side_metrics, write_side_by_side
 from rn_gym.evaluation.trajectory import METRICS, episode_metrics
-from tests.test_cli import assert_refused, run_cli
+from tests.cli.test_cli import assert_refused, run_cli
 
 DEPLOY = "rn_gym/Deploy-v1"
 SPECS = ["controller:rns_deploy", "random", "pretrained:deploy"]

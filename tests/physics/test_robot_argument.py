@@ -15,7 +15,7 @@ from rn_gym.evaluation.episodes import run_policy_episode
 from rn_gym.evaluation.paper_bounds import REACTIONLESS_PEAK_DEG
 from rn_gym.physics.params import DEFAULT_ROBOT, RobotParams
 from rn_gym.policies import ControllerPolicy
-from tests.test_model import pybullet_reduced_inertia
+from tests.physics.test_model import pybullet_reduced_inertia
 
 HEAVY_BASE = {
     "base": {"mass": 2 * DEFAULT_ROBOT.base.mass, "inertia_diag": [2 * i for i in DEFAULT_ROBOT.base.inertia_diag]}

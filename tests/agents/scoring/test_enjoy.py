@@ -12,7 +12,7 @@ from PIL import Image
 from rn_gym.agents.scoring import enjoy
 from rn_gym.agents.scoring.enjoy import record_video
 from rn_gym.envs.task import ATTITUDE_TOLERANCE_DEG
-from tests.test_cli import assert_refused, run_cli
+from tests.cli.test_cli import assert_refused, run_cli
 
 DEPLOY = "rn_gym/Deploy-v1"
 SHORT = {"max_base_deviation_deg": 0.02}  # random actions end the episode within a few steps

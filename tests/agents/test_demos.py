@@ -10,7 +10,7 @@ import pytest
 
 from rn_gym.agents.datasets.minari_demos import EXPERT_ACTION, default_dataset_id, record_demos
 from rn_gym.cli import main
-from tests.test_cli import assert_refused, folder_state, run_cli
+from tests.cli.test_cli import assert_refused, folder_state, run_cli
 
 minari = pytest.importorskip("minari")
 

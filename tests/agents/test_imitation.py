@@ -23,7 +23,7 @@ from rn_gym.agents.training.config import load_config, run_identity
 from rn_gym.cli import main
 from rn_gym.evaluation.episodes import TRAINING_POOL_SEED
 from rn_gym.policies import ControllerPolicy
-from tests.test_cli import run_cli
+from tests.cli.test_cli import run_cli
 
 DEPLOY = "rn_gym/Deploy-v1"
 # episodes end at 0.02 deg of base deviation: the untrained clone's episodes stay a few steps long

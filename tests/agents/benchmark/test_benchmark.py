@@ -23,8 +23,8 @@ from rn_gym.agents.benchmark.store import summary_path
 from rn_gym.agents.training import train as train_module
 from rn_gym.agents.training.run_folder import latest_model, saved_timesteps
 from rn_gym.cli import main
-from tests.test_benchmark_grid import TINY_PPO, write_grid
-from tests.test_cli import assert_refused
+from tests.agents.benchmark.test_benchmark_grid import TINY_PPO, write_grid
+from tests.cli.test_cli import assert_refused
 
 TWO_RUNS = {
     "evaluation": {"episodes": 2},

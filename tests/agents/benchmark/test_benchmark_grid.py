@@ -13,7 +13,7 @@ from rn_gym.agents.benchmark.driver import list_runs, runs_to_do
 from rn_gym.agents.benchmark.grid import load_grid
 from rn_gym.agents.benchmark.store import summary_path
 from rn_gym.baselines import controllers_for
-from tests.test_cli import assert_refused, run_cli
+from tests.cli.test_cli import assert_refused, run_cli
 
 TINY_PPO = {"n_timesteps": 256, "n_envs": 1, "n_steps": 128, "batch_size": 64, "eval_freq": 256, "n_eval_episodes": 1}
 GRID = {

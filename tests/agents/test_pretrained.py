@@ -15,7 +15,7 @@ from rn_gym.agents.pretrained import load_pretrained, pretrained_names, pretrain
 from rn_gym.cli import main
 from rn_gym.evaluation.episodes import evaluate
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_every_task_has_a_shipped_agent() -> None:

@@ -15,7 +15,7 @@ from stable_baselines3.common.vec_env import SubprocVecEnv
 
 import rn_gym
 from rn_gym.physics.model import SpaceRobotModel
-from tests.test_model import pybullet_reduced_inertia
+from tests.physics.test_model import pybullet_reduced_inertia
 
 PAPER = {"scenario": "paper"}
 WEIGHTS = {"task_weight": 0.7, "attitude_weight": 0.3, "action_weight": 0.05}  # not the defaults

@@ -158,7 +158,7 @@ def model_error_rows() -> list[dict]:
 
 def test_readme_shows_the_model_error_study(model_error_rows: list[dict]) -> None:
     """Exactly: an episode's figures do not depend on what ran before it in the process
-    (``tests/test_same_episode.py``)."""
+    (``tests/envs/test_same_episode.py``)."""
     check_block("model-error", markdown_table(model_error_rows), page="docs/site/model-error.md")
 
 

@@ -13,7 +13,7 @@ from rn_gym.agents.training.curve_figure import aggregate, steps_to_reach
 from rn_gym.agents.training.learning_curve import read_curve
 from rn_gym.agents.training.train import train
 from rn_gym.cli import main
-from tests.test_agents import TINY as AGENTS_TINY
+from tests.agents.training.test_agents import TINY as AGENTS_TINY
 
 # episodes that end at once (any base motion above 1e-6 deg), so 20 validation episodes are cheap
 TINY = {**AGENTS_TINY, "curve_freq": 128, "env_kwargs": {"max_base_deviation_deg": 1e-6}}
@@ -80,5 +80,5 @@ def test_readme_shows_the_committed_learning_results(tmp_path: Path) -> None:
     from rn_gym.agents.training.curve_figure import markdown_table, write_curves
     from tests.readme_blocks import check_block
 
-    runs = sorted((Path(__file__).resolve().parents[1] / "docs/results/runs").iterdir())
+    runs = sorted((Path(__file__).resolve().parents[3] / "docs/results/runs").iterdir())
     check_block("learning", markdown_table(write_curves(runs, tmp_path)), page="docs/site/agents.md")
