@@ -6,11 +6,11 @@ on Ray and its aggregates), ``scoring`` (policies evaluated, side by side, on vi
 error) and ``pretrained`` (the shipped agents); ``algos`` (the maps of RL algorithms and of
 imitation methods) and ``signals`` serve them all. The old flat modules (``rn_gym.agents.train``
 and the like) still import, with a ``DeprecationWarning``, for one version (served by
-:func:`rn_gym.deprecated.moved_modules`, no file left at the old path).
+:func:`rn_gym.util.deprecated.moved_modules`, no file left at the old path).
 Needs the ``train`` extra (stable-baselines3, torch, tensorboard); datasets the ``demos`` extra.
 """
 
-from rn_gym.deprecated import moved_modules
+from rn_gym.util.deprecated import moved_modules
 
 moved_modules(
     __name__,

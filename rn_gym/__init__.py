@@ -6,16 +6,16 @@ Importing the package registers the Gymnasium environments listed in :data:`ENV_
 entry-point strings: no env module is imported until an env is made.
 """
 
-from rn_gym import startup
+from rn_gym.util import startup
 
 startup.guard()  # before the heavy imports below
 
 from gymnasium.envs.registration import register  # noqa: E402
 
-from rn_gym.deprecated import moved_modules  # noqa: E402
 from rn_gym.physics.model import SpaceRobotModel  # noqa: E402
 from rn_gym.physics.params import DEFAULT_ROBOT, RobotParams  # noqa: E402
 from rn_gym.physics.simulator import FreeFloatingSimulator  # noqa: E402
+from rn_gym.util.deprecated import moved_modules  # noqa: E402
 
 __version__ = "0.1.0"
 
@@ -33,7 +33,13 @@ ENV_IDS: list[str] = list(ENV_ENTRY_POINTS)
 for _env_id, _entry_point in ENV_ENTRY_POINTS.items():
     register(id=_env_id, entry_point=_entry_point)
 
-moved_modules(__name__, {"bench": "rn_gym.cli.speed"})  # the old path of the speed command's module, one version
+moved_modules(  # the old paths of modules that moved, served one version
+    __name__,
+    {
+        "bench": "rn_gym.cli.speed",
+        **{name: f"rn_gym.util.{name}" for name in ("files", "flags", "progress", "startup", "yaml_text")},
+    },
+)
 
 __all__ = [
     "DEFAULT_ROBOT",

@@ -21,17 +21,16 @@ import rn_gym
 import rn_gym.agents
 from rn_gym.baselines import CONTROLLERS, controllers_for, expert_for
 from rn_gym.cli import DEPRECATED_COMMANDS, build_parser
-from rn_gym.deprecated import MOVED_MODULES
 from rn_gym.envs import DeployEnv, InspectEnv, PTPEnv, task_of
 from rn_gym.envs.choices import CAMERAS
 from rn_gym.evaluation.episodes import EVALUATION_SEED, TRAINING_POOL_SEED, VALIDATION_SEED
+from rn_gym.util.deprecated import MOVED_MODULES
 
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGE_DIRS = {"rn_gym": ROOT / "rn_gym", "rn_gym.baselines": ROOT / "baselines", "rn_gym.agents": ROOT / "agents"}
 
 LAYERS: tuple[tuple[str, ...], ...] = (
-    ("rn_gym.validation", "rn_gym.progress", "rn_gym.yaml_text", "rn_gym.files", "rn_gym.flags", "rn_gym.startup"),
-    ("rn_gym.deprecated",),  # old import paths served one version
+    ("rn_gym.validation", "rn_gym.util"),
     ("rn_gym.physics", "rn_gym"),  # the package's __init__ exports physics names and registers the envs
     ("rn_gym.control",),
     ("rn_gym.control.planning",),  # joint paths and the PTP planner, on the reaction null space
@@ -231,6 +230,16 @@ def test_no_command_name_is_the_start_of_another() -> None:
     assert not set(DEPRECATED_COMMANDS) & set(names)
 
 
+def test_every_package_is_listed_for_the_wheel() -> None:
+    """``pyproject.toml`` lists the packages (the package-dir mapping needs it): a folder missed
+    there installs from a checkout and is missing from a wheel."""
+    import tomllib
+
+    listed = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"]
+    packages = {module for module, path in MODULES.items() if path.name == "__init__.py"}
+    assert packages <= set(listed), sorted(packages - set(listed))
+
+
 TESTS = ROOT / "tests"
 REPOSITORY_WIDE_TESTS = ["test_docs.py", "test_readme.py", "test_structure.py"]
 """The tests of the repository as a whole, on top of ``tests/``; every other sits in a room."""
@@ -273,8 +282,9 @@ OLD_PATHS = {
         for name in ("joint_paths", "path_optimization", "path_reaction", "plan_cache", "ptp_planner")
     },
     "rn_gym.bench": "rn_gym.cli.speed",
+    **{f"rn_gym.{name}": f"rn_gym.util.{name}" for name in ("files", "flags", "progress", "startup", "yaml_text")},
 }
-"""The modules that moved, from their old paths: served one version by :mod:`rn_gym.deprecated`."""
+"""The modules that moved, from their old paths: served one version by :mod:`rn_gym.util.deprecated`."""
 
 
 def test_the_old_paths_served_are_the_modules_that_moved_and_no_file_is_left_there() -> None:

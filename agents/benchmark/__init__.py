@@ -3,7 +3,7 @@
 invocations' records), ``results`` (the rliable aggregates) and ``ray_cluster`` (the connection).
 """
 
-from rn_gym.deprecated import moved_names
+from rn_gym.util.deprecated import moved_names
 
 __getattr__ = moved_names(
     __name__,

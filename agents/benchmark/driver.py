@@ -33,7 +33,7 @@ from rn_gym.agents.benchmark.grid import Grid, RunSpec
 from rn_gym.agents.benchmark.run import execute_run, finished_training
 from rn_gym.agents.benchmark.store import damaged_summaries, read_summaries, write_invocation, write_summary
 from rn_gym.agents.signals import handled, stopped
-from rn_gym.progress import progress_bar
+from rn_gym.util.progress import progress_bar
 from rn_gym.validation import check_integer, refusing
 
 CANCEL_WAIT_S = 30.0

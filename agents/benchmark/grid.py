@@ -48,8 +48,8 @@ from rn_gym.baselines import controllers_for
 from rn_gym.envs import check_env_kwargs, make_env, task_of
 from rn_gym.envs.choices import SCENARIOS, check_choice
 from rn_gym.evaluation.episodes import EVALUATION_SEED
+from rn_gym.util.yaml_text import load_yaml, parse_yaml
 from rn_gym.validation import check_integer, check_keys
-from rn_gym.yaml_text import load_yaml, parse_yaml
 
 GRID_KEYS = ("evaluation", "env_kwargs", "envs", "seeds", "methods")
 EVALUATION_KEYS = ("episodes", "seed", "scenario")

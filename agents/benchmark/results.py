@@ -36,7 +36,7 @@ import numpy as np
 from rn_gym.agents.benchmark.grid import Grid
 from rn_gym.agents.benchmark.store import wall_s
 from rn_gym.envs import task_of
-from rn_gym.files import write_text_whole
+from rn_gym.util.files import write_text_whole
 
 PRIMARY: dict[str, tuple[str, bool]] = {
     "inspect": ("success rate", True),

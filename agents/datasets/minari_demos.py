@@ -32,7 +32,7 @@ from rn_gym.agents.datasets.aggregate import Dataset, EpisodeRecord, collect_epi
 from rn_gym.baselines import check_controller_task, expert_for
 from rn_gym.envs import check_env_kwargs, make_env, task_of
 from rn_gym.policies import ControllerPolicy, RandomPolicy
-from rn_gym.progress import progress_bar
+from rn_gym.util.progress import progress_bar
 from rn_gym.validation import check_integer
 
 if TYPE_CHECKING:

@@ -45,7 +45,7 @@ Hyperparameters come from ``configs/<method>.yaml`` keyed by env id over a ``def
 is checked before anything is written, an unknown one refused with the closest names.
 """
 
-from rn_gym.deprecated import moved_names
+from rn_gym.util.deprecated import moved_names
 
 __getattr__ = moved_names(
     __name__,

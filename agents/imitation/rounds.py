@@ -25,7 +25,7 @@ from rn_gym.agents.training.run_folder import BEST_MODEL, CURVE, learn_and_save,
 from rn_gym.envs import make_env, task_of
 from rn_gym.evaluation.episodes import Predictor
 from rn_gym.policies import ControllerPolicy
-from rn_gym.progress import progress_bar
+from rn_gym.util.progress import progress_bar
 from rn_gym.validation import refusing
 
 if TYPE_CHECKING:
@@ -222,7 +222,7 @@ def train_imitation(*args: Any, **kwargs: Any) -> Path:
     """Kept one version, with a warning: :func:`rn_gym.agents.training.train.train` trains an
     imitation configuration too, with the same arguments."""
     from rn_gym.agents.training.train import train
-    from rn_gym.deprecated import warn_moved
+    from rn_gym.util.deprecated import warn_moved
 
     warn_moved(f"{__name__}.train_imitation", "rn_gym.agents.training.train.train")
     return train(*args, **kwargs)

@@ -21,8 +21,8 @@ from rn_gym.envs import make_env
 from rn_gym.envs.choices import CAMERAS, VIEWS, check_choice
 from rn_gym.envs.task import ATTITUDE_TOLERANCE_DEG
 from rn_gym.evaluation.episodes import EVALUATION_SEED, task_error_key
-from rn_gym.files import whole_file
-from rn_gym.progress import progress_bar
+from rn_gym.util.files import whole_file
+from rn_gym.util.progress import progress_bar
 from rn_gym.validation import check_integer
 
 PANEL_WIDTH = 220  # pixels of the text and history panel

@@ -30,7 +30,7 @@ from rn_gym.envs import action_mode_of, task_of
 from rn_gym.evaluation.episodes import EVALUATION_SEED, Evaluation, Predictor, evaluate
 from rn_gym.evaluation.statistics import bootstrap_ci, paired_difference
 from rn_gym.policies import ControllerPolicy
-from rn_gym.progress import progress_bar
+from rn_gym.util.progress import progress_bar
 
 FEEDFORWARD, HELD, LEARNED = "feedforward", "held null_space mode", "learned"
 

@@ -23,8 +23,8 @@ import numpy as np
 from rn_gym.agents.scoring.resolver import resolve_policy
 from rn_gym.envs import make_env
 from rn_gym.evaluation.trajectory import METRICS, Trajectory, metrics_with_intervals, record_trajectory
-from rn_gym.files import write_csv_whole, write_text_whole
-from rn_gym.progress import progress_bar
+from rn_gym.util.files import write_csv_whole, write_text_whole
+from rn_gym.util.progress import progress_bar
 from rn_gym.validation import check_integer
 
 

@@ -21,10 +21,10 @@ from dataclasses import dataclass, field
 from importlib import resources
 from typing import TYPE_CHECKING, Any
 
-from rn_gym.deprecated import moved_names
 from rn_gym.envs import check_env_kwargs, make_env
+from rn_gym.util.deprecated import moved_names
+from rn_gym.util.yaml_text import load_yaml, parse_yaml
 from rn_gym.validation import check_integer, check_keys, check_nonnegative, check_positive
-from rn_gym.yaml_text import load_yaml, parse_yaml
 
 if TYPE_CHECKING:
     from stable_baselines3.common.base_class import BaseAlgorithm

@@ -23,7 +23,7 @@ from rn_gym.agents.pretrained import PREFIX
 from rn_gym.agents.training.learning_curve import read_curve
 from rn_gym.agents.training.run_folder import CURVE, read_record
 from rn_gym.envs import action_mode_of
-from rn_gym.files import write_text_whole
+from rn_gym.util.files import write_text_whole
 
 GRID_POINTS = 50
 REACHED_SUCCESS = 0.8

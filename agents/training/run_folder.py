@@ -46,8 +46,8 @@ from typing import TYPE_CHECKING, Any, Protocol
 import yaml
 
 from rn_gym.agents.signals import handled, stopped
-from rn_gym.files import whole_file, write_text_whole
-from rn_gym.yaml_text import load_yaml
+from rn_gym.util.files import whole_file, write_text_whole
+from rn_gym.util.yaml_text import load_yaml
 
 if TYPE_CHECKING:
     from stable_baselines3.common.base_class import BaseAlgorithm

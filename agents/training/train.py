@@ -56,7 +56,7 @@ from rn_gym.agents.training.run_folder import (
     saved_timesteps,
     write_record,
 )
-from rn_gym.progress import progress_bar
+from rn_gym.util.progress import progress_bar
 from rn_gym.validation import UsageError, refusing
 
 if TYPE_CHECKING:

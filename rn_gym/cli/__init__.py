@@ -5,7 +5,7 @@ as :data:`DEPRECATED_COMMANDS`).
 
 A user's mistake ends the command with one line ``rn-gym <command>: error: <message>`` on stderr
 and exit status 2, before anything is written: a bad flag value where argparse reads it (each
-flag's kind is in :mod:`rn_gym.flags`), a misspelt name, a missing run folder, a model or a
+flag's kind is in :mod:`rn_gym.util.flags`), a misspelt name, a missing run folder, a model or a
 controller of another env where the library refuses it, as a
 :class:`~rn_gym.validation.UsageError` naming the problem. Any other exception is a bug and
 keeps its traceback. A Ctrl-C, at any moment, exits with 130 and one line.
@@ -18,9 +18,10 @@ import shlex
 import sys
 from typing import Any
 
-from rn_gym import __version__, startup
+from rn_gym import __version__
 from rn_gym.cli import benchmark, episodes, studies, tools, training
 from rn_gym.cli.options import Parser, Subparsers
+from rn_gym.util import startup
 from rn_gym.validation import UsageError
 
 DESCRIPTION = """\

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import argparse
 
-from rn_gym import flags
 from rn_gym.cli.options import Subparsers, add_out, command
+from rn_gym.util import flags
 from rn_gym.validation import refusing
 
 

@@ -7,7 +7,6 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from rn_gym import flags
 from rn_gym.cli.options import (
     POLICY_SPECS,
     TRAINING_SEED,
@@ -20,6 +19,7 @@ from rn_gym.cli.options import (
     parse_env_kwargs,
 )
 from rn_gym.envs.choices import CAMERAS, RANDOM_SCENARIO, SCENARIOS, VIEWS
+from rn_gym.util import flags
 from rn_gym.validation import UsageError, refusing
 
 EVALUATE_OUT = flags.OutputPath((".json",), or_folder=True)
@@ -58,7 +58,7 @@ def _evaluate_one(args: argparse.Namespace, env_kwargs: dict[str, Any]) -> None:
     import json
 
     from rn_gym.agents.scoring.evaluate import evaluate_policy_on
-    from rn_gym.files import write_json_whole
+    from rn_gym.util.files import write_json_whole
 
     policy, name, env_id, env_kwargs = _policy_and_env(args, env_kwargs)
     with refusing():

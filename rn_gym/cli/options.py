@@ -15,8 +15,9 @@ import argparse
 from collections.abc import Callable
 from typing import Any, NoReturn
 
-from rn_gym import ENV_IDS, flags
+from rn_gym import ENV_IDS
 from rn_gym.evaluation.episodes import EVALUATION_SEED
+from rn_gym.util import flags
 from rn_gym.validation import refusing
 
 TEST_SEED = EVALUATION_SEED

@@ -6,7 +6,6 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from rn_gym import flags
 from rn_gym.cli.options import (
     TEST_SEED,
     Subparsers,
@@ -17,6 +16,7 @@ from rn_gym.cli.options import (
     command,
     parse_env_kwargs,
 )
+from rn_gym.util import flags
 from rn_gym.validation import UsageError
 
 
@@ -45,7 +45,7 @@ def add_reproduce(sub: Subparsers) -> None:
 def _model_error(args: argparse.Namespace) -> None:
     """The study or, with ``--compare``, the comparison, each with its own number of episodes and
     first seed unless the flags give them."""
-    from rn_gym.files import write_report
+    from rn_gym.util.files import write_report
 
     given = {key: value for key, value in (("n_episodes", args.episodes), ("seed", args.seed)) if value is not None}
     if args.compare:
@@ -84,7 +84,7 @@ def add_model_error(sub: Subparsers) -> None:
 
 def _planner_options(text: str | None) -> dict[str, Any]:
     """``--options``: optimized_ptp's options as a YAML mapping (none given: empty)."""
-    from rn_gym.yaml_text import parse_yaml
+    from rn_gym.util.yaml_text import parse_yaml
 
     options = parse_yaml(text, "--options") if text else {}
     if not isinstance(options, dict):

@@ -5,9 +5,9 @@ from __future__ import annotations
 
 import argparse
 
-from rn_gym import flags
 from rn_gym.cli.options import Subparsers, add_out, command
 from rn_gym.envs.choices import CAMERAS
+from rn_gym.util import flags
 
 
 def _render(args: argparse.Namespace) -> None:

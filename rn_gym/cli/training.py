@@ -8,8 +8,8 @@ from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
-from rn_gym import flags
 from rn_gym.cli.options import TRAINING_SEED, Subparsers, add_env, add_out, command
+from rn_gym.util import flags
 from rn_gym.validation import UsageError, refusing
 
 

@@ -7,7 +7,7 @@ Above physics, below the controllers of ``rn_gym.baselines``. The planning modul
 one version.
 """
 
-from rn_gym.deprecated import moved_modules
+from rn_gym.util.deprecated import moved_modules
 
 moved_modules(
     __name__,

@@ -8,7 +8,7 @@ from importlib import resources
 
 import numpy as np
 
-from rn_gym.yaml_text import load_yaml
+from rn_gym.util.yaml_text import load_yaml
 
 
 @dataclass(frozen=True)

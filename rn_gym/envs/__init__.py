@@ -20,8 +20,8 @@ from rn_gym.envs.deploy import DeployEnv
 from rn_gym.envs.env import DEFAULT_ACTION_MODE, SpaceRobotEnv
 from rn_gym.envs.inspect import InspectEnv
 from rn_gym.envs.ptp import PTPEnv
+from rn_gym.util.yaml_text import parse_yaml
 from rn_gym.validation import UsageError, check_keys
-from rn_gym.yaml_text import parse_yaml
 
 
 def env_class(env_id: str) -> type[SpaceRobotEnv]:

@@ -14,8 +14,8 @@ from pathlib import Path
 import numpy as np
 
 from rn_gym.evaluation.figures import save_figures
-from rn_gym.files import write_text_whole
 from rn_gym.physics.model import SpaceRobotModel
+from rn_gym.util.files import write_text_whole
 
 N_DEPENDENT = 3  # eq. (5) needs at least 3 dependent joints to cancel a 3-D reaction
 

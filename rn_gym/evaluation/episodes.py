@@ -15,7 +15,7 @@ import gymnasium as gym
 import numpy as np
 
 from rn_gym.envs.env import SpaceRobotEnv
-from rn_gym.progress import progress_bar
+from rn_gym.util.progress import progress_bar
 from rn_gym.validation import check_integer
 
 EVALUATION_SEED = 1_000_000

@@ -7,7 +7,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, Literal
 
-from rn_gym.files import whole_file
+from rn_gym.util.files import whole_file
 
 
 def save_figures(figures: dict[Any, Path], dpi: int) -> list[Path]:

@@ -14,7 +14,7 @@ from rn_gym.envs import task_of
 from rn_gym.envs.choices import PAPER_SCENARIO
 from rn_gym.evaluation.episodes import evaluate, run_policy_episode
 from rn_gym.policies import ControllerPolicy
-from rn_gym.progress import progress_bar
+from rn_gym.util.progress import progress_bar
 
 
 def model_error_study(model_error: float = 0.2, n_episodes: int = 20, seed: int = 0) -> list[dict[str, Any]]:

@@ -31,11 +31,11 @@ from rn_gym.evaluation.figures import save_figures
 from rn_gym.evaluation.paper_bounds import OPTIMIZED_TO_THREE_PHASE_MAX
 from rn_gym.evaluation.scenario_runner import common_metrics, run_scenario
 from rn_gym.evaluation.trajectory import episode_metrics, record_trajectory
-from rn_gym.files import write_csv_whole, write_text_whole
 from rn_gym.physics.model import SpaceRobotModel
 from rn_gym.physics.simulator import FreeFloatingSimulator
 from rn_gym.policies import ControllerPolicy
-from rn_gym.progress import progress_bar
+from rn_gym.util.files import write_csv_whole, write_text_whole
+from rn_gym.util.progress import progress_bar
 from rn_gym.validation import check_integer
 
 if TYPE_CHECKING:

@@ -38,12 +38,12 @@ from rn_gym.evaluation.scenario_runner import (
     tool_distance_gain_m,
     wrist_displacement_m,
 )
-from rn_gym.files import write_text_whole
 from rn_gym.physics.model import SpaceRobotModel
 from rn_gym.physics.params import ARM_JOINTS
 from rn_gym.physics.rotations import rotation_vector
 from rn_gym.physics.simulator import FreeFloatingSimulator
-from rn_gym.progress import progress_bar
+from rn_gym.util.files import write_text_whole
+from rn_gym.util.progress import progress_bar
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes

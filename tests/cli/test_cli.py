@@ -23,7 +23,7 @@ from rn_gym.agents.training import train as train_module
 from rn_gym.agents.training.run_folder import saved_timesteps
 from rn_gym.cli import DEPRECATED_COMMANDS, build_parser, main, speed
 from rn_gym.evaluation.episodes import evaluate
-from rn_gym.progress import progress_bar
+from rn_gym.util.progress import progress_bar
 
 PPO_TINY = [
     "-params",

@@ -1,6 +1,6 @@
 """Every flag of every command refuses its bad values in one line, exit status 2, with nothing
 written: the cases are generated from the parsers, each flag's from the kind it declares
-(:mod:`rn_gym.flags`), so a new flag is covered by this file as it is. And a Ctrl-C exits with
+(:mod:`rn_gym.util.flags`), so a new flag is covered by this file as it is. And a Ctrl-C exits with
 130 and one line, as a real SIGINT to a real process."""
 
 from __future__ import annotations
@@ -15,8 +15,8 @@ from pathlib import Path
 
 import pytest
 
-from rn_gym import flags
 from rn_gym.cli import DEPRECATED_COMMANDS, build_parser, main
+from rn_gym.util import flags
 
 BASES: dict[str, tuple[list[str], dict[str, str]]] = {
     "analyze": ([], {}),
