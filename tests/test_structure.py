@@ -435,6 +435,28 @@ def test_the_cameras_are_listed_once() -> None:
     assert lists == [ROOT / "rn_gym/envs/choices.py"]
 
 
+def test_one_close_name_suggester_and_one_key_checker() -> None:
+    """A misspelt name or key, of an RL run, an imitation run, a grid, an env or the command line,
+    is refused by ``rn_gym.validation`` (``unknown_name``, ``check_keys``), the one user of difflib."""
+    users = sorted(module for module, path in MODULES.items() if "difflib" in imported_names(path))
+    assert users == ["rn_gym.validation"]
+    defined: Counter[str] = Counter()
+    for path in set(MODULES.values()):
+        defined.update(node.name for node in ast.walk(ast.parse(path.read_text())) if isinstance(node, ast.FunctionDef))
+    assert defined["unknown_name"] == defined["check_keys"] == 1
+
+
+def imported_names(path: Path) -> set[str]:
+    """Every module ``path`` imports, rn_gym's or not."""
+    found: set[str] = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            found |= {alias.name for alias in node.names}
+        elif isinstance(node, ast.ImportFrom) and node.module:
+            found.add(node.module)
+    return found
+
+
 def test_every_model_is_saved_whole_by_the_run_folder() -> None:
     """No module calls an SB3 ``save`` itself: a model, its replay buffer included, goes through
     ``run_folder.save_model`` (``write_whole(path, model.save)``), so that a crash leaves the old
