@@ -326,8 +326,16 @@ def test_an_old_path_serves_the_forms_of_import_a_user_writes() -> None:
         importlib.import_module("rn_gym.agents.no_such_module")
 
 
-@pytest.mark.parametrize(("package", "name"), [("imitation", "train_imitation"), ("benchmark", "read_summaries")])
-def test_an_old_module_now_a_room_serves_its_names_with_a_warning(package: str, name: str) -> None:
+@pytest.mark.parametrize(
+    ("package", "name"),
+    [
+        ("imitation", "train_imitation"),
+        ("benchmark", "read_summaries"),
+        ("training.config", "action_mode_of"),
+        ("training.config", "parse_env_kwargs"),
+    ],
+)
+def test_the_names_a_module_had_are_served_with_a_warning(package: str, name: str) -> None:
     room = importlib.import_module(f"rn_gym.agents.{package}")
     with pytest.warns(DeprecationWarning, match=name):
         assert callable(getattr(room, name))
