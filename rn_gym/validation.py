@@ -3,8 +3,9 @@ checked value or raises ``ValueError`` saying what was wrong."""
 
 from __future__ import annotations
 
+import contextlib
 import difflib
-from collections.abc import Sequence
+from collections.abc import Iterable, Iterator, Sequence
 
 import numpy as np
 
@@ -14,11 +15,33 @@ class UsageError(ValueError):
     reports it in one line, where a ``ValueError`` of a bug keeps its traceback."""
 
 
+@contextlib.contextmanager
+def refusing() -> Iterator[None]:
+    """Around the checks of what a user gave, and only them: their ``ValueError`` is the user's
+    mistake, a :class:`UsageError` (one line, exit status 2); the work after them stays outside,
+    so that a ``ValueError`` of a bug there keeps its traceback."""
+    try:
+        yield
+    except UsageError:
+        raise
+    except ValueError as exc:
+        raise UsageError(str(exc)) from exc
+
+
 def unknown_name(what: str, name: str, known: Sequence[str], owner: str) -> UsageError:
     """The refusal of ``name``, not one of ``known``: the closest names suggested, else the list."""
     close = difflib.get_close_matches(name, known, n=3)
     hint = f"did you mean {' or '.join(close)}?" if close else f"{owner} takes {list(known)}"
     return UsageError(f"unknown {what} {name!r} for {owner}; {hint}")
+
+
+def check_keys(keys: Iterable[str], known: Sequence[str], what: str, owner: str, hints: Sequence[str] = ()) -> None:
+    """Every one of ``keys`` one of ``known``; the first other refused by :func:`unknown_name`,
+    which suggests among ``known`` and ``hints`` (names that belong elsewhere, as a misspelt
+    trainer key among an algorithm's arguments)."""
+    for key in keys:
+        if key not in known:
+            raise unknown_name(what, key, [*known, *hints], owner)
 
 
 def check_vector(x: object, n: int, name: str) -> np.ndarray:

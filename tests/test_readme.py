@@ -33,7 +33,7 @@ def test_every_generated_block_is_checked_by_a_test() -> None:
     """Each block of the README and the docs pages is compared with its command's output by some
     test, on the page that shows it; a block name is on one page only."""
     checked = set()
-    for path in (ROOT / "tests").glob("test_*.py"):
+    for path in (ROOT / "tests").rglob("test_*.py"):
         calls = re.findall(r'check_block\(\s*"([\w-]+)".*?page="([^"]+)"', path.read_text(), flags=re.S)
         checked |= set(calls)
     shown = block_names()
@@ -93,7 +93,7 @@ def saved_output(name: str) -> str:
 
 
 def test_readme_shows_the_saved_benchmark_outputs() -> None:
-    """The bench blocks are `rn-gym bench` outputs saved under docs/results/ (machine figures: the
+    """The bench blocks are `rn-gym speed` outputs saved under docs/results/ (machine figures: the
     files are the record, the README shows them as they are)."""
     check_block("bench-model", saved_output("bench_model"), page="docs/site/speed.md")
     check_block("bench-env", saved_output("bench_env"), page="docs/site/speed.md")

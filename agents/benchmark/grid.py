@@ -43,21 +43,13 @@ from pathlib import Path
 from typing import Any
 
 from rn_gym import ENV_IDS
-from rn_gym.agents.training.config import (
-    KEEPING_KEYS,
-    TrainConfig,
-    algo_class,
-    build_config,
-    check_env_kwargs,
-    config_values,
-    make_env,
-)
+from rn_gym.agents.training.config import TrainConfig, algo_class, build_config, config_values, run_identity
 from rn_gym.baselines import controllers_for
-from rn_gym.envs import task_of
+from rn_gym.envs import check_env_kwargs, make_env, task_of
 from rn_gym.envs.choices import SCENARIOS, check_choice
 from rn_gym.evaluation.episodes import EVALUATION_SEED
-from rn_gym.validation import check_integer
-from rn_gym.yaml_text import load_yaml, parse_yaml
+from rn_gym.util.yaml_text import load_yaml, parse_yaml
+from rn_gym.validation import check_integer, check_keys
 
 GRID_KEYS = ("evaluation", "env_kwargs", "envs", "seeds", "methods")
 EVALUATION_KEYS = ("episodes", "seed", "scenario")
@@ -102,11 +94,10 @@ class RunSpec:
         return tuple(dict.fromkeys(run for run in (self.init, self.demos) if run is not None))
 
     def describe(self) -> dict[str, Any]:
-        """What decides the run's result (its configuration but KEEPING_KEYS), as plain data."""
+        """What decides the run's result (its configuration's :func:`run_identity`), as plain data."""
         if self.kind == "policy":
             return {"policy": self.policy}
-        config = {key: value for key, value in self.config.as_dict().items() if key not in KEEPING_KEYS}
-        return {"config": config, "init": self.init, "demos": self.demos}
+        return {"config": run_identity(self.config.as_dict()), "init": self.init, "demos": self.demos}
 
 
 @dataclass(frozen=True)
@@ -165,10 +156,8 @@ def _mapping(value: object, where: str) -> dict[str, Any]:
 
 def _check_keys(value: object, keys: tuple[str, ...], where: str) -> dict[str, Any]:
     value = _mapping(value, where)
-    unknown = [key for key in value if key not in keys]
-    if unknown:
-        raise ValueError(f"unknown key {unknown[0]!r} in {where}; the keys are {list(keys)}")
-    return dict(value)
+    check_keys(value, keys, "key", where)
+    return value
 
 
 def _seeds(value: object, where: str) -> tuple[int, ...]:
@@ -346,7 +335,7 @@ def _check_sources(name: str, config: Any, sources: Mapping[str, RunSpec]) -> No
     hidden layers; ``demos`` recorded on an env made otherwise."""
     from stable_baselines3 import PPO
 
-    from rn_gym.agents.training.config import action_mode_of
+    from rn_gym.envs import action_mode_of
 
     init, demos = sources.get("init"), sources.get("demos")
     if init is not None:

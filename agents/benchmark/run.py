@@ -30,6 +30,7 @@ from rn_gym.agents.signals import handled
 from rn_gym.agents.training.learning_curve import read_curve
 from rn_gym.agents.training.run_folder import (
     CURVE,
+    INIT_ENV_STEPS,
     latest_model,
     model_file,
     read_record,
@@ -104,12 +105,7 @@ def _train(spec: RunSpec, runs: Path) -> Path:
         if steps:
             return resume(run_dir, command=command)
         _start_clean(spec, run_dir)  # before its first step, or an imitation run (they cannot resume)
-    config = _sources(spec, runs)
-    if spec.kind == "rl":
-        return train(config, spec.seed, runs, command=command, name=spec.run_id)
-    from rn_gym.agents.imitation.rounds import train_imitation
-
-    return train_imitation(config, spec.seed, runs, command=command, name=spec.run_id)
+    return train(_sources(spec, runs), spec.seed, runs, command=command, name=spec.run_id)
 
 
 def _curve(run_dir: Path) -> list[dict[str, Any]]:
@@ -123,7 +119,7 @@ def _env_steps(run_dir: Path) -> int:
     curve = _curve(run_dir)
     if curve:
         return int(curve[-1]["env_steps"])
-    return saved_timesteps(latest_model(run_dir)) + int(read_record(run_dir).get("init_env_steps", 0))
+    return saved_timesteps(latest_model(run_dir)) + int(read_record(run_dir).get(INIT_ENV_STEPS, 0))
 
 
 def _evaluations(run_dir: Path) -> dict[str, list[float]]:

@@ -4,7 +4,7 @@ A regression of plans' loops (:func:`~rn_gym.agents.plan_generator.generator.fit
 predicts them well on average, but the base rotation is a path integral that a small error in
 the loops spoils. Fitted on the cost instead, the generator's weights minimise the mean over
 training episodes of the very cost the planner minimises for one episode
-(:class:`rn_gym.control.path_optimization.PathObjective`: a soft maximum of the exact base
+(:class:`rn_gym.control.planning.path_optimization.PathObjective`: a soft maximum of the exact base
 deviation, the clearance margin on the robot's own geometry, the speed limits, smoothness) at
 the generated path, by L-BFGS-B with the cost's analytic gradients chained through the linear
 map ``loops = mean_loops + features @ weights``. The regression is its start; its training
@@ -25,14 +25,14 @@ from threadpoolctl import threadpool_limits
 
 from rn_gym.agents.plan_generator.generator import PlanGenerator, features, generator_inputs, three_phase_at
 from rn_gym.agents.plan_generator.tracker import nominal_model
-from rn_gym.control.path_optimization import PathCost, PathObjective, PathProblem
-from rn_gym.control.path_reaction import BaseRateMap
+from rn_gym.control.planning.path_optimization import PathCost, PathObjective, PathProblem
+from rn_gym.control.planning.path_reaction import BaseRateMap
 from rn_gym.envs.choices import RANDOM_SCENARIO
 from rn_gym.evaluation.ptp_study import PTP_ENV, parallel_rows
 from rn_gym.physics.collision_model import CollisionModel
 from rn_gym.physics.model import SpaceRobotModel
 from rn_gym.policies import ControllerPolicy
-from rn_gym.progress import progress_bar
+from rn_gym.util.progress import progress_bar
 
 
 @dataclass(frozen=True)

@@ -1,6 +1,6 @@
 """The plan generator: an optimised plan's loops predicted from the episode's start and goal.
 
-An optimised plan (:class:`rn_gym.control.ptp_planner.PTPPlanner`) is the paper's three-phase
+An optimised plan (:class:`rn_gym.control.planning.ptp_planner.PTPPlanner`) is the paper's three-phase
 path plus loops, the cyclic motions whose non-holonomic counter-rotation keeps the base still.
 Warm-started plans refine the same reference loops in every episode, so their loops vary
 smoothly with the start and goal. The generator fits that variation by ridge regression on
@@ -20,12 +20,12 @@ from typing import Any
 
 import numpy as np
 
-from rn_gym.control.path_optimization import segment_clearances
-from rn_gym.control.ptp_planner import three_phase_knots
-from rn_gym.files import whole_file
+from rn_gym.control.planning.path_optimization import segment_clearances
+from rn_gym.control.planning.ptp_planner import three_phase_knots
 from rn_gym.physics.collision_model import CollisionModel
 from rn_gym.physics.model import SpaceRobotModel
 from rn_gym.physics.params import ARM_JOINTS
+from rn_gym.util.files import whole_file
 
 FEATURES = ("linear", "quadratic")
 """The generator's features of the standardised inputs."""
@@ -113,7 +113,7 @@ def guarded_knots(collision: CollisionModel, base: np.ndarray, loops: np.ndarray
     """The path ``base + loops`` held ``least_m`` (m) clear of contact: each knot closer than
     that to contact (coal, the robot's own geometry) is pushed out along its distances' joint
     gradients (:meth:`~rn_gym.physics.collision_model.CollisionModel.close_pairs`), a few rounds;
-    should a segment still come closer (:func:`rn_gym.control.path_optimization.segment_clearances`),
+    should a segment still come closer (:func:`rn_gym.control.planning.path_optimization.segment_clearances`),
     the loops shrink by :data:`GUARD_SHARES` until it does not. A check and a local push, not an
     optimisation: the base rotation is not looked at."""
     knots = base + loops
@@ -134,7 +134,7 @@ def guarded_knots(collision: CollisionModel, base: np.ndarray, loops: np.ndarray
 
 
 def three_phase_at(model: SpaceRobotModel, q_start: np.ndarray, q_goal: np.ndarray, times: np.ndarray) -> np.ndarray:
-    """:func:`rn_gym.control.ptp_planner.three_phase_knots`, kept for the last episodes asked
+    """:func:`rn_gym.control.planning.ptp_planner.three_phase_knots`, kept for the last episodes asked
     (about a second of CPU each: a reactionless fold integrated), so that scoring several
     generators on the same episodes integrates each episode's fold once."""
     arrays = (np.asarray(q_start, dtype=float), np.asarray(q_goal, dtype=float), np.asarray(times, dtype=float))
@@ -151,7 +151,7 @@ def plan_loops(
     model: SpaceRobotModel, q_start: np.ndarray, q_goal: np.ndarray, knots: np.ndarray, times: np.ndarray
 ) -> np.ndarray:
     """A plan's loops: its knots (rad, at ``times``, s) minus the three-phase path of its start and
-    goal at the same times (:func:`rn_gym.control.ptp_planner.three_phase_knots`, about a second
+    goal at the same times (:func:`rn_gym.control.planning.ptp_planner.three_phase_knots`, about a second
     of CPU: a reactionless fold integrated)."""
     return np.asarray(knots) - three_phase_at(model, q_start, q_goal, times)
 

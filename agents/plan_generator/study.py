@@ -25,8 +25,8 @@ from rn_gym.agents.plan_generator.amortized import fit_on_cost
 from rn_gym.agents.plan_generator.generator import FEATURES, PlanGenerator, fit_generator
 from rn_gym.agents.plan_generator.pool import PlanPool, plan_pool
 from rn_gym.agents.plan_generator.tracker import generator_policy, nominal_model
-from rn_gym.control.path_optimization import PathCost
-from rn_gym.control.ptp_planner import PlannerOptions
+from rn_gym.control.planning.path_optimization import PathCost
+from rn_gym.control.planning.ptp_planner import PlannerOptions
 from rn_gym.envs.choices import RANDOM_SCENARIO
 from rn_gym.evaluation.episodes import VALIDATION_SEED, evaluate
 from rn_gym.evaluation.ptp_study import PTP_ENV, parallel_rows, write_study

@@ -12,8 +12,8 @@ import numpy as np
 from rn_gym.agents.plan_generator.generator import PlanGenerator
 from rn_gym.baselines.optimized_ptp import TRACKING_GAIN
 from rn_gym.baselines.ptp import PathTracker
-from rn_gym.control.joint_paths import JointPath
-from rn_gym.control.ptp_planner import knot_path
+from rn_gym.control.planning.joint_paths import JointPath
+from rn_gym.control.planning.ptp_planner import knot_path
 from rn_gym.physics.collision_model import CollisionModel
 from rn_gym.physics.model import SpaceRobotModel
 from rn_gym.physics.params import RobotParams

@@ -31,14 +31,13 @@ import gymnasium as gym
 
 from rn_gym import ENV_IDS
 from rn_gym.agents.pretrained import PretrainedAgent, load_pretrained, pretrained_names
-from rn_gym.agents.training.config import action_mode_of
 from rn_gym.baselines import controllers_for, expert_for
-from rn_gym.envs import task_of
+from rn_gym.envs import action_mode_of, task_of
 from rn_gym.envs.choices import PAPER_SCENARIO
 from rn_gym.evaluation.episodes import EVALUATION_SEED, Evaluation, Predictor, evaluate, run_policy_episode
 from rn_gym.evaluation.statistics import bootstrap_ci, paired_difference
 from rn_gym.policies import ControllerPolicy
-from rn_gym.progress import progress_bar
+from rn_gym.util.progress import progress_bar
 
 FEEDFORWARD, HELD, LEARNED = "feedforward", "held null_space mode", "learned"
 

@@ -6,7 +6,6 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from rn_gym import flags
 from rn_gym.cli.options import (
     POLICY_SPECS,
     TRAINING_SEED,
@@ -17,10 +16,10 @@ from rn_gym.cli.options import (
     add_policy,
     command,
     parse_env_kwargs,
-    refusing,
 )
 from rn_gym.envs.choices import CAMERAS, RANDOM_SCENARIO, SCENARIOS, VIEWS
-from rn_gym.validation import UsageError
+from rn_gym.util import flags
+from rn_gym.validation import UsageError, refusing
 
 
 def _specs_and_env(

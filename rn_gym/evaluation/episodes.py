@@ -16,7 +16,7 @@ import numpy as np
 
 from rn_gym.envs.env import SpaceRobotEnv
 from rn_gym.evaluation.rollout import Step, rollout
-from rn_gym.progress import progress_bar
+from rn_gym.util.progress import progress_bar
 from rn_gym.validation import check_integer
 
 METRICS = (
