@@ -152,3 +152,19 @@ def test_invalid_joint_angles_are_refused(model: SpaceRobotModel, bad: object, m
         model.interference_inertia(bad)  # type: ignore[arg-type]
     with pytest.raises(ValueError, match=match):
         model.interference_split(bad)  # type: ignore[arg-type]
+
+
+def test_the_mass_matrix_is_pinocchios_upper_triangle_mirrored(
+    model: SpaceRobotModel, rng: np.random.Generator
+) -> None:
+    """``mass_matrix`` relies on pinocchio's Python ``crba`` returning the matrix symmetrized: it
+    must equal pinocchio's upper triangle mirrored exactly, and M~wm of the unchecked path that of
+    ``interference_inertia`` to the last bit."""
+    import pinocchio as pin
+
+    for _ in range(20):
+        q = random_q(rng)
+        full = np.concatenate([pin.neutral(model.model)[:7], q])
+        upper = np.triu(pin.crba(model.model, model.model.createData(), full))
+        np.testing.assert_array_equal(model.mass_matrix(q), upper + np.triu(upper, 1).T)
+        np.testing.assert_array_equal(model.arm_interference_inertia(q), model.interference_inertia(q)[1])

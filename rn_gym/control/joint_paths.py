@@ -60,8 +60,9 @@ def reactionless_fold(
     fallbacks: set[str] = set()
 
     def rate(t: float, q: np.ndarray) -> np.ndarray:
-        _, m_wm = model.interference_inertia(q)
-        qdot, inverse = partitioned_compensation(m_wm, FOLD_SPLIT, np.array([delta4 * quintic(t, duration)[1]]))
+        qdot, inverse = partitioned_compensation(
+            model.arm_interference_inertia(q), FOLD_SPLIT, np.array([delta4 * quintic(t, duration)[1]])
+        )
         if inverse.fallback:
             fallbacks.add(inverse.fallback.split(":")[0])
         return qdot

@@ -70,19 +70,21 @@ class GuardedInverse:
 
 def guarded_pinv(a: np.ndarray, what: str, guard: Guard) -> GuardedInverse:
     """Right pseudo-inverse of ``a`` (m x n, m <= n, full row rank expected), damped least
-    squares when its smallest singular value is below ``guard.threshold``."""
+    squares when its smallest singular value is below ``guard.threshold``. ``V diag(g) U^T`` is
+    formed as ``(V * g) U^T``: the same entries (a product with a diagonal matrix adds exact
+    zeros) without the diagonal matrix."""
     if a.shape[0] > a.shape[1]:
         raise ValueError(f"guarded_pinv inverts square or wide matrices, got {a.shape}")
     u, s, vt = np.linalg.svd(a, full_matrices=False)
     sigma_min = float(s[-1])
     if sigma_min >= guard.threshold:
-        return GuardedInverse(vt.T @ np.diag(1.0 / s) @ u.T, sigma_min, None)
+        return GuardedInverse((vt.T * (1.0 / s)) @ u.T, sigma_min, None)
     gains = s / (s**2 + guard.threshold**2)
     fallback = (
         f"{what}: sigma_min {sigma_min:.3g} < {guard.threshold:g} {guard.unit}, "
         f"damped least squares ({guard.threshold:g})"
     )
-    return GuardedInverse(vt.T @ np.diag(gains) @ u.T, sigma_min, fallback)
+    return GuardedInverse((vt.T * gains) @ u.T, sigma_min, fallback)
 
 
 @dataclass(frozen=True)

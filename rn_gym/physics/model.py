@@ -51,18 +51,38 @@ class SpaceRobotModel:
     # ------------------------------------------------------------------ inertia
     def mass_matrix(self, q: np.ndarray) -> np.ndarray:
         """Full (6+7)x(6+7) inertia of eq. (1), velocity order [v_base, w_base, qdot], base frame."""
-        self._q_full[7:] = check_vector(q, self.dof, "q")
+        return self._mass_matrix(check_vector(q, self.dof, "q"))
+
+    def _mass_matrix(self, q: np.ndarray | Sequence[float]) -> np.ndarray:
+        """:meth:`mass_matrix` at an unchecked ``q``. pinocchio's Python ``crba`` returns a fresh
+        matrix already symmetrized (its binding copies the upper triangle down: a test holds it
+        to that), so adding 0.0, which turns signed zeros positive and leaves every other entry
+        as it is, gives the upper triangle mirrored (``triu(M) + triu(M, 1).T``) bit for bit at a
+        twentieth of its cost: the fold integrator of the PTP planners calls it thousands of
+        times a plan."""
+        self._q_full[7:] = q
         mass = pin.crba(self.model, self.data, self._q_full)
-        return np.triu(mass) + np.triu(mass, 1).T
+        mass += 0.0
+        return mass
 
     def interference_inertia(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(M~w 3x3, M~wm 3x7) of eq. (2): l = M~w w_base + M~wm qdot with p = 0, base frame."""
         mass = self.mass_matrix(q)
-        m_total = mass[0, 0]  # the linear block is m_total * E in the base frame
         m_wv = mass[_ANG, _LIN]
-        m_w = mass[_ANG, _ANG] - m_wv @ mass[_LIN, _ANG] / m_total
-        m_wm = mass[_ANG, _NB:] - m_wv @ mass[_LIN, _NB:] / m_total
-        return m_w, m_wm
+        m_w = mass[_ANG, _ANG] - m_wv @ mass[_LIN, _ANG] / mass[0, 0]
+        return m_w, self._coupling(mass)
+
+    def arm_interference_inertia(self, q: np.ndarray | Sequence[float]) -> np.ndarray:
+        """M~wm (3x7) of :meth:`interference_inertia`, the same to the last bit, without
+        M~w and without checking ``q``: for the package's own integrators, which call it at
+        every step of a planned path."""
+        return self._coupling(self._mass_matrix(q))
+
+    @staticmethod
+    def _coupling(mass: np.ndarray) -> np.ndarray:
+        """M~wm from eq. (1)'s inertia: its arm columns' angular rows less the base translation's
+        share (the linear block is ``m_total E`` in the base frame)."""
+        return mass[_ANG, _NB:] - mass[_ANG, _LIN] @ mass[_LIN, _NB:] / mass[0, 0]
 
     def angular_momentum_map(self, q: np.ndarray | Sequence[float]) -> np.ndarray:
         """``[M~w M~wm]`` (3x10) of eq. (2), so that l = [M~w M~wm] [w_base; qdot], base frame:
