@@ -133,9 +133,7 @@ def reactionless_rates(m_wm: np.ndarray, rates: np.ndarray, leftover: np.ndarray
     tested by Sylvester's criterion on ``M~wm M~wm^T - threshold^2 E``. The hot path of the
     ``null_space`` action mode: Python floats for the 3x3 algebra, where NumPy's per-call cost
     exceeds the arithmetic, and ``ndarray.dot``, half the cost of ``@`` on matrices this small."""
-    gram = m_wm.dot(m_wm.T).tolist()
-    damping = 0.0 if _positive_definite(gram, INERTIA_GUARD.threshold**2) else INERTIA_GUARD.threshold**2
-    return rates + np.array(_solve_symmetric_3x3(gram, leftover.tolist(), damping)).dot(m_wm)
+    return rates + np.array(_guarded_solve(m_wm.dot(m_wm.T).tolist(), leftover.tolist())).dot(m_wm)
 
 
 def null_space_joint_rates(
@@ -162,42 +160,36 @@ def null_space_joint_rates(
     Called at every physics substep with the package's own measurements: nothing is checked.
     """
     angular = model.angular_momentum_map(q)  # [M~w M~wm]
-    joints = list(actuated)
     # h - M~wmA rates in one product: [M~w M~wm] ([w_base; qdot] - [0; rates at the actuated joints])
     leftover = [*w_base, *qdot] if absorb_momentum else [0.0] * (3 + model.dof)
-    for joint, rate in zip(joints, rates.tolist(), strict=True):
-        leftover[3 + joint] -= rate
-    m_wm_actuated = angular.take([3 + joint for joint in joints], axis=1)  # take: a tenth of [:, list]'s cost
+    columns = [3 + joint for joint in actuated]
+    for column, rate in zip(columns, rates.tolist(), strict=True):
+        leftover[column] -= rate
+    m_wm_actuated = angular.take(columns, axis=1)  # take: a tenth of [:, list]'s cost
     rates_actuated = reactionless_rates(m_wm_actuated, rates, angular.dot(leftover))
-    if len(joints) == model.dof:  # every joint, in order
+    if len(columns) == model.dof:  # every joint, in order
         return rates_actuated
     qdot_cmd = np.zeros(model.dof)
-    qdot_cmd.put(joints, rates_actuated)
+    qdot_cmd.put(actuated, rates_actuated)
     return qdot_cmd
 
 
-def _shifted(gram: list[list[float]], shift: float) -> tuple[float, float, float, float, float, float]:
-    """The upper entries ``a, b, c, d, e, f`` of the symmetric 3x3 ``gram + shift E``, row by row."""
+_GUARD_SQUARED = INERTIA_GUARD.threshold**2
+
+
+def _guarded_solve(gram: list[list[float]], rhs: list[float]) -> list[float]:
+    """``(gram + d^2 E)^-1 rhs`` for the symmetric 3x3 ``gram = M~wm M~wm^T``: ``d = 0`` when
+    ``gram - threshold^2 E`` is positive definite (its leading minors > 0, Sylvester), else
+    ``d`` the threshold of :data:`INERTIA_GUARD`; by the cofactors, in one call (at every
+    physics substep of the held mode)."""
     (a, b, c), (_, d, e), (_, _, f) = gram
-    return a + shift, b, c, d + shift, e, f + shift
-
-
-def _cofactors(a: float, b: float, c: float, d: float, e: float, f: float) -> tuple[float, ...]:
-    """Cofactors ``c00, c01, c02, c11, c12, c22`` of the symmetric 3x3 with upper entries ``a..f``."""
-    return d * f - e * e, c * e - b * f, b * e - c * d, a * f - c * c, b * c - a * e, a * d - b * b
-
-
-def _positive_definite(gram: list[list[float]], shift: float) -> bool:
-    """Whether the symmetric 3x3 ``gram - shift E`` is positive definite: its leading minors > 0."""
-    a, b, c, d, e, f = _shifted(gram, -shift)
-    c00, c01, c02, _, _, c22 = _cofactors(a, b, c, d, e, f)
-    return a > 0 and c22 > 0 and a * c00 + b * c01 + c * c02 > 0
-
-
-def _solve_symmetric_3x3(gram: list[list[float]], rhs: list[float], damping: float) -> list[float]:
-    """``(gram + damping E)^-1 rhs`` for a symmetric positive definite 3x3, by its cofactors."""
-    a, b, c, d, e, f = _shifted(gram, damping)
-    c00, c01, c02, c11, c12, c22 = _cofactors(a, b, c, d, e, f)
+    a_low, d_low, f_low = a - _GUARD_SQUARED, d - _GUARD_SQUARED, f - _GUARD_SQUARED
+    c00, c01, c02 = d_low * f_low - e * e, c * e - b * f_low, b * e - c * d_low
+    exact = a_low > 0 and a_low * d_low - b * b > 0 and a_low * c00 + b * c01 + c * c02 > 0
+    damping = 0.0 if exact else _GUARD_SQUARED
+    a, d, f = a + damping, d + damping, f + damping
+    c00, c01, c02 = d * f - e * e, c * e - b * f, b * e - c * d
+    c11, c12, c22 = a * f - c * c, b * c - a * e, a * d - b * b
     det = a * c00 + b * c01 + c * c02
     x, y, z = rhs
     return [

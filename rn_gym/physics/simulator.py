@@ -84,6 +84,7 @@ class FreeFloatingSimulator:
         self.velocity_limit = np.array(params.joint_velocity_limit, dtype=float)
         self.torque_limit = np.array(params.joint_torque_limit, dtype=float)
         self._torque_limit_list = self.torque_limit.tolist()
+        self._velocity_limit_list = self.velocity_limit.tolist()
         self._mode = p.GUI if mode == "gui" else p.DIRECT
         self._client: BulletClient | None = None
         self._cid: int = -1
@@ -171,7 +172,8 @@ class FreeFloatingSimulator:
         H* is refreshed once per call.
 
         The hot path of every env: raw pybullet calls with the client id (the BulletClient
-        wrapper costs about 1.5 us a call), the joint states read once per substep and shared by
+        wrapper costs about 1.5 us a call), passed by position where pybullet takes it so (its
+        keyword parsing costs about 1 us a call), the joint states read once per substep and shared by
         the command and the servo, and the torque limit checked on Python floats. A callable
         command is the package's own and is not checked.
         """
@@ -184,25 +186,28 @@ class FreeFloatingSimulator:
             cmd, self.last_command_scale = scale_to_limit(
                 check_vector(qdot_cmd, self.dof, "qdot_cmd"), self.velocity_limit
             )
-        body, joints, cid, limits = self.body, self._joints, self.client_id, self._torque_limit_list
-        states = p.getJointStates(body, joints, physicsClientId=cid)
+        body, joints, cid = self.body, self._joints, self.client_id
+        torque_limits, speed_limits = self._torque_limit_list, self._velocity_limit_list
+        states = p.getJointStates(body, joints, cid)
         gain = self._joint_space_inertia([s[0] for s in states]) / self.dt
         torque_scale = 1.0
         for substep in range(substeps):
             if substep:
-                states = p.getJointStates(body, joints, physicsClientId=cid)
+                states = p.getJointStates(body, joints, cid)
             qdot = [s[1] for s in states]
             if command is not None:
-                w_base = self._base_angular_velocity_base()
-                cmd, scale = scale_to_limit(command([s[0] for s in states], qdot, w_base), self.velocity_limit)
-                self.last_command_scale = min(self.last_command_scale, scale)
+                cmd = command([s[0] for s in states], qdot, self._base_angular_velocity_base())
+                ratio = max(map(abs, map(truediv, cmd.tolist(), speed_limits)))  # scale_to_limit, inlined
+                if ratio > 1.0:
+                    cmd = cmd * (1.0 / ratio)
+                    self.last_command_scale = min(self.last_command_scale, 1.0 / ratio)
             tau = gain.dot(cmd - qdot).tolist()  # ndarray.dot: half the cost of @ at this size
-            ratio = max(map(abs, map(truediv, tau, limits)))
+            ratio = max(map(abs, map(truediv, tau, torque_limits)))
             if ratio > 1.0:
                 tau = [t / ratio for t in tau]
                 torque_scale = min(torque_scale, 1.0 / ratio)
             p.setJointMotorControlArray(body, joints, p.TORQUE_CONTROL, forces=tau, physicsClientId=cid)
-            p.stepSimulation(physicsClientId=cid)
+            p.stepSimulation(cid)
         self.last_torque_scale = torque_scale
 
     # ------------------------------------------------------------------ state readers
@@ -226,9 +231,9 @@ class FreeFloatingSimulator:
         return np.array(self._base_angular_velocity_base())
 
     def _base_angular_velocity_base(self) -> list[float]:
-        cid = self.client_id
-        _, quat = p.getBasePositionAndOrientation(self.body, physicsClientId=cid)
-        _, (wx, wy, wz) = p.getBaseVelocity(self.body, physicsClientId=cid)
+        body, cid = self.body, self._cid  # at every substep of a state-following command: no checks
+        _, quat = p.getBasePositionAndOrientation(body, cid)  # positional: keywords cost pybullet 1 us
+        _, (wx, wy, wz) = p.getBaseVelocity(body, cid)
         r = p.getMatrixFromQuaternion(quat)  # base frame to world, row-major: w_base = r^T w_world
         return [r[0] * wx + r[3] * wy + r[6] * wz, r[1] * wx + r[4] * wy + r[7] * wz, r[2] * wx + r[5] * wy + r[8] * wz]
 
