@@ -118,6 +118,7 @@ class SpaceRobotEnv(gym.Env[np.ndarray, np.ndarray]):
         self._action_mode = ACTION_MODES[action_mode].for_env(actuation, residual_scale)
         self.action_space = gym.spaces.Box(-1.0, 1.0, (len(self.task.actuated_joints),), np.float32)
         self.observation_space = gym.spaces.Box(-self.layout.high, self.layout.high, dtype=np.float32)
+        self._observation_low = -self.layout.high
         self._state: RobotState | None = None
         self._peak_deviation_deg = 0.0
         self._steps = 0
@@ -146,7 +147,7 @@ class SpaceRobotEnv(gym.Env[np.ndarray, np.ndarray]):
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         if self._state is None:
             raise RuntimeError("call reset() before step()")
-        action = np.clip(check_vector(action, len(self._action_mode.actuated), "action"), -1.0, 1.0)
+        action = np.minimum(np.maximum(check_vector(action, len(self._action_mode.actuated), "action"), -1.0), 1.0)
         self.sim.step(self._action_mode.command(action, self._state), self.substeps)
         self._steps += 1
         state = self._state = read_state(self.sim, self._steps * self.control_dt)
@@ -202,7 +203,7 @@ class SpaceRobotEnv(gym.Env[np.ndarray, np.ndarray]):
         terms = {
             "reward_task": -task_weight * (reading.cost + steps_left * max(reading.cost, FULL_TASK_COST)),
             "reward_attitude": -attitude_weight * deviation_deg / ATTITUDE_TOLERANCE_DEG * (1 + steps_left),
-            "reward_action": -action_weight * float(np.mean(action**2)),
+            "reward_action": -action_weight * float(np.add.reduce(action * action) / action.size),  # np.mean's sum
         }
         return float(sum(terms.values())), terms
 
@@ -238,7 +239,7 @@ class SpaceRobotEnv(gym.Env[np.ndarray, np.ndarray]):
                 ]
             )
             .astype(np.float32)
-            .clip(-self.layout.high, self.layout.high)
+            .clip(self._observation_low, self.layout.high)
         )
 
     def _info(

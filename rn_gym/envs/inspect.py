@@ -19,6 +19,7 @@ from rn_gym.envs.task import (
     rejection_sample,
 )
 from rn_gym.physics.robot_state import RobotState
+from rn_gym.physics.rotations import rotation_angle
 
 START_SPREAD_DEG = 10.0  # random starts: the paper's start plus uniform +-10 deg per joint
 ANGLE_RANGE_RAD = (np.pi / 2, np.pi)  # random rotation angles
@@ -84,7 +85,7 @@ class InspectTask(Task):
     def read(self, state: RobotState, time_up: bool) -> TaskReading:
         error_world = self.attitude.error_world(state.t, state.tool_rotation_world)
         w_ref_world = self.attitude.angular_velocity_world(state.t)
-        error_rad = float(np.linalg.norm(error_world))
+        error_rad = rotation_angle(error_world)
         rotation_to_base = state.base_rotation_world.T
         return TaskReading(
             np.concatenate([rotation_to_base @ error_world, rotation_to_base @ w_ref_world]),

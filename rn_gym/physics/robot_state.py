@@ -8,7 +8,7 @@ from functools import cached_property
 
 import numpy as np
 
-from rn_gym.physics.rotations import rotation_vector
+from rn_gym.physics.rotations import rotation_angle, rotation_vector
 from rn_gym.physics.simulator import FreeFloatingSimulator
 
 
@@ -35,7 +35,7 @@ class RobotState:
     @cached_property
     def base_deviation_deg(self) -> float:
         """The total base rotation since the start (deg): the norm of :attr:`base_deviation_deg_xyz`."""
-        return float(np.linalg.norm(self.base_deviation_deg_xyz))
+        return rotation_angle(self.base_deviation_deg_xyz)
 
     @property
     def tool_position_base(self) -> np.ndarray:

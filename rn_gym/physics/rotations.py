@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pinocchio as pin
 
@@ -20,6 +22,13 @@ def matrix_to_quaternion(rotation: np.ndarray) -> np.ndarray:
 def rotation_vector(rotation: np.ndarray) -> np.ndarray:
     """Rotation vector (axis * angle, rad) of a rotation matrix: the SO(3) log."""
     return pin.log3(rotation)
+
+
+def rotation_angle(rotation_vector: np.ndarray) -> float:
+    """The angle of a rotation vector (its norm, in its own unit): ``np.linalg.norm``'s own
+    formula for a float vector, ``sqrt(v . v)``, the same to the last bit without its dispatch
+    (every env step reads two)."""
+    return math.sqrt(rotation_vector.dot(rotation_vector))
 
 
 def axis_angle_matrix(axis: np.ndarray, angle: float) -> np.ndarray:

@@ -112,6 +112,7 @@ class FreeFloatingSimulator:
     def _load(self, params: RobotParams) -> int:
         """The robot of ``params`` in a new pybullet world of its own (see :meth:`rebuild`)."""
         self.close()
+        self._tool_xyz_link7 = np.array(params.tool_xyz_link7)
         with _silenced(1):
             self._client = BulletClient(self._mode)
         self._cid = self._client._client
@@ -196,7 +197,7 @@ class FreeFloatingSimulator:
                 states = p.getJointStates(body, joints, cid)
             qdot = [s[1] for s in states]
             if command is not None:
-                cmd = command([s[0] for s in states], qdot, self._base_angular_velocity_base())
+                cmd = command([s[0] for s in states], qdot, self._base_angular_velocity_base(cid))
                 ratio = max(map(abs, map(truediv, cmd.tolist(), speed_limits)))  # scale_to_limit, inlined
                 if ratio > 1.0:
                     cmd = cmd * (1.0 / ratio)
@@ -213,27 +214,26 @@ class FreeFloatingSimulator:
     # ------------------------------------------------------------------ state readers
     def joint_states(self) -> tuple[np.ndarray, np.ndarray]:
         """Joint angles (rad) and rates (rad/s)."""
-        states = p.getJointStates(self.body, self._joints, physicsClientId=self.client_id)
+        states = p.getJointStates(self.body, self._joints, self.client_id)
         return np.array([s[0] for s in states]), np.array([s[1] for s in states])
 
     def base_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """Base CoM position (world) and base rotation matrix (base frame to world)."""
-        pos, quat = p.getBasePositionAndOrientation(self.body, physicsClientId=self.client_id)
+        pos, quat = p.getBasePositionAndOrientation(self.body, self.client_id)
         return np.array(pos), quaternion_to_matrix(quat)
 
     def base_twist(self) -> tuple[np.ndarray, np.ndarray]:
         """Base CoM linear velocity and base angular velocity, both in world coordinates."""
-        v_world, w_world = p.getBaseVelocity(self.body, physicsClientId=self.client_id)
+        v_world, w_world = p.getBaseVelocity(self.body, self.client_id)
         return np.array(v_world), np.array(w_world)
 
     def base_angular_velocity_base(self) -> np.ndarray:
         """Base angular velocity in base-frame coordinates (what eq. 3 predicts)."""
-        return np.array(self._base_angular_velocity_base())
+        return np.array(self._base_angular_velocity_base(self.client_id))
 
-    def _base_angular_velocity_base(self) -> list[float]:
-        body, cid = self.body, self._cid  # at every substep of a state-following command: no checks
-        _, quat = p.getBasePositionAndOrientation(body, cid)  # positional: keywords cost pybullet 1 us
-        _, (wx, wy, wz) = p.getBaseVelocity(body, cid)
+    def _base_angular_velocity_base(self, cid: int) -> list[float]:
+        _, quat = p.getBasePositionAndOrientation(self.body, cid)
+        _, (wx, wy, wz) = p.getBaseVelocity(self.body, cid)
         r = p.getMatrixFromQuaternion(quat)  # base frame to world, row-major: w_base = r^T w_world
         return [r[0] * wx + r[3] * wy + r[6] * wz, r[1] * wx + r[4] * wy + r[7] * wz, r[2] * wx + r[5] * wy + r[8] * wz]
 
@@ -245,9 +245,9 @@ class FreeFloatingSimulator:
 
     def tool_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """Tool (hand camera) position and rotation matrix, world coordinates."""
-        state = p.getLinkState(self.body, self.dof - 1, computeForwardKinematics=True, physicsClientId=self.client_id)
+        state = p.getLinkState(self.body, self.dof - 1, 0, 1, self.client_id)  # no velocity, forward kinematics
         rot = quaternion_to_matrix(state[5])
-        return np.array(state[4]) + rot @ np.array(self.params.tool_xyz_link7), rot
+        return np.array(state[4]) + rot @ self._tool_xyz_link7, rot
 
     def link_frame_positions(self) -> np.ndarray:
         """7x3 world positions of the link frames, i.e. of the joint origins."""
