@@ -12,7 +12,7 @@ import gymnasium as gym
 import numpy as np
 
 from rn_gym.control.scenarios import paper_scenarios
-from rn_gym.envs.env import SpaceRobotEnv
+from rn_gym.envs.space_robot_env import SpaceRobotEnv
 from rn_gym.evaluation.paper_bounds import REACTIONLESS_PEAK_DEG
 from rn_gym.physics.model import SpaceRobotModel
 from rn_gym.physics.simulator import FreeFloatingSimulator

@@ -53,7 +53,7 @@ def model_error_nominal_body() -> None:
 
 def _envs_read_state(change: Callable) -> None:
     """The envs read every state through ``change(state)`` (the simulator untouched)."""
-    from rn_gym.envs import env
+    from rn_gym.envs import space_robot_env as env
     from rn_gym.physics.robot_state import RobotState
 
     original = env.read_state
@@ -90,7 +90,7 @@ def base_rate_in_world_frame() -> None:
 
 def swapped_weights() -> None:
     """The envs swap task_weight and attitude_weight."""
-    from rn_gym.envs.env import SpaceRobotEnv
+    from rn_gym.envs.space_robot_env import SpaceRobotEnv
 
     def swap(original: Callable) -> Callable:
         def init(self: SpaceRobotEnv, *args: object, **kwargs: object) -> None:
@@ -105,7 +105,7 @@ def swapped_weights() -> None:
 
 def crash_charged_at_last_cost() -> None:
     """A failure ending charges the remaining steps at the last step's task cost, not the full cost."""
-    from rn_gym.envs import env
+    from rn_gym.envs import space_robot_env as env
 
     env.FULL_TASK_COST = 0.0
 
@@ -178,7 +178,7 @@ def starts_ignore_the_seed() -> None:
 
 def perturbed_robots_ignore_the_seed() -> None:
     """Every reset draws the same perturbed robot, whatever the seed."""
-    from rn_gym.envs import env
+    from rn_gym.envs import space_robot_env as env
 
     _patch(
         env,

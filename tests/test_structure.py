@@ -94,7 +94,7 @@ def test_no_module_imports_from_a_layer_above_its_own(module: str) -> None:
 def test_the_import_check_catches_an_upward_import(tmp_path: Path) -> None:
     """The checker itself: a physics module importing an env, lazily, is found."""
     bad = tmp_path / "bad.py"
-    bad.write_text("def f():\n    from rn_gym.envs.env import SpaceRobotEnv\n    return SpaceRobotEnv\n")
+    bad.write_text("def f():\n    from rn_gym.envs.space_robot_env import SpaceRobotEnv\n    return SpaceRobotEnv\n")
     assert any(layer_of(name) > layer_of("rn_gym.physics.model") for name in imported_modules(bad))
 
 

@@ -143,7 +143,7 @@ def parse_env_kwargs(text: str | None) -> dict[str, Any]:
 
 def action_mode_of(env_kwargs: Mapping[str, Any]) -> str:
     """The action mode env arguments ask for (the envs' default when they name none)."""
-    from rn_gym.envs.env import DEFAULT_ACTION_MODE
+    from rn_gym.envs.space_robot_env import DEFAULT_ACTION_MODE
 
     return str(env_kwargs.get("action_mode", DEFAULT_ACTION_MODE))
 

@@ -1,7 +1,7 @@
 """The Gymnasium environments of rn-gym: one small file per task on the shared env.
 
 ``task.py`` (what a task is), ``layout.py`` (the observation vector), ``choices.py`` (cameras
-and scenarios), ``action_modes.py`` (how an action becomes joint rates), ``env.py`` (simulator,
+and scenarios), ``action_modes.py`` (how an action becomes joint rates), ``space_robot_env.py`` (simulator,
 reward, info), ``model_error.py`` (the perturbed simulated robot), then one file per task:
 ``inspect.py``, ``deploy.py``, ``ptp.py``.
 """
@@ -11,9 +11,9 @@ from gymnasium.envs.registration import load_env_creator
 
 from rn_gym import ENV_IDS
 from rn_gym.envs.deploy import DeployEnv
-from rn_gym.envs.env import SpaceRobotEnv
 from rn_gym.envs.inspect import InspectEnv
 from rn_gym.envs.ptp import PTPEnv
+from rn_gym.envs.space_robot_env import SpaceRobotEnv
 
 
 def env_class(env_id: str) -> type[SpaceRobotEnv]:

@@ -9,7 +9,7 @@ import numpy as np
 from rn_gym.control.reaction_null_space import INSPECTION_SPLIT, inspection_rates
 from rn_gym.control.references import AttitudeReference
 from rn_gym.control.scenarios import paper_scenarios
-from rn_gym.envs.env import SpaceRobotEnv
+from rn_gym.envs.space_robot_env import SpaceRobotEnv
 from rn_gym.envs.task import (
     ATTITUDE_TOLERANCE_DEG,
     SUCCESS_ERROR_DEG,

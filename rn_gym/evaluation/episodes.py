@@ -14,7 +14,7 @@ from typing import Any, Protocol
 import gymnasium as gym
 import numpy as np
 
-from rn_gym.envs.env import SpaceRobotEnv
+from rn_gym.envs.space_robot_env import SpaceRobotEnv
 from rn_gym.progress import progress_bar
 from rn_gym.validation import check_integer
 

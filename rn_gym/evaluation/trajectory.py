@@ -3,7 +3,7 @@
 :func:`record_trajectory` runs a policy like :func:`~rn_gym.evaluation.episodes.run_policy_episode`
 and keeps, at the reset and after every step, the time, the base deviation (rotation vector on
 the initial base axes, deg), the task error (the env's ``error_key``), the joint angles and the
-measured joint rates (from the env's :attr:`~rn_gym.envs.env.SpaceRobotEnv.robot_state`).
+measured joint rates (from the env's :attr:`~rn_gym.envs.space_robot_env.SpaceRobotEnv.robot_state`).
 :func:`episode_metrics` reduces one trajectory to the numbers of :data:`METRICS`;
 :func:`metrics_with_intervals` gives each one's mean over episodes with its 95% bootstrap interval.
 """
