@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 
 import numpy as np
@@ -89,9 +90,9 @@ class InspectTask(Task):
         rotation_to_base = state.base_rotation_world.T
         return TaskReading(
             np.concatenate([rotation_to_base @ error_world, rotation_to_base @ w_ref_world]),
-            error=float(np.degrees(error_rad)),
+            error=math.degrees(error_rad),
             cost=error_rad / np.pi,
-            goal_met=time_up and np.degrees(error_rad) <= SUCCESS_ERROR_DEG,
+            goal_met=time_up and math.degrees(error_rad) <= SUCCESS_ERROR_DEG,
         )
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 
 import numpy as np
@@ -65,12 +66,12 @@ class PTPTask(Task):
 
     def read(self, state: RobotState, time_up: bool) -> TaskReading:
         goal_error = self.q_goal - state.q
-        worst_rad = float(np.max(np.abs(goal_error)))
+        worst_rad = float(abs(goal_error).max())  # ndarray.max: np.max without its dispatch
         return TaskReading(
             goal_error,
-            error=float(np.degrees(worst_rad)),
+            error=math.degrees(worst_rad),
             cost=worst_rad / np.pi,
-            goal_met=np.degrees(worst_rad) <= SUCCESS_ERROR_DEG,
+            goal_met=math.degrees(worst_rad) <= SUCCESS_ERROR_DEG,
         )
 
 
