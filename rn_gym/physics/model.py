@@ -91,8 +91,14 @@ class SpaceRobotModel:
         forming it: moving the base at fixed w_base and qdot translates the whole robot, which
         adds no angular momentum about its CoM, so the base-translation columns are zero. Equal
         to :meth:`interference_inertia` to rounding (1e-13 on entries up to 2,500), not to the
-        last bit: that one, from the CRBA, stays what the controllers and the planner read,
-        whose figures follow the last bit.
+        last bit, and a test holds them to each other (1e-11).
+
+        Two owners of one quantity, on purpose: the CRBA's Schur complement
+        (:meth:`interference_inertia`) is what the controllers and the planner read, whose
+        figures follow the last bit, and the same 3x10 from it costs about three times this
+        map's at every physics substep of the held mode (measured 20 us against 6.5 us on the
+        project's 2-core machine, loaded); either one serving both would move one side's
+        results or slow the held mode.
 
         The hot path of the ``null_space`` action mode: ``q`` (7 floats) is not checked. A fresh
         C-ordered array: NumPy's small products are twice as fast on those."""
