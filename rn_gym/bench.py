@@ -291,3 +291,42 @@ def bench_train(args: argparse.Namespace) -> None:
         for mode in ("joint_velocity", "null_space"):
             rate = _ppo_rate(env_id, {"action_mode": mode}, zero_cost=False, rollouts=rollouts)
             print(f"{env_id:22s} {mode:15s} {rate:8.0f} {zero:10.0f} {1.0 - rate / zero:10.0%}")
+
+
+def bench_evaluate(args: argparse.Namespace) -> None:
+    """``rn-gym evaluate``'s wall time on a shipped agent as the command runs it (the agent
+    loaded by ``load_agent``, which sets the policy's torch threads), beside the same evaluation
+    with one torch thread set here and with torch's own default: the default should cost what
+    one thread costs. Measured interleaved, the fastest of ``rounds`` each, with SB3's cost per
+    ``predict`` of one observation under each setting."""
+    import torch
+
+    from rn_gym.agents.pretrained import PREFIX, resolve_model
+    from rn_gym.agents.scoring.evaluate import evaluate_policy_on, load_agent
+
+    torch_default = torch.get_num_threads()  # before rn-gym sets anything
+    name, episodes, rounds = "deploy", 2, 5
+    agent = load_agent(resolve_model(PREFIX + name))
+    as_evaluate = torch.get_num_threads()
+    settings = {
+        f"rn-gym evaluate's default ({as_evaluate} thread{'s' * (as_evaluate != 1)})": as_evaluate,
+        "one torch thread": 1,
+        f"torch's own default ({torch_default} threads)": torch_default,
+    }
+    with gym.make(agent.env_id, **agent.env_kwargs) as env:
+        observation, _ = env.reset(seed=0)
+    seconds = dict.fromkeys(settings, float("inf"))
+    predict_us = dict.fromkeys(settings, float("inf"))
+    for _ in range(rounds):
+        for label, threads in settings.items():
+            torch.set_num_threads(threads)
+            predict_us[label] = min(predict_us[label], time_per_call(lambda: agent.model.predict(observation), 0.5))
+            start = time.perf_counter()
+            evaluate_policy_on(agent.model, agent.env_id, episodes, env_kwargs=agent.env_kwargs)
+            seconds[label] = min(seconds[label], time.perf_counter() - start)
+    torch.set_num_threads(as_evaluate)
+    print(f"rn-gym evaluate --model {PREFIX}{name} --episodes {episodes} ({agent.env_id}, {agent.env_kwargs})")
+    print(f"{'torch threads':38s} {'evaluate s':>10s} {'x default':>9s} {'predict us':>11s}")
+    default = seconds[next(iter(settings))]
+    for label in settings:
+        print(f"{label:38s} {seconds[label]:10.2f} {seconds[label] / default:9.2f} {predict_us[label]:11.0f}")

@@ -34,14 +34,21 @@ def add_render(sub: Subparsers) -> None:
 def _bench(args: argparse.Namespace) -> None:
     from rn_gym import bench
 
-    {"model": bench.bench_model, "env": bench.bench_env, "train": bench.bench_train}[args.what](args)
+    benches = {
+        "model": bench.bench_model,
+        "env": bench.bench_env,
+        "train": bench.bench_train,
+        "evaluate": bench.bench_evaluate,
+    }
+    benches[args.what](args)
 
 
 def add_bench(sub: Subparsers) -> None:
     bench = command(sub, "bench", "micro-benchmarks (figures printed, nothing asserted)", _bench)
     bench.add_argument(
         "what",
-        choices=["model", "env", "train"],
-        help="model: per-call costs; env: env steps/s, the held mode, the physics floor; train: PPO steps/s",
+        choices=["model", "env", "train", "evaluate"],
+        help="model: per-call costs; env: env steps/s, the held mode, the physics floor; train: PPO steps/s; "
+        "evaluate: rn-gym evaluate's wall time at its default torch threads, one thread and torch's default",
     )
     bench.add_argument("--seconds", type=flags.SECONDS, default=3.0, help="time spent on each measurement")
