@@ -38,6 +38,7 @@ from dataclasses import dataclass
 from operator import mul
 
 import numpy as np
+from numpy.linalg import _umath_linalg
 
 from rn_gym.physics.model import SpaceRobotModel
 from rn_gym.physics.params import ARM_JOINTS, WRIST_JOINTS
@@ -70,6 +71,18 @@ class GuardedInverse:
     fallback: str | None
 
 
+def _thin_svd(a: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``np.linalg.svd(a, full_matrices=False)`` of a real 2-D ``a``: the same LAPACK gufunc
+    (``_umath_linalg.svd_s``, the one ``np.linalg.svd`` calls), so the same bits, without the
+    wrapper's type dispatch and error-state context, which cost more than the decomposition of
+    a 3x3 (the PTP planners' folds make thousands a plan). A decomposition that did not converge
+    (NaN singular values) is redone by ``np.linalg.svd``, which raises ``LinAlgError``."""
+    u, s, vt = _umath_linalg.svd_s(a, signature="d->ddd")
+    if np.isnan(s[-1]):
+        return np.linalg.svd(a, full_matrices=False)
+    return u, s, vt
+
+
 def guarded_pinv(a: np.ndarray, what: str, guard: Guard) -> GuardedInverse:
     """Right pseudo-inverse of ``a`` (m x n, m <= n, full row rank expected), damped least
     squares when its smallest singular value is below ``guard.threshold``. ``V diag(g) U^T`` is
@@ -77,7 +90,7 @@ def guarded_pinv(a: np.ndarray, what: str, guard: Guard) -> GuardedInverse:
     zeros) without the diagonal matrix."""
     if a.shape[0] > a.shape[1]:
         raise ValueError(f"guarded_pinv inverts square or wide matrices, got {a.shape}")
-    u, s, vt = np.linalg.svd(a, full_matrices=False)
+    u, s, vt = _thin_svd(a)
     sigma_min = float(s[-1])
     if sigma_min >= guard.threshold:
         return GuardedInverse((vt.T * (1.0 / s)) @ u.T, sigma_min, None)
@@ -110,8 +123,8 @@ class JointSplit:
     def full(self, dof: int, qdot_independent: np.ndarray, qdot_dependent: np.ndarray) -> np.ndarray:
         """The dof-vector with the independent and dependent rates in place, fixed joints zero."""
         qdot = np.zeros(dof)
-        qdot[list(self.independent)] = qdot_independent
-        qdot[list(self.dependent)] = qdot_dependent
+        qdot.put(self.independent, qdot_independent)  # ndarray.put: qdot[list] = ... without the indexing
+        qdot.put(self.dependent, qdot_dependent)
         return qdot
 
 
@@ -232,8 +245,8 @@ def _guarded_solve(gram: list[list[float]], rhs: list[float]) -> list[float]:
 
 def compensation_map(m_wm: np.ndarray, split: JointSplit) -> tuple[np.ndarray, GuardedInverse]:
     """Eq. (5) as a matrix: ``qdot_D = K qdot_I`` with ``K = -M~wmD^+ M~wmI``."""
-    inverse = guarded_pinv(m_wm[:, list(split.dependent)], "M~wmD (eq. 5)", INERTIA_GUARD)
-    return -inverse.matrix @ m_wm[:, list(split.independent)], inverse
+    inverse = guarded_pinv(m_wm.take(split.dependent, axis=1), "M~wmD (eq. 5)", INERTIA_GUARD)
+    return -inverse.matrix @ m_wm.take(split.independent, axis=1), inverse
 
 
 def partitioned_compensation(
