@@ -32,10 +32,8 @@ Eq. (7) stacks both kinds of rows; ``M~wm`` is divided by :data:`INERTIA_PER_JAC
 
 from __future__ import annotations
 
-import functools
 from collections.abc import Sequence
 from dataclasses import dataclass
-from operator import mul
 
 import numpy as np
 from numpy.linalg import _umath_linalg
@@ -145,21 +143,10 @@ def reactionless_rates(m_wm: np.ndarray, rates: np.ndarray, leftover: np.ndarray
     ``d = 0`` while ``sigma_min >= INERTIA_GUARD.threshold`` gives the exact pseudo-inverse and
     ``d = threshold`` below it the same damped least squares as :func:`guarded_pinv`; the guard
     ``sigma_min^2 >= threshold^2`` is the smallest eigenvalue of ``M~wm M~wm^T`` against it,
-    tested by Sylvester's criterion on ``M~wm M~wm^T - threshold^2 E``."""
-    rows = m_wm.tolist()
-    return np.array(_reactionless_rates(rows, rates.tolist(), leftover.tolist()))
-
-
-def _reactionless_rates(rows: list[list[float]], rates: list[float], leftover: list[float]) -> list[float]:
-    """:func:`reactionless_rates` on Python floats: ``M~wm``'s three rows, the rates and the
-    leftover momentum as lists. The hot path of the ``null_space`` action mode (every physics
-    substep): at these sizes NumPy's cost per call exceeds the arithmetic, and sums of products
-    in Python (``sum(map(mul, ...))``) cost less than building and multiplying arrays."""
-    a0, a1, a2 = rows
-    g01, g02, g12 = sum(map(mul, a0, a1)), sum(map(mul, a0, a2)), sum(map(mul, a1, a2))
-    gram = [[sum(map(mul, a0, a0)), g01, g02], [g01, sum(map(mul, a1, a1)), g12], [g02, g12, sum(map(mul, a2, a2))]]
-    x, y, z = _guarded_solve(gram, leftover)
-    return [rate + x * b0 + y * b1 + z * b2 for rate, b0, b1, b2 in zip(rates, a0, a1, a2, strict=True)]
+    tested by Sylvester's criterion on ``M~wm M~wm^T - threshold^2 E``. The hot path of the
+    ``null_space`` action mode: Python floats for the 3x3 algebra, where NumPy's per-call cost
+    exceeds the arithmetic, and ``ndarray.dot``, half the cost of ``@`` on matrices this small."""
+    return rates + np.array(_guarded_solve(m_wm.dot(m_wm.T).tolist(), leftover.tolist())).dot(m_wm)
 
 
 def null_space_joint_rates(
@@ -183,39 +170,21 @@ def null_space_joint_rates(
     zero: whatever momentum the integrator or the model error put into the base is handed to the
     arm instead of turning the base on. ``P rates`` alone keeps any such momentum in the base.
 
-    Called at every physics substep with the package's own measurements: nothing is checked,
-    and the algebra runs on Python floats (:func:`_reactionless_rates`).
+    Called at every physics substep with the package's own measurements: nothing is checked.
     """
-    rows = model.angular_momentum_rows(q)  # [M~w M~wm], three lists of 3 + dof floats
+    angular = model.angular_momentum_map(q)  # [M~w M~wm]
     # h - M~wmA rates in one product: [M~w M~wm] ([w_base; qdot] - [0; rates at the actuated joints])
-    state = [*w_base, *qdot] if absorb_momentum else [0.0] * (3 + model.dof)
-    rates_list = rates.tolist()
-    span = _span(tuple(actuated))
-    if span is not None:  # consecutive joints (every task's): M~wmA's columns are one slice
-        for column, rate in enumerate(rates_list, span.start):
-            state[column] -= rate
-        rows_actuated = [row[span] for row in rows]
-    else:
-        columns = [3 + joint for joint in actuated]
-        for column, rate in zip(columns, rates_list, strict=True):
-            state[column] -= rate
-        rows_actuated = [[row[column] for column in columns] for row in rows]
-    leftover = [sum(map(mul, row, state)) for row in rows]
-    rates_actuated = _reactionless_rates(rows_actuated, rates_list, leftover)
-    if len(actuated) == model.dof and span is not None:
-        return np.array(rates_actuated)
+    leftover = [*w_base, *qdot] if absorb_momentum else [0.0] * (3 + model.dof)
+    columns = [3 + joint for joint in actuated]
+    for column, rate in zip(columns, rates.tolist(), strict=True):
+        leftover[column] -= rate
+    m_wm_actuated = angular.take(columns, axis=1)  # take: a tenth of [:, list]'s cost
+    rates_actuated = reactionless_rates(m_wm_actuated, rates, angular.dot(leftover))
+    if len(columns) == model.dof:  # every joint, in order
+        return rates_actuated
     qdot_cmd = np.zeros(model.dof)
     qdot_cmd.put(actuated, rates_actuated)
     return qdot_cmd
-
-
-@functools.cache
-def _span(actuated: tuple[int, ...]) -> slice | None:
-    """The columns of ``[M~w M~wm]`` that the ``actuated`` joints own, as a slice when they are
-    consecutive and ascending, else ``None``."""
-    if actuated and actuated == tuple(range(actuated[0], actuated[0] + len(actuated))):
-        return slice(3 + actuated[0], 3 + actuated[0] + len(actuated))
-    return None
 
 
 _GUARD_SQUARED = INERTIA_GUARD.threshold**2

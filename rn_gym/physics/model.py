@@ -100,15 +100,10 @@ class SpaceRobotModel:
         project's 2-core machine, loaded); either one serving both would move one side's
         results or slow the held mode.
 
-        ``q`` (7 floats) is not checked; :meth:`angular_momentum_rows` gives the same entries as
-        Python floats."""
-        return np.array(self.angular_momentum_rows(q))
-
-    def angular_momentum_rows(self, q: np.ndarray | Sequence[float]) -> list[list[float]]:
-        """:meth:`angular_momentum_map`'s three rows as lists of Python floats, ``q`` unchecked:
-        the hot path of the ``null_space`` action mode, which does its 3x3 algebra on floats."""
+        The hot path of the ``null_space`` action mode: ``q`` (7 floats) is not checked. A fresh
+        C-ordered array: NumPy's small products are twice as fast on those."""
         self._q_full[7:] = q
-        return pin.computeCentroidalMap(self.model, self.data, self._q_full)[_ANG, _ANG.start :].tolist()
+        return np.array(pin.computeCentroidalMap(self.model, self.data, self._q_full)[_ANG, _ANG.start :], order="C")
 
     def base_angular_velocity(self, q: np.ndarray, qdot: np.ndarray) -> np.ndarray:
         """Base angular velocity in the base frame with zero momentum, eq. (3): -M~w^-1 M~wm qdot."""
