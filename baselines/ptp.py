@@ -14,11 +14,20 @@ goal is reached. Once the plan is over, ``settle_gain`` holds the goal.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 from rn_gym.baselines.controller import Controller
 from rn_gym.control.control_input import ControlInput
-from rn_gym.control.joint_paths import FOLD_Q4, JointPath, phase_at, quintic_path, three_phase_path
+from rn_gym.control.joint_paths import (
+    FOLD_Q4,
+    Phase,
+    phase_at,
+    quintic_path,
+    three_phase_path,
+    three_phase_path_as_reached,
+)
 from rn_gym.physics.limits import scale_to_limit
 from rn_gym.physics.model import SpaceRobotModel
 from rn_gym.validation import check_positive
@@ -42,14 +51,14 @@ class PathTracker(Controller):
         self.gain = check_positive(gain, "gain")
         self.settle_gain = self.gain if settle_gain is None else check_positive(settle_gain, "settle_gain")
         self.velocity_limit = np.array(model.params.joint_velocity_limit, dtype=float)
-        self.phases: list[JointPath] = []
+        self.phases: Sequence[Phase] = []
 
     def reset(self, inp: ControlInput) -> None:
         if inp.q_goal is None:
             raise ValueError(f"{self.name} needs q_goal in its ControlInput")
         self.phases = self.plan(np.asarray(inp.q, dtype=float), np.asarray(inp.q_goal, dtype=float))
 
-    def plan(self, q_start: np.ndarray, q_goal: np.ndarray) -> list[JointPath]:
+    def plan(self, q_start: np.ndarray, q_goal: np.ndarray) -> Sequence[Phase]:
         """The phases, consecutive in time from 0 to ``duration``."""
         return [quintic_path(q_start, q_goal, 0.0, self.duration)]
 
@@ -85,6 +94,10 @@ class ThreePhasePTP(PathTracker):
         phase_durations: fold, transfer and unfold durations (s); the paper's 10 s each.
         gain: the joint feedback gain (1/s) along the plan.
         settle_gain: the gain that holds the goal once the plan is over (default: ``gain``).
+        plan_as_reached: plan each phase as the episode reaches it
+            (:func:`~rn_gym.control.joint_paths.three_phase_path_as_reached`: the same commands,
+            a reset that plans nothing; ``last_fallback`` then names the fold's fallbacks met
+            so far), not all at reset.
     """
 
     name = "three_phase"
@@ -99,8 +112,10 @@ class ThreePhasePTP(PathTracker):
         phase_durations: tuple[float, float, float] | None = None,
         gain: float = K_JOINT,
         settle_gain: float | None = None,
+        plan_as_reached: bool = False,
     ) -> None:
         super().__init__(model, duration, gain, settle_gain)
+        self.plan_as_reached = plan_as_reached
         if not np.isfinite(q4_fold):
             raise ValueError(f"q4_fold must be finite, got {q4_fold}")
         self.q4_fold = float(q4_fold)
@@ -113,5 +128,7 @@ class ThreePhasePTP(PathTracker):
         if not np.isclose(sum(self.phase_durations), duration):
             raise ValueError(f"phase durations {self.phase_durations} do not add up to {duration} s")
 
-    def plan(self, q_start: np.ndarray, q_goal: np.ndarray) -> list[JointPath]:
+    def plan(self, q_start: np.ndarray, q_goal: np.ndarray) -> Sequence[Phase]:
+        if self.plan_as_reached:
+            return three_phase_path_as_reached(self.model, q_start, q_goal, self.q4_fold, self.phase_durations)
         return three_phase_path(self.model, q_start, q_goal, self.q4_fold, self.phase_durations)

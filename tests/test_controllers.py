@@ -150,3 +150,23 @@ def test_three_phase_plan(model: SpaceRobotModel) -> None:
         for q, qdot in zip(path.q[::100], path.qdot[::100], strict=True):
             reaction = model.interference_inertia(q)[1] @ qdot
             assert np.linalg.norm(reaction) <= 1e-9 * max(np.linalg.norm(qdot), 1e-12)
+
+
+def test_a_plan_made_as_reached_commands_what_the_whole_plan_commands(model: SpaceRobotModel) -> None:
+    """``plan_as_reached`` (the residual mode's expert) plans nothing at reset and commands, at
+    every time of the episode and past its end, what the plan made whole at reset commands, bit
+    for bit; the fold is integrated only as far as it has been read."""
+    ptp = paper_scenarios().ptp
+    start = ControlInput(0.0, ptp.q_start, np.zeros(7), q_goal=ptp.q_goal)
+    whole, as_reached = ThreePhasePTP(model), ThreePhasePTP(model, plan_as_reached=True)
+    for controller in (whole, as_reached):
+        controller.reset(start)
+    fold = as_reached.phases[0]
+    assert fold.fold.samples == 1 and as_reached.phase_ends == whole.phase_ends
+    rng = np.random.default_rng(0)
+    for t in np.arange(0.0, 32.0, 0.05) + 0.025:
+        inp = ControlInput(float(t), ptp.q_start + rng.uniform(-0.1, 0.1, 7), np.zeros(7), q_goal=ptp.q_goal)
+        np.testing.assert_array_equal(as_reached.command(inp), whole.command(inp))
+        assert as_reached.last_fallback == whole.last_fallback
+        if t < 5.0:
+            assert fold.fold.samples <= round(t / 0.01) + 2

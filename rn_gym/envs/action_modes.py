@@ -20,7 +20,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from rn_gym.baselines import Controller, expert_for, make_controller
+from rn_gym.baselines import CONTROLLERS, Controller, ThreePhasePTP, expert_for, make_controller
 from rn_gym.control.reaction_null_space import null_space_joint_rates
 from rn_gym.envs.task import Task
 from rn_gym.physics.model import SpaceRobotModel
@@ -100,9 +100,12 @@ ExpertFactory = Callable[[], Controller]
 
 
 def task_expert(actuation: Actuation) -> ExpertFactory:
-    """The task's expert controller (``rn_gym.baselines.expert_for``) on the analytic model."""
-    task = actuation.task
-    return functools.partial(make_controller, expert_for(task.name), actuation.model, task.name, task.duration)
+    """The task's expert controller (``rn_gym.baselines.expert_for``) on the analytic model. A
+    three-phase PTP expert plans each phase as the episode reaches it (the same commands): the
+    mode's reset then costs what a plain reset costs, and an episode that ends early plans less."""
+    task, name = actuation.task, expert_for(actuation.task.name)
+    options = {"plan_as_reached": True} if issubclass(CONTROLLERS[name], ThreePhasePTP) else {}
+    return functools.partial(make_controller, name, actuation.model, task.name, task.duration, **options)
 
 
 class ResidualMode(ActionMode):
