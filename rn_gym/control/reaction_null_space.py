@@ -32,6 +32,7 @@ Eq. (7) stacks both kinds of rows; ``M~wm`` is divided by :data:`INERTIA_PER_JAC
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -175,7 +176,7 @@ def null_space_joint_rates(
     angular = model.angular_momentum_map(q)  # [M~w M~wm]
     # h - M~wmA rates in one product: [M~w M~wm] ([w_base; qdot] - [0; rates at the actuated joints])
     leftover = [*w_base, *qdot] if absorb_momentum else [0.0] * (3 + model.dof)
-    columns = [3 + joint for joint in actuated]
+    columns = _columns(tuple(actuated))
     for column, rate in zip(columns, rates.tolist(), strict=True):
         leftover[column] -= rate
     m_wm_actuated = angular.take(columns, axis=1)  # take: a tenth of [:, list]'s cost
@@ -185,6 +186,12 @@ def null_space_joint_rates(
     qdot_cmd = np.zeros(model.dof)
     qdot_cmd.put(actuated, rates_actuated)
     return qdot_cmd
+
+
+@functools.cache
+def _columns(actuated: tuple[int, ...]) -> list[int]:
+    """The columns of ``[M~w M~wm]`` that the ``actuated`` joints own (made once per joint set)."""
+    return [3 + joint for joint in actuated]
 
 
 _GUARD_SQUARED = INERTIA_GUARD.threshold**2

@@ -86,13 +86,10 @@ class NullSpaceMode(ActionMode):
     name = "null_space"
 
     def command(self, action: np.ndarray, state: RobotState) -> JointRateCommand:
-        rates = action * self.velocity_limit_actuated
-        model, actuated = self.actuation.model, self.actuated
-
-        def command(q: list[float], qdot: list[float], w_base: list[float]) -> np.ndarray:
-            return null_space_joint_rates(model, actuated, rates, q, qdot, w_base)
-
-        return command
+        # a partial: called at every substep, it costs less than a closure's frame
+        return functools.partial(
+            null_space_joint_rates, self.actuation.model, self.actuated, action * self.velocity_limit_actuated
+        )
 
 
 ExpertFactory = Callable[[], Controller]
