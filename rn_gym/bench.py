@@ -171,6 +171,24 @@ def _mode_costs(env_id: str, seconds: float) -> tuple[float, float, float]:
     return costs["plain"], costs["held"], costs["physics"] * env.substeps
 
 
+def _reset_ms(env_id: str, modes: tuple[str, ...], episodes: int = 20, rounds: int = 3) -> dict[str, float]:
+    """Mean wall time (ms) of a reset of ``env_id`` in each action mode of ``modes``, over the
+    same ``episodes`` seeds, the fastest of ``rounds`` interleaved rounds."""
+    envs = {mode: gym.make(env_id, action_mode=mode) for mode in modes}
+    best = dict.fromkeys(modes, float("inf"))
+    try:
+        for _ in range(rounds):
+            for mode, env in envs.items():
+                start = time.perf_counter()
+                for seed in range(episodes):
+                    env.reset(seed=seed)
+                best[mode] = min(best[mode], (time.perf_counter() - start) / episodes * 1e3)
+    finally:
+        for env in envs.values():
+            env.close()
+    return best
+
+
 def _inspection_peak_deg() -> float:
     """Peak base deviation of ``rns_inspection`` on the paper's case through Inspect-v1 at its defaults."""
     from rn_gym.evaluation.episodes import run_policy_episode
@@ -184,7 +202,8 @@ def _inspection_peak_deg() -> float:
 def bench_env(args: argparse.Namespace) -> None:
     """Env steps/s of every rn-gym env and of the installed peers, in the same run, with the
     ratios to PandaReach-v3 (random actions, defaults, one process and SubprocVecEnv); each
-    env's held mode against its plain mode and both against pybullet's own stepping floor."""
+    env's held mode against its plain mode and both against pybullet's own stepping floor; each
+    env's reset in the residual mode (which builds its expert) against the plain mode's."""
     from rn_gym import ENV_IDS
 
     n_workers = 2
@@ -219,6 +238,11 @@ def bench_env(args: argparse.Namespace) -> None:
         "physics: pybullet's own floor, one stepSimulation with the arm moving times the substeps "
         "of a control step; x floor: each mode's cost over it"
     )
+    print(f"\n{'reset cost':22s} {'joint_velocity':>15s} {'residual':>9s} {'ratio':>6s}  (ms per reset, seeds 0-19)")
+    for env_id in ENV_IDS:
+        reset = _reset_ms(env_id, ("joint_velocity", "residual"))
+        plain, residual = reset["joint_velocity"], reset["residual"]
+        print(f"{env_id:22s} {plain:15.1f} {residual:9.1f} {residual / plain:6.2f}")
     print(
         f"rns_inspection on the paper's case through Inspect-v1 at these settings: peak base deviation "
         f"{_inspection_peak_deg():.4f} deg (bound {REACTIONLESS_PEAK_DEG})"
