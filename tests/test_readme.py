@@ -98,6 +98,7 @@ def test_readme_shows_the_saved_benchmark_outputs() -> None:
     check_block("bench-model", saved_output("bench_model"), page="docs/site/speed.md")
     check_block("bench-env", saved_output("bench_env"), page="docs/site/speed.md")
     check_block("bench-train", saved_output("bench_train"), page="docs/site/speed.md")
+    check_block("bench-evaluate", saved_output("bench_evaluate"), page="docs/site/speed.md")
 
 
 def test_readme_shows_the_model_error_comparison() -> None:
