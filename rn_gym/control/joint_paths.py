@@ -1,5 +1,6 @@
 """Joint paths planned on the analytic model: quintic joint-space lines and the reactionless fold
-of paper 4.3 (joint 4 independent, joints 1-3 compensating by eq. 5, wrist fixed)."""
+of paper 4.3 (joint 4 independent, joints 1-3 compensating by eq. 5, wrist fixed), and the
+paper's three-phase PTP path built of them, planned whole or as a tracker reaches each phase."""
 
 from __future__ import annotations
 
