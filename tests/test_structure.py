@@ -101,7 +101,7 @@ def test_no_module_imports_from_a_layer_above_its_own(module: str) -> None:
 def test_the_import_check_catches_an_upward_import(tmp_path: Path) -> None:
     """The checker itself: a physics module importing an env, lazily, is found."""
     bad = tmp_path / "bad.py"
-    bad.write_text("def f():\n    from rn_gym.envs.env import SpaceRobotEnv\n    return SpaceRobotEnv\n")
+    bad.write_text("def f():\n    from rn_gym.envs.space_robot_env import SpaceRobotEnv\n    return SpaceRobotEnv\n")
     assert any(layer_of(name) > layer_of("rn_gym.physics.model") for name in imported_modules(bad))
 
 
@@ -201,15 +201,10 @@ def one_letter_apart(a: str, b: str) -> bool:
     return len(b) == len(a) + 1 and any(b[:i] + b[i + 1 :] == a for i in range(len(b)))
 
 
-LETTER_APART_LEFT = [("env", "envs")]
-"""Pairs of names still a letter apart: ``rn_gym.envs.env`` (the shared env) in ``rn_gym.envs``,
-renamed with the work on the envs' insides (then this list empties)."""
-
-
 def test_no_two_modules_are_named_a_letter_apart() -> None:
     names = {module.rsplit(".", 1)[-1] for module in MODULES}
     close = sorted({tuple(sorted((a, b))) for a in names for b in names if one_letter_apart(a, b)})
-    assert close == LETTER_APART_LEFT
+    assert close == []
 
 
 def test_the_letter_check_finds_curve_and_curves() -> None:

@@ -12,7 +12,7 @@ import gymnasium as gym
 import numpy as np
 
 from rn_gym.control.scenarios import paper_scenarios
-from rn_gym.envs.env import SpaceRobotEnv
+from rn_gym.envs.space_robot_env import SpaceRobotEnv
 from rn_gym.evaluation.paper_bounds import REACTIONLESS_PEAK_DEG
 from rn_gym.physics.model import SpaceRobotModel
 from rn_gym.physics.simulator import FreeFloatingSimulator
@@ -171,6 +171,24 @@ def _mode_costs(env_id: str, seconds: float) -> tuple[float, float, float]:
     return costs["plain"], costs["held"], costs["physics"] * env.substeps
 
 
+def _reset_ms(env_id: str, modes: tuple[str, ...], episodes: int = 20, rounds: int = 3) -> dict[str, float]:
+    """Mean wall time (ms) of a reset of ``env_id`` in each action mode of ``modes``, over the
+    same ``episodes`` seeds, the fastest of ``rounds`` interleaved rounds."""
+    envs = {mode: gym.make(env_id, action_mode=mode) for mode in modes}
+    best = dict.fromkeys(modes, float("inf"))
+    try:
+        for _ in range(rounds):
+            for mode, env in envs.items():
+                start = time.perf_counter()
+                for seed in range(episodes):
+                    env.reset(seed=seed)
+                best[mode] = min(best[mode], (time.perf_counter() - start) / episodes * 1e3)
+    finally:
+        for env in envs.values():
+            env.close()
+    return best
+
+
 def _inspection_peak_deg() -> float:
     """Peak base deviation of ``rns_inspection`` on the paper's case through Inspect-v1 at its defaults."""
     from rn_gym.evaluation.episodes import run_policy_episode
@@ -184,7 +202,8 @@ def _inspection_peak_deg() -> float:
 def bench_env(args: argparse.Namespace) -> None:
     """Env steps/s of every rn-gym env and of the installed peers, in the same run, with the
     ratios to PandaReach-v3 (random actions, defaults, one process and SubprocVecEnv); each
-    env's held mode against its plain mode and both against pybullet's own stepping floor."""
+    env's held mode against its plain mode and both against pybullet's own stepping floor; each
+    env's reset in the residual mode (which builds its expert) against the plain mode's."""
     from rn_gym import ENV_IDS
 
     n_workers = 2
@@ -219,6 +238,11 @@ def bench_env(args: argparse.Namespace) -> None:
         "physics: pybullet's own floor, one stepSimulation with the arm moving times the substeps "
         "of a control step; x floor: each mode's cost over it"
     )
+    print(f"\n{'reset cost':22s} {'joint_velocity':>15s} {'residual':>9s} {'ratio':>6s}  (ms per reset, seeds 0-19)")
+    for env_id in ENV_IDS:
+        reset = _reset_ms(env_id, ("joint_velocity", "residual"))
+        plain, residual = reset["joint_velocity"], reset["residual"]
+        print(f"{env_id:22s} {plain:15.1f} {residual:9.1f} {residual / plain:6.2f}")
     print(
         f"rns_inspection on the paper's case through Inspect-v1 at these settings: peak base deviation "
         f"{_inspection_peak_deg():.4f} deg (bound {REACTIONLESS_PEAK_DEG})"
@@ -292,3 +316,42 @@ def bench_train(args: argparse.Namespace) -> None:
         for mode in ("joint_velocity", "null_space"):
             rate = _ppo_rate(env_id, {"action_mode": mode}, zero_cost=False, rollouts=rollouts)
             print(f"{env_id:22s} {mode:15s} {rate:8.0f} {zero:10.0f} {1.0 - rate / zero:10.0%}")
+
+
+def bench_evaluate(args: argparse.Namespace) -> None:
+    """``rn-gym evaluate``'s wall time on a shipped agent as the command runs it (the agent
+    loaded by ``load_agent``, which sets the policy's torch threads), beside the same evaluation
+    with one torch thread set here and with torch's own default: the default should cost what
+    one thread costs. Measured interleaved, the fastest of ``rounds`` each, with SB3's cost per
+    ``predict`` of one observation under each setting."""
+    import torch
+
+    from rn_gym.agents.pretrained import PREFIX, resolve_model
+    from rn_gym.agents.scoring.evaluate import evaluate_policy_on, load_agent
+
+    torch_default = torch.get_num_threads()  # before rn-gym sets anything
+    name, episodes, rounds = "deploy", 2, 5
+    agent = load_agent(resolve_model(PREFIX + name))
+    as_evaluate = torch.get_num_threads()
+    settings = {
+        f"rn-gym evaluate's default ({as_evaluate} thread{'s' * (as_evaluate != 1)})": as_evaluate,
+        "one torch thread": 1,
+        f"torch's own default ({torch_default} threads)": torch_default,
+    }
+    with gym.make(agent.env_id, **agent.env_kwargs) as env:
+        observation, _ = env.reset(seed=0)
+    seconds = dict.fromkeys(settings, float("inf"))
+    predict_us = dict.fromkeys(settings, float("inf"))
+    for _ in range(rounds):
+        for label, threads in settings.items():
+            torch.set_num_threads(threads)
+            predict_us[label] = min(predict_us[label], time_per_call(lambda: agent.model.predict(observation), 0.5))
+            start = time.perf_counter()
+            evaluate_policy_on(agent.model, agent.env_id, episodes, env_kwargs=agent.env_kwargs)
+            seconds[label] = min(seconds[label], time.perf_counter() - start)
+    torch.set_num_threads(as_evaluate)
+    print(f"rn-gym evaluate --model {PREFIX}{name} --episodes {episodes} ({agent.env_id}, {agent.env_kwargs})")
+    print(f"{'torch threads':38s} {'evaluate s':>10s} {'x default':>9s} {'predict us':>11s}")
+    default = seconds[next(iter(settings))]
+    for label in settings:
+        print(f"{label:38s} {seconds[label]:10.2f} {seconds[label] / default:9.2f} {predict_us[label]:11.0f}")

@@ -34,14 +34,21 @@ def add_render(sub: Subparsers) -> None:
 def _speed(args: argparse.Namespace) -> None:
     from rn_gym.cli import speed
 
-    {"model": speed.bench_model, "env": speed.bench_env, "train": speed.bench_train}[args.what](args)
+    benches = {
+        "model": speed.bench_model,
+        "env": speed.bench_env,
+        "train": speed.bench_train,
+        "evaluate": speed.bench_evaluate,
+    }
+    benches[args.what](args)
 
 
 def add_speed(sub: Subparsers) -> None:
     speed = command(sub, "speed", "micro-benchmarks (figures printed, nothing asserted)", _speed)
     speed.add_argument(
         "what",
-        choices=["model", "env", "train"],
-        help="model: per-call costs; env: env steps/s, the held mode, the physics floor; train: PPO steps/s",
+        choices=["model", "env", "train", "evaluate"],
+        help="model: per-call costs; env: env steps/s, the held mode, the physics floor; train: PPO steps/s; "
+        "evaluate: rn-gym evaluate's wall time at its default torch threads, one thread and torch's default",
     )
     speed.add_argument("--seconds", type=flags.SECONDS, default=3.0, help="time spent on each measurement")

@@ -32,10 +32,12 @@ Eq. (7) stacks both kinds of rows; ``M~wm`` is divided by :data:`INERTIA_PER_JAC
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.linalg import _umath_linalg
 
 from rn_gym.physics.model import SpaceRobotModel
 from rn_gym.physics.params import ARM_JOINTS, WRIST_JOINTS
@@ -68,21 +70,35 @@ class GuardedInverse:
     fallback: str | None
 
 
+def _thin_svd(a: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``np.linalg.svd(a, full_matrices=False)`` of a real 2-D ``a``: the same LAPACK gufunc
+    (``_umath_linalg.svd_s``, the one ``np.linalg.svd`` calls), so the same bits, without the
+    wrapper's type dispatch and error-state context, which cost more than the decomposition of
+    a 3x3 (the PTP planners' folds make thousands a plan). A decomposition that did not converge
+    (NaN singular values) is redone by ``np.linalg.svd``, which raises ``LinAlgError``."""
+    u, s, vt = _umath_linalg.svd_s(a, signature="d->ddd")
+    if np.isnan(s[-1]):
+        return np.linalg.svd(a, full_matrices=False)
+    return u, s, vt
+
+
 def guarded_pinv(a: np.ndarray, what: str, guard: Guard) -> GuardedInverse:
     """Right pseudo-inverse of ``a`` (m x n, m <= n, full row rank expected), damped least
-    squares when its smallest singular value is below ``guard.threshold``."""
+    squares when its smallest singular value is below ``guard.threshold``. ``V diag(g) U^T`` is
+    formed as ``(V * g) U^T``: the same entries (a product with a diagonal matrix adds exact
+    zeros) without the diagonal matrix."""
     if a.shape[0] > a.shape[1]:
         raise ValueError(f"guarded_pinv inverts square or wide matrices, got {a.shape}")
-    u, s, vt = np.linalg.svd(a, full_matrices=False)
+    u, s, vt = _thin_svd(a)
     sigma_min = float(s[-1])
     if sigma_min >= guard.threshold:
-        return GuardedInverse(vt.T @ np.diag(1.0 / s) @ u.T, sigma_min, None)
+        return GuardedInverse((vt.T * (1.0 / s)) @ u.T, sigma_min, None)
     gains = s / (s**2 + guard.threshold**2)
     fallback = (
         f"{what}: sigma_min {sigma_min:.3g} < {guard.threshold:g} {guard.unit}, "
         f"damped least squares ({guard.threshold:g})"
     )
-    return GuardedInverse(vt.T @ np.diag(gains) @ u.T, sigma_min, fallback)
+    return GuardedInverse((vt.T * gains) @ u.T, sigma_min, fallback)
 
 
 @dataclass(frozen=True)
@@ -106,8 +122,8 @@ class JointSplit:
     def full(self, dof: int, qdot_independent: np.ndarray, qdot_dependent: np.ndarray) -> np.ndarray:
         """The dof-vector with the independent and dependent rates in place, fixed joints zero."""
         qdot = np.zeros(dof)
-        qdot[list(self.independent)] = qdot_independent
-        qdot[list(self.dependent)] = qdot_dependent
+        qdot.put(self.independent, qdot_independent)  # ndarray.put: qdot[list] = ... without the indexing
+        qdot.put(self.dependent, qdot_dependent)
         return qdot
 
 
@@ -131,9 +147,7 @@ def reactionless_rates(m_wm: np.ndarray, rates: np.ndarray, leftover: np.ndarray
     tested by Sylvester's criterion on ``M~wm M~wm^T - threshold^2 E``. The hot path of the
     ``null_space`` action mode: Python floats for the 3x3 algebra, where NumPy's per-call cost
     exceeds the arithmetic, and ``ndarray.dot``, half the cost of ``@`` on matrices this small."""
-    gram = m_wm.dot(m_wm.T).tolist()
-    damping = 0.0 if _positive_definite(gram, INERTIA_GUARD.threshold**2) else INERTIA_GUARD.threshold**2
-    return rates + np.array(_solve_symmetric_3x3(gram, leftover.tolist(), damping)).dot(m_wm)
+    return rates + np.array(_guarded_solve(m_wm.dot(m_wm.T).tolist(), leftover.tolist())).dot(m_wm)
 
 
 def null_space_joint_rates(
@@ -160,42 +174,42 @@ def null_space_joint_rates(
     Called at every physics substep with the package's own measurements: nothing is checked.
     """
     angular = model.angular_momentum_map(q)  # [M~w M~wm]
-    joints = list(actuated)
     # h - M~wmA rates in one product: [M~w M~wm] ([w_base; qdot] - [0; rates at the actuated joints])
     leftover = [*w_base, *qdot] if absorb_momentum else [0.0] * (3 + model.dof)
-    for joint, rate in zip(joints, rates.tolist(), strict=True):
-        leftover[3 + joint] -= rate
-    m_wm_actuated = angular.take([3 + joint for joint in joints], axis=1)  # take: a tenth of [:, list]'s cost
+    columns = _columns(tuple(actuated))
+    for column, rate in zip(columns, rates.tolist(), strict=True):
+        leftover[column] -= rate
+    m_wm_actuated = angular.take(columns, axis=1)  # take: a tenth of [:, list]'s cost
     rates_actuated = reactionless_rates(m_wm_actuated, rates, angular.dot(leftover))
-    if len(joints) == model.dof:  # every joint, in order
+    if len(columns) == model.dof:  # every joint, in order
         return rates_actuated
     qdot_cmd = np.zeros(model.dof)
-    qdot_cmd.put(joints, rates_actuated)
+    qdot_cmd.put(actuated, rates_actuated)
     return qdot_cmd
 
 
-def _shifted(gram: list[list[float]], shift: float) -> tuple[float, float, float, float, float, float]:
-    """The upper entries ``a, b, c, d, e, f`` of the symmetric 3x3 ``gram + shift E``, row by row."""
+@functools.cache
+def _columns(actuated: tuple[int, ...]) -> list[int]:
+    """The columns of ``[M~w M~wm]`` that the ``actuated`` joints own (made once per joint set)."""
+    return [3 + joint for joint in actuated]
+
+
+_GUARD_SQUARED = INERTIA_GUARD.threshold**2
+
+
+def _guarded_solve(gram: list[list[float]], rhs: list[float]) -> list[float]:
+    """``(gram + d^2 E)^-1 rhs`` for the symmetric 3x3 ``gram = M~wm M~wm^T``: ``d = 0`` when
+    ``gram - threshold^2 E`` is positive definite (its leading minors > 0, Sylvester), else
+    ``d`` the threshold of :data:`INERTIA_GUARD`; by the cofactors, in one call (at every
+    physics substep of the held mode)."""
     (a, b, c), (_, d, e), (_, _, f) = gram
-    return a + shift, b, c, d + shift, e, f + shift
-
-
-def _cofactors(a: float, b: float, c: float, d: float, e: float, f: float) -> tuple[float, ...]:
-    """Cofactors ``c00, c01, c02, c11, c12, c22`` of the symmetric 3x3 with upper entries ``a..f``."""
-    return d * f - e * e, c * e - b * f, b * e - c * d, a * f - c * c, b * c - a * e, a * d - b * b
-
-
-def _positive_definite(gram: list[list[float]], shift: float) -> bool:
-    """Whether the symmetric 3x3 ``gram - shift E`` is positive definite: its leading minors > 0."""
-    a, b, c, d, e, f = _shifted(gram, -shift)
-    c00, c01, c02, _, _, c22 = _cofactors(a, b, c, d, e, f)
-    return a > 0 and c22 > 0 and a * c00 + b * c01 + c * c02 > 0
-
-
-def _solve_symmetric_3x3(gram: list[list[float]], rhs: list[float], damping: float) -> list[float]:
-    """``(gram + damping E)^-1 rhs`` for a symmetric positive definite 3x3, by its cofactors."""
-    a, b, c, d, e, f = _shifted(gram, damping)
-    c00, c01, c02, c11, c12, c22 = _cofactors(a, b, c, d, e, f)
+    a_low, d_low, f_low = a - _GUARD_SQUARED, d - _GUARD_SQUARED, f - _GUARD_SQUARED
+    c00, c01, c02 = d_low * f_low - e * e, c * e - b * f_low, b * e - c * d_low
+    exact = a_low > 0 and a_low * d_low - b * b > 0 and a_low * c00 + b * c01 + c * c02 > 0
+    damping = 0.0 if exact else _GUARD_SQUARED
+    a, d, f = a + damping, d + damping, f + damping
+    c00, c01, c02 = d * f - e * e, c * e - b * f, b * e - c * d
+    c11, c12, c22 = a * f - c * c, b * c - a * e, a * d - b * b
     det = a * c00 + b * c01 + c * c02
     x, y, z = rhs
     return [
@@ -207,8 +221,8 @@ def _solve_symmetric_3x3(gram: list[list[float]], rhs: list[float], damping: flo
 
 def compensation_map(m_wm: np.ndarray, split: JointSplit) -> tuple[np.ndarray, GuardedInverse]:
     """Eq. (5) as a matrix: ``qdot_D = K qdot_I`` with ``K = -M~wmD^+ M~wmI``."""
-    inverse = guarded_pinv(m_wm[:, list(split.dependent)], "M~wmD (eq. 5)", INERTIA_GUARD)
-    return -inverse.matrix @ m_wm[:, list(split.independent)], inverse
+    inverse = guarded_pinv(m_wm.take(split.dependent, axis=1), "M~wmD (eq. 5)", INERTIA_GUARD)
+    return -inverse.matrix @ m_wm.take(split.independent, axis=1), inverse
 
 
 def partitioned_compensation(

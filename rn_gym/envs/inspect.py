@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 
 import numpy as np
@@ -9,7 +10,7 @@ import numpy as np
 from rn_gym.control.reaction_null_space import INSPECTION_SPLIT, inspection_rates
 from rn_gym.control.references import AttitudeReference
 from rn_gym.control.scenarios import paper_scenarios
-from rn_gym.envs.env import SpaceRobotEnv
+from rn_gym.envs.space_robot_env import SpaceRobotEnv
 from rn_gym.envs.task import (
     ATTITUDE_TOLERANCE_DEG,
     SUCCESS_ERROR_DEG,
@@ -19,6 +20,7 @@ from rn_gym.envs.task import (
     rejection_sample,
 )
 from rn_gym.physics.robot_state import RobotState
+from rn_gym.physics.rotations import rotation_angle
 
 START_SPREAD_DEG = 10.0  # random starts: the paper's start plus uniform +-10 deg per joint
 ANGLE_RANGE_RAD = (np.pi / 2, np.pi)  # random rotation angles
@@ -84,13 +86,13 @@ class InspectTask(Task):
     def read(self, state: RobotState, time_up: bool) -> TaskReading:
         error_world = self.attitude.error_world(state.t, state.tool_rotation_world)
         w_ref_world = self.attitude.angular_velocity_world(state.t)
-        error_rad = float(np.linalg.norm(error_world))
+        error_rad = rotation_angle(error_world)
         rotation_to_base = state.base_rotation_world.T
         return TaskReading(
             np.concatenate([rotation_to_base @ error_world, rotation_to_base @ w_ref_world]),
-            error=float(np.degrees(error_rad)),
+            error=math.degrees(error_rad),
             cost=error_rad / np.pi,
-            goal_met=time_up and np.degrees(error_rad) <= SUCCESS_ERROR_DEG,
+            goal_met=time_up and math.degrees(error_rad) <= SUCCESS_ERROR_DEG,
         )
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 
 import numpy as np
@@ -10,7 +11,7 @@ from rn_gym.control.planning.joint_paths import FOLD_Q4, reactionless_fold
 from rn_gym.control.reaction_null_space import FOLD_SPLIT
 from rn_gym.control.references import GoalReference
 from rn_gym.control.scenarios import paper_scenarios
-from rn_gym.envs.env import SpaceRobotEnv
+from rn_gym.envs.space_robot_env import SpaceRobotEnv
 from rn_gym.envs.task import SUCCESS_ERROR_DEG, Task, TaskReading, jittered, rejection_sample
 from rn_gym.physics.params import ARM_JOINTS
 from rn_gym.physics.robot_state import RobotState
@@ -65,12 +66,12 @@ class PTPTask(Task):
 
     def read(self, state: RobotState, time_up: bool) -> TaskReading:
         goal_error = self.q_goal - state.q
-        worst_rad = float(np.max(np.abs(goal_error)))
+        worst_rad = float(abs(goal_error).max())  # ndarray.max: np.max without its dispatch
         return TaskReading(
             goal_error,
-            error=float(np.degrees(worst_rad)),
+            error=math.degrees(worst_rad),
             cost=worst_rad / np.pi,
-            goal_met=np.degrees(worst_rad) <= SUCCESS_ERROR_DEG,
+            goal_met=math.degrees(worst_rad) <= SUCCESS_ERROR_DEG,
         )
 
 

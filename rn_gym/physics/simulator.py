@@ -84,6 +84,7 @@ class FreeFloatingSimulator:
         self.velocity_limit = np.array(params.joint_velocity_limit, dtype=float)
         self.torque_limit = np.array(params.joint_torque_limit, dtype=float)
         self._torque_limit_list = self.torque_limit.tolist()
+        self._velocity_limit_list = self.velocity_limit.tolist()
         self._mode = p.GUI if mode == "gui" else p.DIRECT
         self._client: BulletClient | None = None
         self._cid: int = -1
@@ -111,6 +112,7 @@ class FreeFloatingSimulator:
     def _load(self, params: RobotParams) -> int:
         """The robot of ``params`` in a new pybullet world of its own (see :meth:`rebuild`)."""
         self.close()
+        self._tool_xyz_link7 = np.array(params.tool_xyz_link7)
         with _silenced(1):
             self._client = BulletClient(self._mode)
         self._cid = self._client._client
@@ -171,7 +173,8 @@ class FreeFloatingSimulator:
         H* is refreshed once per call.
 
         The hot path of every env: raw pybullet calls with the client id (the BulletClient
-        wrapper costs about 1.5 us a call), the joint states read once per substep and shared by
+        wrapper costs about 1.5 us a call), passed by position where pybullet takes it so (its
+        keyword parsing costs about 1 us a call), the joint states read once per substep and shared by
         the command and the servo, and the torque limit checked on Python floats. A callable
         command is the package's own and is not checked.
         """
@@ -184,51 +187,53 @@ class FreeFloatingSimulator:
             cmd, self.last_command_scale = scale_to_limit(
                 check_vector(qdot_cmd, self.dof, "qdot_cmd"), self.velocity_limit
             )
-        body, joints, cid, limits = self.body, self._joints, self.client_id, self._torque_limit_list
-        states = p.getJointStates(body, joints, physicsClientId=cid)
+        body, joints, cid = self.body, self._joints, self.client_id
+        torque_limits, speed_limits = self._torque_limit_list, self._velocity_limit_list
+        states = p.getJointStates(body, joints, cid)
         gain = self._joint_space_inertia([s[0] for s in states]) / self.dt
         torque_scale = 1.0
         for substep in range(substeps):
             if substep:
-                states = p.getJointStates(body, joints, physicsClientId=cid)
+                states = p.getJointStates(body, joints, cid)
             qdot = [s[1] for s in states]
             if command is not None:
-                w_base = self._base_angular_velocity_base()
-                cmd, scale = scale_to_limit(command([s[0] for s in states], qdot, w_base), self.velocity_limit)
-                self.last_command_scale = min(self.last_command_scale, scale)
+                cmd = command([s[0] for s in states], qdot, self._base_angular_velocity_base(cid))
+                ratio = max(map(abs, map(truediv, cmd.tolist(), speed_limits)))  # scale_to_limit, inlined
+                if ratio > 1.0:
+                    cmd = cmd * (1.0 / ratio)
+                    self.last_command_scale = min(self.last_command_scale, 1.0 / ratio)
             tau = gain.dot(cmd - qdot).tolist()  # ndarray.dot: half the cost of @ at this size
-            ratio = max(map(abs, map(truediv, tau, limits)))
+            ratio = max(map(abs, map(truediv, tau, torque_limits)))
             if ratio > 1.0:
                 tau = [t / ratio for t in tau]
                 torque_scale = min(torque_scale, 1.0 / ratio)
             p.setJointMotorControlArray(body, joints, p.TORQUE_CONTROL, forces=tau, physicsClientId=cid)
-            p.stepSimulation(physicsClientId=cid)
+            p.stepSimulation(cid)
         self.last_torque_scale = torque_scale
 
     # ------------------------------------------------------------------ state readers
     def joint_states(self) -> tuple[np.ndarray, np.ndarray]:
         """Joint angles (rad) and rates (rad/s)."""
-        states = p.getJointStates(self.body, self._joints, physicsClientId=self.client_id)
+        states = p.getJointStates(self.body, self._joints, self.client_id)
         return np.array([s[0] for s in states]), np.array([s[1] for s in states])
 
     def base_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """Base CoM position (world) and base rotation matrix (base frame to world)."""
-        pos, quat = p.getBasePositionAndOrientation(self.body, physicsClientId=self.client_id)
+        pos, quat = p.getBasePositionAndOrientation(self.body, self.client_id)
         return np.array(pos), quaternion_to_matrix(quat)
 
     def base_twist(self) -> tuple[np.ndarray, np.ndarray]:
         """Base CoM linear velocity and base angular velocity, both in world coordinates."""
-        v_world, w_world = p.getBaseVelocity(self.body, physicsClientId=self.client_id)
+        v_world, w_world = p.getBaseVelocity(self.body, self.client_id)
         return np.array(v_world), np.array(w_world)
 
     def base_angular_velocity_base(self) -> np.ndarray:
         """Base angular velocity in base-frame coordinates (what eq. 3 predicts)."""
-        return np.array(self._base_angular_velocity_base())
+        return np.array(self._base_angular_velocity_base(self.client_id))
 
-    def _base_angular_velocity_base(self) -> list[float]:
-        cid = self.client_id
-        _, quat = p.getBasePositionAndOrientation(self.body, physicsClientId=cid)
-        _, (wx, wy, wz) = p.getBaseVelocity(self.body, physicsClientId=cid)
+    def _base_angular_velocity_base(self, cid: int) -> list[float]:
+        _, quat = p.getBasePositionAndOrientation(self.body, cid)
+        _, (wx, wy, wz) = p.getBaseVelocity(self.body, cid)
         r = p.getMatrixFromQuaternion(quat)  # base frame to world, row-major: w_base = r^T w_world
         return [r[0] * wx + r[3] * wy + r[6] * wz, r[1] * wx + r[4] * wy + r[7] * wz, r[2] * wx + r[5] * wy + r[8] * wz]
 
@@ -240,9 +245,9 @@ class FreeFloatingSimulator:
 
     def tool_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """Tool (hand camera) position and rotation matrix, world coordinates."""
-        state = p.getLinkState(self.body, self.dof - 1, computeForwardKinematics=True, physicsClientId=self.client_id)
+        state = p.getLinkState(self.body, self.dof - 1, 0, 1, self.client_id)  # no velocity, forward kinematics
         rot = quaternion_to_matrix(state[5])
-        return np.array(state[4]) + rot @ np.array(self.params.tool_xyz_link7), rot
+        return np.array(state[4]) + rot @ self._tool_xyz_link7, rot
 
     def link_frame_positions(self) -> np.ndarray:
         """7x3 world positions of the link frames, i.e. of the joint origins."""
