@@ -49,14 +49,22 @@ class TrainingEpisodes:
         """The first ``n`` episodes."""
         return TrainingEpisodes(self.seeds[:n], self.q_starts[:n], self.q_goals[:n], self.three_phase[:n])
 
+    def joined(self, more: TrainingEpisodes) -> TrainingEpisodes:
+        """These episodes, then ``more``."""
+        names = ("seeds", "q_starts", "q_goals", "three_phase")
+        return TrainingEpisodes(*(np.concatenate([getattr(self, n), getattr(more, n)]) for n in names))
+
 
 def training_episodes(n_episodes: int, seed: int, times: np.ndarray, jobs: int = 1) -> TrainingEpisodes:
     """The PTP env's random episodes seeded ``seed`` on, their starts and goals as a controller
     decodes them from the first observation, with their three-phase paths at ``times`` (about a
     second of CPU each), ``jobs`` processes at a time."""
     tasks = [(s, np.asarray(times, dtype=float)) for s in range(seed, seed + n_episodes)]
-    rows = parallel_rows(_episode_row, tasks, jobs, "training episodes")
-    starts, goals, paths = (np.array([row[name] for row in rows]) for name in ("q_start", "q_goal", "three_phase"))
+    rows = parallel_rows(_episode_row, tasks, jobs, "training episodes") if tasks else []
+    starts, goals, paths = (
+        np.array([row[name] for row in rows]).reshape(-1, *shape)
+        for name, shape in (("q_start", (7,)), ("q_goal", (7,)), ("three_phase", (len(times), 7)))
+    )
     return TrainingEpisodes(np.arange(seed, seed + n_episodes), starts, goals, paths)
 
 

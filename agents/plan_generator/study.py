@@ -3,8 +3,8 @@ on the validation episodes by the one evaluator, the best kept.
 
 Three stages: the regression (:func:`~rn_gym.agents.plan_generator.generator.fit_generator`) with
 each kind of features and ridge penalty, its path guarded (and the best once unguarded, to show
-what the guard does); then the best regression refitted on the planner's own cost over the
-pool's episodes (:func:`~rn_gym.agents.plan_generator.amortized.fit_on_cost`) at each clearance
+what the guard does); then the best regression of each kind refitted on the planner's own cost over
+:data:`COST_EPISODES` training episodes (:func:`~rn_gym.agents.plan_generator.amortized.fit_on_cost`) at each clearance
 margin of :data:`COST_MARGINS_M`. Every variant's generator is kept in ``variants/``, the best
 as ``generator.npz``.
 """
@@ -21,7 +21,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from rn_gym.agents.plan_generator.amortized import fit_on_cost
+from rn_gym.agents.plan_generator.amortized import TrainingEpisodes, fit_on_cost, training_episodes
 from rn_gym.agents.plan_generator.generator import FEATURES, PlanGenerator, fit_generator
 from rn_gym.agents.plan_generator.pool import PlanPool, plan_pool
 from rn_gym.agents.plan_generator.tracker import generator_policy, nominal_model
@@ -47,12 +47,19 @@ RIDGES = (0.1, 1.0, 10.0, 100.0)
 """Ridge penalties tried for each kind of features."""
 GUARD_M = 0.02
 """The clearance (m) a generated path is held to (:func:`~rn_gym.agents.plan_generator.generator.guarded_knots`)."""
-COST_MARGINS_M = (0.03, 0.05)
-"""Clearance margins (m) of the cost a generator is refitted on."""
+COST_MARGINS_M = (PlannerOptions().margin,)
+"""Clearance margins (m) of the cost a generator is refitted on: the planner's own (measured on
+the validation episodes, linear features: 5 cm 1.68 deg, 3 cm 1.65 at 300 iterations; 2.5 cm
+1.53 at 800)."""
 COST_BETA = 30.0
 """The cost's sharpness (1/deg): the planner's last stage's."""
-COST_ITERATIONS = 300
-"""L-BFGS-B iterations of a fit on the cost."""
+COST_BUDGETS = {"linear": (100, 800), "quadratic": (400, 300)}
+"""Per kind of features, the training episodes (the pool's, then the next seeds': they need no
+plan) a fit on the cost averages over and its L-BFGS-B iterations, about 10^5 episode-iterations
+each (10-15 CPU-minutes): linear features gain nothing from more episodes (measured on the
+validation episodes: 100, 1.68 deg; 400, 1.69), quadratic ones over-fit fewer (100, 1.87; 400,
+1.59)."""
+COST_EPISODES = max(episodes for episodes, _ in COST_BUDGETS.values())
 VALIDATION_EPISODES = 20
 
 
@@ -74,21 +81,22 @@ class Variant:
         fit = "" if self.cost_margin_m is None else f"_cost{100 * self.cost_margin_m:g}cm"
         return f"{self.kind}_ridge{self.ridge:g}_{self.size}plans_{guard}{fit}"
 
-    def fit(self, pool: PlanPool, about: dict[str, Any]) -> PlanGenerator:
-        """The regression on the pool, then, with a cost margin, its refit on the pool's episodes."""
+    def fit(self, pool: PlanPool, episodes: TrainingEpisodes, about: dict[str, Any]) -> PlanGenerator:
+        """The regression on the pool, then, with a cost margin, its refit on the cost over
+        ``episodes``."""
         mine = pool.first(self.size)
         about = {**about, "guard_m": self.guard_m}
         generator = fit_generator(mine.q_starts, mine.q_goals, mine.loops, mine.times, self.kind, self.ridge, about)
         if self.cost_margin_m is None:
             return generator
-        defaults = PlannerOptions()
+        planner = PlannerOptions()
         cost = PathCost(
-            self.cost_margin_m, COST_BETA, defaults.clearance_weight, smoothness_weight=defaults.smoothness_weight
+            self.cost_margin_m, COST_BETA, planner.clearance_weight, smoothness_weight=planner.smoothness_weight
         )
-        fit_about = {"cost_margin_m": self.cost_margin_m, "cost_beta": COST_BETA, "cost_iterations": COST_ITERATIONS}
-        return fit_on_cost(generator, mine.episodes(), nominal_model(DEFAULT_ROBOT), cost, COST_ITERATIONS, fit_about)[
-            0
-        ]
+        n, iterations = COST_BUDGETS[self.kind]
+        fit = {"cost_margin_m": self.cost_margin_m, "cost_beta": COST_BETA, "cost_iterations": iterations,
+               "cost_episodes": n}  # fmt: skip
+        return fit_on_cost(generator, episodes.first(n), nominal_model(DEFAULT_ROBOT), cost, iterations, fit)[0]
 
     @classmethod
     def of(cls, row: dict[str, Any]) -> Variant:
@@ -100,9 +108,12 @@ def regression_variants(pool_size: int) -> list[Variant]:
     return [Variant(kind, ridge, pool_size) for kind in FEATURES for ridge in RIDGES]
 
 
-def unguarded_and_cost_variants(best: Variant) -> list[Variant]:
-    """The best regression unguarded, and refitted on the cost at each of :data:`COST_MARGINS_M`."""
-    return [replace(best, guard_m=None)] + [replace(best, cost_margin_m=margin) for margin in COST_MARGINS_M]
+def unguarded_and_cost_variants(regressions: Sequence[dict[str, Any]]) -> list[Variant]:
+    """The best regression unguarded; and the best regression of each kind of features refitted
+    on the cost at each of :data:`COST_MARGINS_M`."""
+    best = [Variant.of(best_row([r for r in regressions if r["kind"] == kind])) for kind in FEATURES]
+    unguarded = replace(Variant.of(best_row(regressions)), guard_m=None)
+    return [unguarded] + [replace(fit, cost_margin_m=margin) for fit in best for margin in COST_MARGINS_M]
 
 
 def score_generator(generator: PlanGenerator, n_episodes: int, seed: int) -> dict[str, Any]:
@@ -123,11 +134,11 @@ def score_generator(generator: PlanGenerator, n_episodes: int, seed: int) -> dic
     }
 
 
-def _variant_row(task: tuple[Variant, PlanPool, dict[str, Any], Path]) -> list[dict[str, Any]]:
+def _variant_row(task: tuple[Variant, PlanPool, TrainingEpisodes, dict[str, Any], Path]) -> list[dict[str, Any]]:
     """Fit one variant, keep its generator in ``folder`` and score it (one worker's job)."""
-    variant, pool, about, folder = task
+    variant, pool, episodes, about, folder = task
     started = time.process_time()
-    generator = variant.fit(pool, about)
+    generator = variant.fit(pool, episodes, about)
     fit_cpu_s = time.process_time() - started
     generator.save(folder / f"{variant.name}.npz")
     scores = score_generator(generator, VALIDATION_EPISODES, VALIDATION_SEED)
@@ -146,15 +157,18 @@ def run_generator_study(n_episodes: int, seed: int, options: dict[str, Any], job
     """Plan (or read) the pool; score every regression, then the best unguarded and refitted on
     the cost; keep the best as ``generator.npz``, write the table, rows and figure."""
     pool = plan_pool(n_episodes, seed, options, jobs=jobs)
+    more = training_episodes(max(COST_EPISODES - n_episodes, 0), seed + n_episodes, pool.times, jobs)
+    episodes = pool.episodes().joined(more)
     about = {"pool_seed": seed, "pool_episodes": n_episodes, "options": options, **_tracking(options)}
     folder = out / "variants"
     folder.mkdir(parents=True, exist_ok=True)
 
     def scored(candidates: list[Variant]) -> list[dict[str, Any]]:
-        return parallel_rows(_variant_row, [(v, pool, about, folder) for v in candidates], jobs, "generators")
+        tasks = [(v, pool, episodes, about, folder) for v in candidates]
+        return parallel_rows(_variant_row, tasks, jobs, "generators")
 
     rows = scored(regression_variants(n_episodes))
-    rows += scored(unguarded_and_cost_variants(Variant.of(best_row(rows))))
+    rows += scored(unguarded_and_cost_variants(rows))
     best = best_row(rows)
     shutil.copyfile(folder / f"{best['name']}.npz", out / "generator.npz")
     table = markdown_table(rows, best)
@@ -210,13 +224,12 @@ def _figure(rows: Sequence[dict[str, Any]], out: Path) -> Path:
                  title="the regression, guarded")  # fmt: skip
     by_ridge.legend()
     regression = best_row(regressions)
-    stage = [r for r in rows if (r["kind"], r["ridge"]) == (regression["kind"], regression["ridge"])]
+    stage = [regression, *(r for r in rows if r["guard_m"] is None or r["cost_margin_m"] is not None)]
     labels = [_label(r) for r in stage]
     by_fit.bar(labels, [r["mean_peak_deg"] for r in stage], color="C0")
     for k, row in enumerate(stage):
         by_fit.annotate(f"{row['success']:.0%}", (k, row["mean_peak_deg"]), ha="center", va="bottom")
-    by_fit.set(ylabel="mean peak base deviation (deg)", title=f"{regression['kind']}, ridge {regression['ridge']:g} "
-               "(success above each bar)")  # fmt: skip
+    by_fit.set(ylabel="mean peak base deviation (deg)", title="the best regressions refitted (success above each bar)")
     by_fit.tick_params(axis="x", labelsize=7)
     best = best_row(rows)
     for row, style in ((regression, "o"), (best, "s")):
@@ -229,5 +242,5 @@ def _figure(rows: Sequence[dict[str, Any]], out: Path) -> Path:
 
 def _label(row: dict[str, Any]) -> str:
     if row["cost_margin_m"] is not None:
-        return f"cost, {100 * row['cost_margin_m']:g} cm"
-    return "regression" if row["guard_m"] is not None else "unguarded"
+        return f"{row['kind']}, cost {100 * row['cost_margin_m']:g} cm"
+    return f"{row['kind']}, regression" + ("" if row["guard_m"] is not None else " unguarded")
