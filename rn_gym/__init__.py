@@ -20,9 +20,9 @@ from rn_gym.util.deprecated import moved_modules  # noqa: E402
 __version__ = "0.1.0"
 
 ENV_ENTRY_POINTS: dict[str, str] = {
-    "rn_gym/Inspect-v1": "rn_gym.envs.inspect:InspectEnv",
-    "rn_gym/Deploy-v1": "rn_gym.envs.deploy:DeployEnv",
-    "rn_gym/PTP-v1": "rn_gym.envs.ptp:PTPEnv",
+    "rn_gym/Inspect-v1": "rn_gym.envs.paper_tasks.inspect:InspectEnv",
+    "rn_gym/Deploy-v1": "rn_gym.envs.paper_tasks.deploy:DeployEnv",
+    "rn_gym/PTP-v1": "rn_gym.envs.paper_tasks.ptp:PTPEnv",
 }
 """Each registered env id and its class. No ``max_episode_steps``: each env ends its episodes
 at its task's duration, at any control rate."""

@@ -147,8 +147,8 @@ def residual_without_its_controller() -> None:
 
 def attitude_gates_loosened() -> None:
     """Success ignores the 0.05 deg gate on Inspect and Deploy."""
-    from rn_gym.envs.deploy import DeployTask
-    from rn_gym.envs.inspect import InspectTask
+    from rn_gym.envs.paper_tasks.deploy import DeployTask
+    from rn_gym.envs.paper_tasks.inspect import InspectTask
 
     InspectTask.attitude_gate_deg = DeployTask.attitude_gate_deg = None
 
@@ -162,9 +162,9 @@ def goal_gates_loosened() -> None:
 
 def starts_ignore_the_seed() -> None:
     """Every reset draws its start, goal and axis from one fixed generator, whatever the seed."""
-    from rn_gym.envs.deploy import DeployTask
-    from rn_gym.envs.inspect import InspectTask
-    from rn_gym.envs.ptp import PTPTask
+    from rn_gym.envs.paper_tasks.deploy import DeployTask
+    from rn_gym.envs.paper_tasks.inspect import InspectTask
+    from rn_gym.envs.paper_tasks.ptp import PTPTask
 
     for task in (InspectTask, DeployTask, PTPTask):
         _patch(

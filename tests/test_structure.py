@@ -159,11 +159,6 @@ MAX_LINES = 450
 FOLDERS = sorted({path.parent for path in MODULES.values()})
 """Every folder of the package (``rn_gym/``, ``agents/``, ``baselines/`` and their subpackages)."""
 
-OVER_THE_LIMIT = {"rn_gym/envs"}
-"""Folders still over eight loose modules: their regrouping belongs to the work on the envs' and
-the evaluation's insides. Expected to fail (strictly: a folder back under the limit must leave
-this set)."""
-
 
 def folder_id(folder: Path) -> str:
     return str(folder.relative_to(ROOT))
@@ -173,16 +168,7 @@ def loose_modules(folder: Path) -> list[Path]:
     return sorted(path for path in folder.glob("*.py") if path.name != "__init__.py")
 
 
-@pytest.mark.parametrize(
-    "folder",
-    [
-        pytest.param(folder, marks=pytest.mark.xfail(strict=True, reason="regrouped with the work on its insides"))
-        if folder_id(folder) in OVER_THE_LIMIT
-        else folder
-        for folder in FOLDERS
-    ],
-    ids=folder_id,
-)
+@pytest.mark.parametrize("folder", FOLDERS, ids=folder_id)
 def test_a_folder_has_at_most_eight_loose_modules(folder: Path) -> None:
     assert len(loose_modules(folder)) <= MAX_LOOSE_MODULES, [path.name for path in loose_modules(folder)]
 
@@ -276,6 +262,7 @@ OLD_PATHS = {
         f"rn_gym.control.{name}": f"rn_gym.control.planning.{name}"
         for name in ("joint_paths", "path_optimization", "path_reaction", "plan_cache", "ptp_planner")
     },
+    **{f"rn_gym.envs.{name}": f"rn_gym.envs.paper_tasks.{name}" for name in ("task", "inspect", "deploy", "ptp")},
     "rn_gym.bench": "rn_gym.cli.speed",
     **{f"rn_gym.{name}": f"rn_gym.util.{name}" for name in ("files", "flags", "progress", "startup", "yaml_text")},
 }

@@ -19,7 +19,7 @@ import numpy as np
 from rn_gym.agents.scoring.resolver import resolve_policy
 from rn_gym.envs import make_env
 from rn_gym.envs.choices import CAMERAS, VIEWS, check_choice
-from rn_gym.envs.task import ATTITUDE_TOLERANCE_DEG
+from rn_gym.envs.paper_tasks.task import ATTITUDE_TOLERANCE_DEG
 from rn_gym.evaluation.episodes import EVALUATION_SEED, task_error_key
 from rn_gym.evaluation.rollout import Step, rollout
 from rn_gym.util.files import whole_file

@@ -1,9 +1,11 @@
 """The Gymnasium environments of rn-gym: one small file per task on the shared env.
 
-``task.py`` (what a task is), ``layout.py`` (the observation vector), ``choices.py`` (cameras
-and scenarios), ``action_modes.py`` (how an action becomes joint rates), ``space_robot_env.py`` (simulator,
-reward, info), ``model_error.py`` (the perturbed simulated robot), then one file per task:
-``inspect.py``, ``deploy.py``, ``ptp.py``. Here: an env by id (:func:`env_class`,
+``layout.py`` (the observation vector), ``choices.py`` (cameras and scenarios),
+``action_modes.py`` (how an action becomes joint rates), ``space_robot_env.py`` (simulator,
+reward, info), ``model_error.py`` (the perturbed simulated robot), and the paper's tasks in
+``paper_tasks/``: ``task.py`` (what a task is), then one file per task, ``inspect.py``,
+``deploy.py``, ``ptp.py`` (their old paths, ``rn_gym.envs.ptp`` and the like, still import, with
+a ``DeprecationWarning``, for one version). Here: an env by id (:func:`env_class`,
 :func:`task_of`) and made from a user's arguments (:func:`make_env`, :func:`parse_env_kwargs`,
 :func:`action_mode_of`), for the runs, the evaluators and the command line alike.
 """
@@ -16,12 +18,15 @@ import gymnasium as gym
 from gymnasium.envs.registration import load_env_creator
 
 from rn_gym import ENV_IDS
-from rn_gym.envs.deploy import DeployEnv
-from rn_gym.envs.inspect import InspectEnv
-from rn_gym.envs.ptp import PTPEnv
+from rn_gym.envs.paper_tasks.deploy import DeployEnv
+from rn_gym.envs.paper_tasks.inspect import InspectEnv
+from rn_gym.envs.paper_tasks.ptp import PTPEnv
 from rn_gym.envs.space_robot_env import DEFAULT_ACTION_MODE, SpaceRobotEnv
+from rn_gym.util.deprecated import moved_modules
 from rn_gym.util.yaml_text import parse_yaml
 from rn_gym.validation import UsageError, check_keys
+
+moved_modules(__name__, {name: f"rn_gym.envs.paper_tasks.{name}" for name in ("task", "inspect", "deploy", "ptp")})
 
 
 def env_class(env_id: str) -> type[SpaceRobotEnv]:

@@ -22,7 +22,7 @@ import numpy as np
 
 from rn_gym.baselines import CONTROLLERS, Controller, ThreePhasePTP, expert_for, make_controller
 from rn_gym.control.reaction_null_space import null_space_joint_rates
-from rn_gym.envs.task import Task
+from rn_gym.envs.paper_tasks.task import Task
 from rn_gym.physics.model import SpaceRobotModel
 from rn_gym.physics.robot_state import RobotState
 from rn_gym.physics.simulator import JointRateCommand

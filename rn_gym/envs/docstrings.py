@@ -9,7 +9,7 @@ from string import Template
 
 from rn_gym.baselines import expert_for
 from rn_gym.envs.layout import observation_size
-from rn_gym.envs.task import Task
+from rn_gym.envs.paper_tasks.task import Task
 
 ARGUMENTS_TABLE = """\
 | argument | default | description |

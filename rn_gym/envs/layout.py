@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rn_gym.envs.task import ATTITUDE_TOLERANCE_DEG, Task
+from rn_gym.envs.paper_tasks.task import ATTITUDE_TOLERANCE_DEG, Task
 
 COMMON_OBSERVATION_FIELDS: tuple[tuple[str, int, float], ...] = (
     ("joint_sin", 7, 1.0),

@@ -4,7 +4,7 @@ the info.
 Data flows one way: the env steps :class:`~rn_gym.physics.simulator.FreeFloatingSimulator` (the
 *simulated* robot, perturbed per episode under ``model_error``), reads its state once per control
 step into a :class:`~rn_gym.physics.robot_state.RobotState`, and hands that to its
-:class:`~rn_gym.envs.task.Task`, which supplies the task part of the observation, the task
+:class:`~rn_gym.envs.paper_tasks.task.Task`, which supplies the task part of the observation, the task
 error and the success test. An :class:`~rn_gym.envs.action_modes.ActionMode` turns each action
 into the joint-rate command; the env's analytic model (:class:`~rn_gym.physics.model.SpaceRobotModel`
 of its nominal robot) serves the ``null_space`` and ``residual`` modes.
@@ -26,7 +26,13 @@ from rn_gym.envs.choices import CAMERAS, PAPER_SCENARIO, RANDOM_SCENARIO, SCENAR
 from rn_gym.envs.docstrings import fill_shared_sections
 from rn_gym.envs.layout import ObservationLayout
 from rn_gym.envs.model_error import perturbed_robot
-from rn_gym.envs.task import ATTITUDE_TOLERANCE_DEG, FULL_TASK_COST, MIN_START_CLEARANCE_M, Task, TaskReading
+from rn_gym.envs.paper_tasks.task import (
+    ATTITUDE_TOLERANCE_DEG,
+    FULL_TASK_COST,
+    MIN_START_CLEARANCE_M,
+    Task,
+    TaskReading,
+)
 from rn_gym.physics.model import SpaceRobotModel
 from rn_gym.physics.params import RobotParams
 from rn_gym.physics.robot_state import RobotState, read_state

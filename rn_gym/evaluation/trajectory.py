@@ -19,7 +19,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from rn_gym.envs.task import ATTITUDE_TOLERANCE_DEG
+from rn_gym.envs.paper_tasks.task import ATTITUDE_TOLERANCE_DEG
 from rn_gym.evaluation.episodes import METRICS, Predictor, task_error_key
 from rn_gym.evaluation.rollout import Step, rollout
 from rn_gym.evaluation.statistics import bootstrap_ci

@@ -16,7 +16,7 @@ from rn_gym.baselines import CONTROLLERS, controllers_for, expert_for
 from rn_gym.control.references import AttitudeReference, GoalReference
 from rn_gym.control.scenarios import paper_scenarios
 from rn_gym.envs import task_of
-from rn_gym.envs.task import SUCCESS_ERROR_DEG
+from rn_gym.envs.paper_tasks.task import SUCCESS_ERROR_DEG
 from rn_gym.evaluation.episodes import EpisodeMetrics, evaluate, run_policy_episode
 from rn_gym.evaluation.paper.scenario_runner import common_metrics, run_scenario
 from rn_gym.evaluation.paper_bounds import (

@@ -12,7 +12,7 @@ from rn_gym.baselines import ControlInput, Controller
 from rn_gym.envs import InspectEnv
 from rn_gym.envs.action_modes import ACTION_MODES, Actuation, ResidualMode
 from rn_gym.envs.docstrings import fill_shared_sections
-from rn_gym.envs.inspect import InspectTask
+from rn_gym.envs.paper_tasks.inspect import InspectTask
 
 EXPERT_RATES = np.array([0.3, -2.0, 0.1, 0.0, 0.5, -0.4, 0.2])  # rad/s: joint 2 beyond its limit
 

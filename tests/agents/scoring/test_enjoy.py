@@ -11,7 +11,7 @@ from PIL import Image
 
 from rn_gym.agents.scoring import enjoy
 from rn_gym.agents.scoring.enjoy import record_video
-from rn_gym.envs.task import ATTITUDE_TOLERANCE_DEG
+from rn_gym.envs.paper_tasks.task import ATTITUDE_TOLERANCE_DEG
 from tests.cli.test_cli import assert_refused, run_cli
 
 DEPLOY = "rn_gym/Deploy-v1"

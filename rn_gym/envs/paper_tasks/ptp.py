@@ -11,8 +11,8 @@ from rn_gym.control.planning.joint_paths import FOLD_Q4, reactionless_fold
 from rn_gym.control.reaction_null_space import FOLD_SPLIT
 from rn_gym.control.references import GoalReference
 from rn_gym.control.scenarios import paper_scenarios
+from rn_gym.envs.paper_tasks.task import SUCCESS_ERROR_DEG, Task, TaskReading, jittered, rejection_sample
 from rn_gym.envs.space_robot_env import SpaceRobotEnv
-from rn_gym.envs.task import SUCCESS_ERROR_DEG, Task, TaskReading, jittered, rejection_sample
 from rn_gym.physics.params import ARM_JOINTS
 from rn_gym.physics.robot_state import RobotState
 

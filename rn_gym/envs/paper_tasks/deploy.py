@@ -8,8 +8,8 @@ import numpy as np
 
 from rn_gym.control.references import FreeReference
 from rn_gym.control.scenarios import paper_scenarios
+from rn_gym.envs.paper_tasks.task import ATTITUDE_TOLERANCE_DEG, Task, TaskReading, jittered, rejection_sample
 from rn_gym.envs.space_robot_env import SpaceRobotEnv
-from rn_gym.envs.task import ATTITUDE_TOLERANCE_DEG, Task, TaskReading, jittered, rejection_sample
 from rn_gym.physics.params import ARM_JOINTS
 from rn_gym.physics.robot_state import RobotState
 

@@ -10,8 +10,7 @@ import numpy as np
 from rn_gym.control.reaction_null_space import INSPECTION_SPLIT, inspection_rates
 from rn_gym.control.references import AttitudeReference
 from rn_gym.control.scenarios import paper_scenarios
-from rn_gym.envs.space_robot_env import SpaceRobotEnv
-from rn_gym.envs.task import (
+from rn_gym.envs.paper_tasks.task import (
     ATTITUDE_TOLERANCE_DEG,
     SUCCESS_ERROR_DEG,
     Task,
@@ -19,6 +18,7 @@ from rn_gym.envs.task import (
     jittered,
     rejection_sample,
 )
+from rn_gym.envs.space_robot_env import SpaceRobotEnv
 from rn_gym.physics.robot_state import RobotState
 from rn_gym.physics.rotations import rotation_angle
 
