@@ -19,19 +19,15 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
-import gymnasium as gym
 import numpy as np
 from threadpoolctl import threadpool_limits
 
 from rn_gym.agents.plan_generator.generator import PlanGenerator, features, generator_inputs, three_phase_at
-from rn_gym.agents.plan_generator.tracker import nominal_model
 from rn_gym.control.planning.path_optimization import PathCost, PathObjective, PathProblem
 from rn_gym.control.planning.path_reaction import BaseRateMap
-from rn_gym.envs.choices import RANDOM_SCENARIO
-from rn_gym.evaluation.ptp_study import PTP_ENV, parallel_rows
+from rn_gym.evaluation.ptp_study import parallel_rows, planned_episode
 from rn_gym.physics.collision_model import CollisionModel
 from rn_gym.physics.model import SpaceRobotModel
-from rn_gym.policies import ControllerPolicy
 from rn_gym.util.progress import progress_bar
 
 
@@ -70,18 +66,10 @@ def training_episodes(n_episodes: int, seed: int, times: np.ndarray, jobs: int =
 
 def _episode_row(task: tuple[int, np.ndarray]) -> list[dict[str, Any]]:
     seed, times = task
-    env = gym.make(PTP_ENV)
-    try:
-        observation, _ = env.reset(seed=seed, options={"scenario": RANDOM_SCENARIO})
-        policy = ControllerPolicy.for_env("joint_interpolation", env)  # its plan is its start and goal
-        policy.predict(observation)
-        robot = env.unwrapped.robot_params  # type: ignore[attr-defined]
-    finally:
-        env.close()
-    path = policy.controllers[0].phases[0]  # type: ignore[attr-defined]
-    q_start, q_goal = path.q[0], path.q[-1]
-    three_phase = three_phase_at(nominal_model(robot), q_start, q_goal, times)
-    return [{"q_start": q_start, "q_goal": q_goal, "three_phase": three_phase}]
+    controller = planned_episode("joint_interpolation", seed, {}, {}).controllers[0]  # its plan: start and goal
+    path = controller.phases[0]  # type: ignore[attr-defined]
+    three_phase = three_phase_at(controller.model, path.q[0], path.q[-1], times)
+    return [{"q_start": path.q[0], "q_goal": path.q[-1], "three_phase": three_phase}]
 
 
 class MeanPathCost:

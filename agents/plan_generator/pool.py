@@ -7,14 +7,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-import gymnasium as gym
 import numpy as np
 
 from rn_gym.agents.plan_generator.amortized import TrainingEpisodes
 from rn_gym.agents.plan_generator.generator import plan_loops
-from rn_gym.envs.choices import RANDOM_SCENARIO
-from rn_gym.evaluation.ptp_study import PLANNER, PTP_ENV, parallel_rows
-from rn_gym.policies import ControllerPolicy
+from rn_gym.evaluation.ptp_study import PLANNER, parallel_rows, planned_episode
 
 
 @dataclass(frozen=True)
@@ -58,14 +55,7 @@ def plan_pool(
 def _pool_row(task: tuple[int, dict[str, Any], dict[str, Any]]) -> list[dict[str, Any]]:
     """The plan of episode ``seed`` (as the expert makes it acting on the env) and its loops."""
     seed, env_kwargs, options = task
-    env = gym.make(PTP_ENV, **env_kwargs)
-    try:
-        policy = ControllerPolicy.for_env(PLANNER, env, **options)
-        observation, _ = env.reset(seed=seed, options={"scenario": RANDOM_SCENARIO})
-        policy.predict(observation)
-    finally:
-        env.close()
-    controller = policy.controllers[0]
+    controller = planned_episode(PLANNER, seed, env_kwargs, options).controllers[0]
     path = controller.phases[0]  # type: ignore[attr-defined]
     planned, _ = controller.planned(path.q[0], path.q[-1])  # type: ignore[attr-defined]
     times = np.linspace(0.0, planned.times[-1], len(planned.times))

@@ -244,18 +244,25 @@ def plot_episodes(rows: Sequence[dict[str, Any]], out: Path) -> list[Path]:
 
 
 # ---------------------------------------------------------------------- plans alone
-def _plan_row(task: tuple[int, dict[str, Any], dict[str, Any]]) -> list[dict[str, Any]]:
-    """The planner's plan of the episode seeded ``seed``, made (or found in the cache) as an
-    expert acting on the env makes it."""
-    seed, env_kwargs, options = task
+def planned_episode(name: str, seed: int, env_kwargs: dict[str, Any], options: dict[str, Any]) -> ControllerPolicy:
+    """The PTP controller ``name`` (with ``options``) as an expert acting on the env: after its
+    first step on the episode seeded ``seed``, so that it has made (or read) its plan."""
     env = _ptp_env(env_kwargs)
     try:
-        policy = ControllerPolicy.for_env(PLANNER, env, **options)
+        policy = ControllerPolicy.for_env(name, env, **options)
         observation, _ = env.reset(seed=seed, options={"scenario": RANDOM_SCENARIO})
         policy.predict(observation)
     finally:
         env.close()
-    return [{"seed": seed, **policy.controllers[0].plan_info}]  # type: ignore[attr-defined]
+    return policy
+
+
+def _plan_row(task: tuple[int, dict[str, Any], dict[str, Any]]) -> list[dict[str, Any]]:
+    """The planner's plan of the episode seeded ``seed``, made (or found in the cache) as an
+    expert acting on the env makes it."""
+    seed, env_kwargs, options = task
+    planner = planned_episode(PLANNER, seed, env_kwargs, options).controllers[0]
+    return [{"seed": seed, **planner.plan_info}]  # type: ignore[attr-defined]
 
 
 def make_plans(

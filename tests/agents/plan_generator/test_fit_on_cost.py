@@ -4,10 +4,11 @@ its best regression on the cost."""
 
 from __future__ import annotations
 
+import gymnasium as gym
 import numpy as np
 import pytest
 
-from rn_gym.agents.plan_generator.amortized import MeanPathCost, TrainingEpisodes, fit_on_cost
+from rn_gym.agents.plan_generator.amortized import MeanPathCost, TrainingEpisodes, fit_on_cost, training_episodes
 from rn_gym.agents.plan_generator.generator import FEATURES, fit_generator, three_phase_at
 from rn_gym.agents.plan_generator.study import (
     COST_MARGINS_M,
@@ -20,6 +21,7 @@ from rn_gym.agents.plan_generator.study import (
 )
 from rn_gym.control.planning.path_optimization import PathCost
 from rn_gym.control.scenarios import paper_scenarios
+from rn_gym.envs.choices import RANDOM_SCENARIO
 from rn_gym.physics.model import SpaceRobotModel
 from rn_gym.physics.params import ARM_JOINTS
 
@@ -76,10 +78,16 @@ def test_the_fit_lowers_the_mean_cost_and_keeps_the_map(model: SpaceRobotModel, 
 def test_the_study_refits_its_best_regression_on_the_cost_and_keeps_the_best() -> None:
     regressions = regression_variants(100)
     assert len(regressions) == len(FEATURES) * len(RIDGES) and all(v.guard_m == GUARD_M for v in regressions)
-    best = Variant("linear", 10.0, 100)
-    later = unguarded_and_cost_variants(best)
-    assert [v.guard_m for v in later] == [None] + [GUARD_M] * len(COST_MARGINS_M)
-    assert [v.cost_margin_m for v in later] == [None, *COST_MARGINS_M]
+    scored = [
+        {"kind": v.kind, "ridge": v.ridge, "plans": v.size, "guard_m": v.guard_m, "cost_margin_m": None,
+         "success": 1.0, "mean_peak_deg": 2.0 + abs(np.log10(v.ridge) - (v.kind == "linear"))}
+        for v in regressions
+    ]  # fmt: skip
+    later = unguarded_and_cost_variants(scored)
+    assert later[0] == Variant("linear", 10.0, 100, guard_m=None)  # the best regression, unguarded
+    refits = [(v.kind, v.ridge, v.cost_margin_m) for v in later[1:]]
+    best_of_each = (("linear", 10.0), ("quadratic", 1.0))
+    assert refits == [(kind, ridge, margin) for kind, ridge in best_of_each for margin in COST_MARGINS_M]
     assert len({v.name for v in regressions + later}) == len(regressions) + len(later)
     rows = [
         {"success": 0.9, "mean_peak_deg": 1.5, "name": "a"},
@@ -87,3 +95,20 @@ def test_the_study_refits_its_best_regression_on_the_cost_and_keeps_the_best() -
         {"success": 1.0, "mean_peak_deg": 1.8, "name": "c"},
     ]
     assert best_row(rows)["name"] == "c"  # the most successes, then the least mean peak
+
+
+def test_training_episodes_are_the_envs_with_their_three_phase_paths() -> None:
+    """Training episodes need no plan: the env's start and goal, and the three-phase path between."""
+    episodes = training_episodes(2, 3_000_000, TIMES)
+    env = gym.make("rn_gym/PTP-v1")
+    try:
+        env.reset(seed=3_000_001, options={"scenario": RANDOM_SCENARIO})
+        goal = env.unwrapped.task.q_goal  # type: ignore[attr-defined]
+    finally:
+        env.close()
+    assert list(episodes.seeds) == [3_000_000, 3_000_001] and episodes.three_phase.shape == (2, len(TIMES), 7)
+    np.testing.assert_allclose(episodes.q_goals[1], goal, atol=1e-6)  # decoded from the observation
+    np.testing.assert_array_equal(episodes.three_phase[:, 0], episodes.q_starts)
+    np.testing.assert_array_equal(episodes.three_phase[:, -1], episodes.q_goals)
+    joined = episodes.first(1).joined(episodes)
+    assert list(joined.seeds) == [3_000_000, 3_000_000, 3_000_001] and len(joined.three_phase) == 3
