@@ -173,7 +173,7 @@ def run_generator_study(n_episodes: int, seed: int, options: dict[str, Any], job
     shutil.copyfile(folder / f"{best['name']}.npz", out / "generator.npz")
     table = markdown_table(rows, best)
     print(table)
-    summary = {"pool": about, "best": {k: v for k, v in best.items() if k != "peaks_deg"}}
+    summary = {"pool": about, "best": {k: v for k, v in best.items() if k != "peaks_deg"}, "rows": rows}
     flat = [{k: v for k, v in row.items() if k != "peaks_deg"} for row in rows]
     return [out / "generator.npz", *write_study(flat, summary, table, out, "generators"), _figure(rows, out)]
 
@@ -230,7 +230,7 @@ def _figure(rows: Sequence[dict[str, Any]], out: Path) -> Path:
     for k, row in enumerate(stage):
         by_fit.annotate(f"{row['success']:.0%}", (k, row["mean_peak_deg"]), ha="center", va="bottom")
     by_fit.set(ylabel="mean peak base deviation (deg)", title="the best regressions refitted (success above each bar)")
-    by_fit.tick_params(axis="x", labelsize=7)
+    by_fit.tick_params(axis="x", labelsize=7, labelrotation=20)
     best = best_row(rows)
     for row, style in ((regression, "o"), (best, "s")):
         by_episode.plot(row["peaks_deg"], style, label=_label(row))
