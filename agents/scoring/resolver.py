@@ -2,8 +2,9 @@
 
 A SPEC is ``controller:<name>`` (an analytic controller of the env's task, acting in
 ``joint_velocity`` mode), ``zero`` (the arm held still), ``random`` (seeded uniform actions),
-``pretrained:<name>`` (a shipped agent), ``generator:<file>`` (a plan generator of PTP, tracked
-in ``joint_velocity`` mode), a run folder or a model zip in one. A learned policy
+``pretrained:<name>`` (a shipped agent), ``generator:<file or name>`` (a plan generator of PTP,
+tracked in ``joint_velocity`` mode: a file, or one shipped, ``generator:ptp``), a run folder or a
+model zip in one. A learned policy
 keeps the action mode of its run (:data:`ACTION_KEYS` of its env kwargs); what defines the
 episode (rates, ``model_error``, the robot, the reward) is the evaluation's, common to all.
 """
@@ -26,6 +27,10 @@ from rn_gym.policies import ControllerPolicy, RandomPolicy, ZeroPolicy
 
 CONTROLLER = "controller:"
 GENERATOR = "generator:"
+POLICY_SPECS = (
+    "controller:<name>, zero, random, pretrained:<name>, generator:<file or name>, a run folder or a model zip"
+)
+"""The spellings of a policy (``--policy``)."""
 ACTION_KEYS = ("action_mode", "residual_scale")
 """The env kwargs that belong to a policy rather than to the episode."""
 
@@ -69,19 +74,16 @@ def resolve_policy(spec: str, env_id: str, seed: int = 0) -> PolicySpec:
         return PolicySpec(spec, {}, lambda env: RandomPolicy(env.action_space, seed))
     if spec.startswith(PREFIX) or Path(spec).exists():
         return _learned(spec, env_id)
-    raise ValueError(
-        f"unknown policy {spec!r}: give controller:<name>, zero, random, pretrained:<name>, generator:<file>, "
-        "a run folder or a model zip"
-    )
+    raise ValueError(f"unknown policy {spec!r}: give {POLICY_SPECS}")
 
 
 def _generator(spec: str, env_id: str) -> PolicySpec:
-    from rn_gym.agents.plan_generator.generator import PlanGenerator
+    from rn_gym.agents.plan_generator.generator import PlanGenerator, generator_path
     from rn_gym.agents.plan_generator.tracker import generator_policy
 
     if task_of(env_id) != "ptp":
         raise ValueError(f"--policy {spec}: a plan generator plans PTP motions, not {task_of(env_id)} ones")
-    generator = PlanGenerator.load(Path(spec.removeprefix(GENERATOR)))
+    generator = PlanGenerator.load(generator_path(spec.removeprefix(GENERATOR)))
     return PolicySpec(spec, {"action_mode": "joint_velocity"}, lambda env: generator_policy(generator, env))
 
 

@@ -16,6 +16,7 @@ from collections.abc import Callable
 from typing import Any, NoReturn
 
 from rn_gym import ENV_IDS
+from rn_gym.agents.scoring.resolver import POLICY_SPECS
 from rn_gym.evaluation.episodes import EVALUATION_SEED
 from rn_gym.util import flags
 from rn_gym.validation import refusing
@@ -26,8 +27,6 @@ TRAINING_SEED = 0
 """``--seed`` of a training run, and the first of the demonstration episodes: apart from the test
 episodes (from :data:`TEST_SEED`)."""
 
-POLICY_SPECS = "controller:<name>, zero, random, pretrained:<name>, generator:<file>, a run folder or a model zip"
-"""The spellings of ``--policy``."""
 
 Handler = Callable[[argparse.Namespace], int | None]
 Subparsers = Any  # argparse's _SubParsersAction, private in the standard library

@@ -3,6 +3,7 @@ and end on the episode's start and goal, it saves and loads whole, and a bad fil
 
 from __future__ import annotations
 
+import csv
 from pathlib import Path
 
 import gymnasium as gym
@@ -14,14 +15,17 @@ from rn_gym.agents.plan_generator.generator import (
     features,
     fit_generator,
     generator_inputs,
+    generator_path,
     guarded_knots,
     plan_loops,
+    shipped_generators,
 )
 from rn_gym.agents.scoring.resolver import resolve_policy
 from rn_gym.control.planning.path_optimization import segment_clearances
 from rn_gym.control.scenarios import paper_scenarios
 from rn_gym.envs.choices import RANDOM_SCENARIO
 from rn_gym.evaluation.episodes import EVALUATION_SEED, evaluate
+from rn_gym.evaluation.paper_bounds import LEARNED_PTP_MIN_SUCCESS, LEARNED_PTP_TO_OPTIMIZED_MAX
 from rn_gym.physics.collision_model import CollisionModel
 from rn_gym.physics.model import SpaceRobotModel
 from rn_gym.physics.params import ARM_JOINTS
@@ -139,3 +143,23 @@ def test_a_generator_file_is_a_policy_of_the_ptp_env(tmp_path: Path) -> None:
     assert generated.peak_base_deviation_deg == pytest.approx(reference.peak_base_deviation_deg, rel=0.1)
     with pytest.raises(ValueError, match="plans PTP motions, not inspect"):
         resolve_policy(f"generator:{tmp_path / 'g.npz'}", "rn_gym/Inspect-v1")
+
+
+RESULTS = Path(__file__).resolve().parents[3] / "docs" / "results" / "optimized_ptp"
+
+
+def test_the_shipped_generator_is_the_studys_best_and_meets_the_learned_bound_on_the_test_episodes() -> None:
+    """``generator:ptp`` is the generator study's best, and its committed test-episode rows (scored
+    beside the planner by ``rn-gym ptp-study episodes --policy generator:...``) meet the project's
+    bound for a learned PTP policy: success, the planner's mean peak within the bound."""
+    assert shipped_generators() == ["ptp"]
+    shipped, kept = generator_path("ptp"), RESULTS / "agent" / "generator" / "generator.npz"
+    assert shipped.read_bytes() == kept.read_bytes()
+    with (RESULTS / "episodes" / "test_episodes.csv").open() as file:
+        rows = list(csv.DictReader(file))
+    learned = [r for r in rows if r["controller"].startswith("generator:")]
+    planner = [r for r in rows if r["controller"] == "optimized_ptp"]
+    assert len(learned) == len(planner) == 50
+    assert np.mean([r["success"] == "True" for r in learned]) >= LEARNED_PTP_MIN_SUCCESS
+    mean_peak = [np.mean([float(r["peak_base_deviation_deg"]) for r in own]) for own in (learned, planner)]
+    assert mean_peak[0] <= LEARNED_PTP_TO_OPTIMIZED_MAX * mean_peak[1]
