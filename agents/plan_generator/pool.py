@@ -31,8 +31,10 @@ class PlanPool:
 
     def first(self, n: int) -> PlanPool:
         """The first ``n`` plans."""
-        arrays = (self.seeds, self.q_starts, self.q_goals, self.loops)
-        return PlanPool(*(a[:n] for a in arrays), self.times, self.three_phase[:n], self.peaks_deg[:n])
+        return PlanPool(
+            self.seeds[:n], self.q_starts[:n], self.q_goals[:n], self.loops[:n], self.times, self.three_phase[:n],
+            self.peaks_deg[:n],
+        )  # fmt: skip
 
     def episodes(self) -> TrainingEpisodes:
         """The pool's episodes, to fit a generator on their cost."""

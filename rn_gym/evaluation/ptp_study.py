@@ -74,7 +74,9 @@ def _episode_rows(task: tuple[int, dict[str, Any], tuple[tuple[str, PolicyFactor
     seed, env_kwargs, others = task
     env = _ptp_env(env_kwargs)
     rows = []
-    factories = [(name, functools.partial(ControllerPolicy.for_env, name)) for name in controllers_for("ptp")]
+    factories: list[tuple[str, PolicyFactory]] = [
+        (name, functools.partial(ControllerPolicy.for_env, name)) for name in controllers_for("ptp")
+    ]
     try:
         for name, factory in [*factories, *others]:
             policy = factory(env)
