@@ -5,7 +5,8 @@ path plus loops, the cyclic motions whose non-holonomic counter-rotation keeps t
 Warm-started plans refine the same reference loops in every episode, so their loops vary
 smoothly with the start and goal. The generator fits that variation by ridge regression on
 features of the varied joints (:data:`rn_gym.physics.params.ARM_JOINTS` of start and goal,
-standardised: linear, or linear and quadratic), and generates a path as the episode's own
+standardised: linear, or linear and quadratic; refitted on the planner's cost by
+:mod:`~rn_gym.agents.plan_generator.amortized`), and generates a path as the episode's own
 three-phase path plus the predicted loops: it starts and ends exactly where the episode does,
 and nothing is optimised.
 """

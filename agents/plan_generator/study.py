@@ -1,11 +1,11 @@
 """``rn-gym ptp-study generator``: plan generators fitted on a pool of plans, each variant scored
 on the validation episodes by the one evaluator, the best kept.
 
-Three stages: the regression (:func:`~rn_gym.agents.plan_generator.generator.fit_generator`) with
-each kind of features and ridge penalty, its path guarded (and the best once unguarded, to show
-what the guard does); then the best regression of each kind refitted on the planner's own cost over
-:data:`COST_EPISODES` training episodes (:func:`~rn_gym.agents.plan_generator.amortized.fit_on_cost`) at each clearance
-margin of :data:`COST_MARGINS_M`. Every variant's generator is kept in ``variants/``, the best
+Two stages: the regression (:func:`~rn_gym.agents.plan_generator.generator.fit_generator`) with
+each kind of features and ridge penalty, its path guarded; then the best once unguarded (to show
+what the guard does), and the best of each kind refitted on the planner's own cost
+(:func:`~rn_gym.agents.plan_generator.amortized.fit_on_cost`) within its
+:data:`COST_BUDGETS` of training episodes and iterations, at each margin of :data:`COST_MARGINS_M`. Every variant's generator is kept in ``variants/``, the best
 as ``generator.npz``.
 """
 
