@@ -5,8 +5,9 @@ Two stages: the regression (:func:`~rn_gym.agents.plan_generator.generator.fit_g
 each kind of features and ridge penalty, its path guarded; then the best once unguarded (to show
 what the guard does), and the best of each kind refitted on the planner's own cost
 (:func:`~rn_gym.agents.plan_generator.amortized.fit_on_cost`) within its
-:data:`COST_BUDGETS` of training episodes and iterations, at each margin of :data:`COST_MARGINS_M`. Every variant's generator is kept in ``variants/``, the best
-as ``generator.npz``.
+:data:`COST_BUDGETS` of training episodes and iterations, at each margin of
+:data:`COST_MARGINS_M`. Every variant's generator is kept in ``variants/``, the best as
+``generator.npz``.
 """
 
 from __future__ import annotations
