@@ -22,7 +22,7 @@ from rn_gym.policies import ControllerPolicy
 
 class GeneratedPTP(PathTracker):
     """PTP along the generator's path (nothing optimised: a matrix product, the three-phase path
-    and, where the generator has a ``guard_m``, the clearance check that shrinks its loops),
+    and, where the generator has a ``guard_m``, the clearance guard that pushes its knots out),
     tracked with joint feedback of ``gain`` and held at the goal with ``settle_gain`` (default:
     the expert's whose plans the generator learned)."""
 
