@@ -20,7 +20,6 @@ from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
-import numpy as np
 
 from rn_gym.agents.plan_generator.amortized import TrainingEpisodes, fit_on_cost, training_episodes
 from rn_gym.agents.plan_generator.generator import FEATURES, PlanGenerator, fit_generator
@@ -117,6 +116,15 @@ def unguarded_and_cost_variants(regressions: Sequence[dict[str, Any]]) -> list[V
     return [unguarded] + [replace(fit, cost_margin_m=margin) for fit in best for margin in COST_MARGINS_M]
 
 
+_SUMMARY_COLUMNS = {
+    "success": "success_rate",
+    "contact": "collision_rate",
+    "mean_peak_deg": "mean_peak_base_deviation_deg",
+    "largest_peak_deg": "max_peak_base_deviation_deg",
+}
+"""The study's columns and the evaluator's summary keys they read."""
+
+
 def score_generator(generator: PlanGenerator, n_episodes: int, seed: int) -> dict[str, Any]:
     """Success, contact and peak base deviation of the generator tracked on ``n_episodes``
     episodes of the PTP env seeded ``seed`` on."""
@@ -125,13 +133,10 @@ def score_generator(generator: PlanGenerator, n_episodes: int, seed: int) -> dic
         evaluation = evaluate(generator_policy(generator, env), env, n_episodes, seed, {"scenario": RANDOM_SCENARIO})
     finally:
         env.close()
-    peaks = [episode.peak_base_deviation_deg for episode in evaluation.episodes]
+    summary = evaluation.summary()  # the one metric set, under the study's column names
     return {
-        "success": float(np.mean([episode.success for episode in evaluation.episodes])),
-        "contact": float(np.mean([episode.collision for episode in evaluation.episodes])),
-        "mean_peak_deg": float(np.mean(peaks)),
-        "largest_peak_deg": float(np.max(peaks)),
-        "peaks_deg": peaks,
+        **{column: summary[key] for column, key in _SUMMARY_COLUMNS.items()},
+        "peaks_deg": [episode.peak_base_deviation_deg for episode in evaluation.episodes],
     }
 
 
