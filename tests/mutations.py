@@ -7,7 +7,8 @@
 Each break is applied at run time, inside the pytest process, by this module loaded as a pytest
 plugin (``pytest -p tests.mutations`` with ``RN_GYM_MUTATION=<name>``); the source is never
 edited. It prints, per break, whether the default suite caught it (a test failed) or the break
-survived (every test passed), and exits non-zero if any survived. Not part of the default suite:
+survived (every test passed), or could not be run (an error of pytest's own, which is no catch), and
+exits non-zero unless every break was caught. Not part of the default suite:
 a surviving break costs one whole suite run (a few minutes on 2 cores).
 """
 
@@ -155,7 +156,7 @@ def attitude_gates_loosened() -> None:
 
 def goal_gates_loosened() -> None:
     """Success takes 10 deg of task error for the goal (1 deg documented)."""
-    from rn_gym.envs import inspect, ptp
+    from rn_gym.envs.paper_tasks import inspect, ptp
 
     inspect.SUCCESS_ERROR_DEG = ptp.SUCCESS_ERROR_DEG = 10.0
 
@@ -236,8 +237,16 @@ def pytest_configure(config: object) -> None:
 
 
 # ---------------------------------------------------------------------- the run
-def run_suite(name: str, pytest_args: list[str]) -> tuple[bool, float, str]:
-    """Run the default suite under break ``name``: (caught, seconds, the first failing test)."""
+TESTS_FAILED = 1
+"""pytest's exit status when tests ran and some failed: the only outcome that counts as caught."""
+
+
+def run_suite(name: str, pytest_args: list[str]) -> tuple[str, float, str]:
+    """Run the default suite under break ``name``: (outcome, seconds, the first failing test or the error).
+
+    The outcome is ``caught`` (a test failed), ``SURVIVED`` (every test passed) or ``ERROR`` (pytest
+    could not run the suite, e.g. the break names something that moved): an error is not a catch.
+    """
     start = time.perf_counter()
     result = subprocess.run(
         [sys.executable, "-m", "pytest", "-q", "-x", "-p", "tests.mutations", "-p", "no:cacheprovider", *pytest_args],
@@ -246,6 +255,9 @@ def run_suite(name: str, pytest_args: list[str]) -> tuple[bool, float, str]:
         capture_output=True,
         text=True,
     )
+    seconds = time.perf_counter() - start
+    if result.returncode == 0:
+        return "SURVIVED", seconds, ""
     failed = next(
         (
             line.split(" ", 1)[1].split(" - ")[0]
@@ -254,7 +266,10 @@ def run_suite(name: str, pytest_args: list[str]) -> tuple[bool, float, str]:
         ),
         "",
     )
-    return result.returncode != 0, time.perf_counter() - start, failed
+    if result.returncode != TESTS_FAILED or not failed:
+        last = (result.stderr or result.stdout).strip().splitlines()
+        return "ERROR", seconds, f"pytest exit {result.returncode}: {last[-1] if last else ''}"
+    return "caught", seconds, failed
 
 
 def main() -> int:
@@ -268,16 +283,18 @@ def main() -> int:
         for name in names:
             print(f"{name:38s} {MUTATIONS[name].__doc__}")
         return 0
-    survived = []
+    missed: dict[str, list[str]] = {"SURVIVED": [], "ERROR": []}
     print(f"{'break':38s} {'result':9s} {'s':>6s}  first failing test")
     for name in names:
-        caught, seconds, failed = run_suite(name, args.pytest_args)
-        print(f"{name:38s} {'caught' if caught else 'SURVIVED':9s} {seconds:6.0f}  {failed}", flush=True)
-        if not caught:
-            survived.append(name)
-    summary = f"{len(names) - len(survived)} of {len(names)} breaks caught"
-    print(f"\n{summary}; survived: {survived}" if survived else f"\n{summary}")
-    return 1 if survived else 0
+        outcome, seconds, detail = run_suite(name, args.pytest_args)
+        print(f"{name:38s} {outcome:9s} {seconds:6.0f}  {detail}", flush=True)
+        missed.get(outcome, []).append(name)
+    caught = len(names) - sum(map(len, missed.values()))
+    print(f"\n{caught} of {len(names)} breaks caught")
+    for outcome, breaks in missed.items():
+        if breaks:
+            print(f"{outcome.lower()}: {breaks}")
+    return 1 if caught < len(names) else 0
 
 
 if __name__ == "__main__":
