@@ -16,7 +16,6 @@ from __future__ import annotations
 import functools
 import json
 from dataclasses import dataclass
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
@@ -109,21 +108,6 @@ class PlanGenerator:
         except (OSError, KeyError, ValueError) as error:
             raise ValueError(f"{path} is not a plan generator ({error})") from None
         return cls(**arrays, kind=about.pop("kind"), about=about)
-
-
-def shipped_generators() -> list[str]:
-    """The names of the generators shipped inside the distribution (``generator:<name>``)."""
-    return sorted(path.stem for path in _shipped().glob("*.npz"))
-
-
-def generator_path(name: str) -> Path:
-    """A ``generator:`` argument as a file: a shipped generator's name, else a path."""
-    shipped = _shipped() / f"{name}.npz"
-    return shipped if name in shipped_generators() else Path(name)
-
-
-def _shipped() -> Path:
-    return Path(str(resources.files("rn_gym.agents.plan_generator"))) / "shipped"
 
 
 def guarded_knots(collision: CollisionModel, base: np.ndarray, loops: np.ndarray, least_m: float) -> np.ndarray:

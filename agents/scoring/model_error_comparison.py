@@ -24,7 +24,8 @@ difference from the expert through the held mode is what learning adds.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import functools
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import gymnasium as gym
@@ -38,6 +39,9 @@ from rn_gym.evaluation.episodes import EVALUATION_SEED, Evaluation, Predictor, e
 from rn_gym.evaluation.statistics import bootstrap_ci, paired_difference
 from rn_gym.policies import ControllerPolicy
 from rn_gym.util.progress import progress_bar
+
+PolicyFactory = Callable[[gym.Env], Predictor]
+"""What builds a policy for an env."""
 
 FEEDFORWARD, HELD, LEARNED = "feedforward", "held null_space mode", "learned"
 
@@ -125,24 +129,20 @@ def add_paired_differences(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
     return result
 
 
-def _policies(env_id: str, agents: list[PretrainedAgent]) -> list[tuple[str, str, dict[str, Any], Any]]:
-    """``(name, how, env kwargs, policy or controller name)`` of every policy of ``env_id``'s
-    task: its controllers both ways, and those of the shipped ``agents`` that act on ``env_id``."""
-    entries: list[tuple[str, str, dict[str, Any], Any]] = []
+def _policies(env_id: str, agents: list[PretrainedAgent]) -> list[tuple[str, str, dict[str, Any], PolicyFactory]]:
+    """``(name, how, env kwargs, what builds the policy for an env)`` of every policy of
+    ``env_id``'s task: its controllers both ways, and those of the shipped ``agents`` that act on
+    ``env_id``."""
+    entries: list[tuple[str, str, dict[str, Any], PolicyFactory]] = []
     for name in controllers_for(task_of(env_id)):
-        entries.append((name, FEEDFORWARD, {"action_mode": "joint_velocity"}, name))
-        entries.append((name, HELD, {"action_mode": "null_space"}, name))
+        build = functools.partial(ControllerPolicy.for_env, name)
+        entries.append((name, FEEDFORWARD, {"action_mode": "joint_velocity"}, build))
+        entries.append((name, HELD, {"action_mode": "null_space"}, build))
     for agent in agents:
         if agent.env_id == env_id:
             mode = action_mode_of(agent.env_kwargs)
-            entries.append((f"pretrained:{agent.name}", f"{LEARNED} ({mode})", agent.env_kwargs, agent.model))
+            entries.append((f"pretrained:{agent.name}", f"{LEARNED} ({mode})", agent.env_kwargs, agent.policy))
     return entries
-
-
-def _evaluate(policy: Predictor | str, env: gym.Env, n_episodes: int, seed: int) -> Evaluation:
-    if isinstance(policy, str):
-        policy = ControllerPolicy.for_env(policy, env)
-    return evaluate(policy, env, n_episodes, seed)
 
 
 def compare_under_model_error(
@@ -155,10 +155,10 @@ def compare_under_model_error(
     rows = []
     for env_id, entries in plan.items():
         evaluations = []
-        for name, how, env_kwargs, policy in entries:
+        for name, how, env_kwargs, build in entries:
             bar.set_postfix_str(f"{env_id} {name} {how}")
             with gym.make(env_id, **{**env_kwargs, "model_error": model_error}) as env:
-                evaluations.append((name, how, _evaluate(policy, env, n_episodes, seed)))
+                evaluations.append((name, how, evaluate(build(env), env, n_episodes, seed)))
             bar.update()
         env_rows = [
             {**_row(env_id, name, how, evaluation), "model_error": model_error} for name, how, evaluation in evaluations

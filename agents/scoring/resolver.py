@@ -2,9 +2,9 @@
 
 A SPEC is ``controller:<name>`` (an analytic controller of the env's task, acting in
 ``joint_velocity`` mode), ``zero`` (the arm held still), ``random`` (seeded uniform actions),
-``pretrained:<name>`` (a shipped agent), ``generator:<file or name>`` (a plan generator of PTP,
-tracked in ``joint_velocity`` mode: a file, or one shipped, ``generator:ptp``), a run folder or a
-model zip in one. A learned policy
+``pretrained:<name>`` (a shipped agent: an SB3 model, or the plan generator ``pretrained:ptp``),
+``generator:<file>`` (a plan generator of PTP saved by ``rn-gym ptp-study generator``, tracked in
+``joint_velocity`` mode), a run folder or a model zip in one. A learned policy
 keeps the action mode of its run (:data:`ACTION_KEYS` of its env kwargs); what defines the
 episode (rates, ``model_error``, the robot, the reward) is the evaluation's, common to all.
 """
@@ -18,7 +18,7 @@ from typing import Any
 
 import gymnasium as gym
 
-from rn_gym.agents.pretrained import PREFIX, resolve_model
+from rn_gym.agents.pretrained import PREFIX, load_pretrained
 from rn_gym.agents.scoring.evaluate import check_spaces, load_agent
 from rn_gym.baselines import check_controller_task
 from rn_gym.envs import task_of
@@ -27,9 +27,7 @@ from rn_gym.policies import ControllerPolicy, RandomPolicy, ZeroPolicy
 
 CONTROLLER = "controller:"
 GENERATOR = "generator:"
-POLICY_SPECS = (
-    "controller:<name>, zero, random, pretrained:<name>, generator:<file or name>, a run folder or a model zip"
-)
+POLICY_SPECS = "controller:<name>, zero, random, pretrained:<name>, generator:<file>, a run folder or a model zip"
 """The spellings of a policy (``--policy``)."""
 ACTION_KEYS = ("action_mode", "residual_scale")
 """The env kwargs that belong to a policy rather than to the episode."""
@@ -46,17 +44,23 @@ class PolicySpec:
 
 
 def _learned(spec: str, env_id: str) -> PolicySpec:
-    path = resolve_model(spec)
-    agent = load_agent(path)
-    if agent.env_id != env_id:
-        raise ValueError(f"--policy {spec} was trained on {agent.env_id}, not {env_id}")
-    action_kwargs = {key: value for key, value in agent.env_kwargs.items() if key in ACTION_KEYS}
+    if spec.startswith(PREFIX):
+        agent = load_pretrained(spec.removeprefix(PREFIX))
+        trained_on, env_kwargs, policy = agent.env_id, agent.env_kwargs, agent.policy
+    else:
+        run = load_agent(Path(spec))
+        trained_on, env_kwargs, policy = run.env_id, run.env_kwargs, lambda env: run.model
+        spec = str(Path(spec))
+    if trained_on != env_id:
+        raise ValueError(f"--policy {spec} was trained on {trained_on}, not {env_id}")
+    action_kwargs = {key: value for key, value in env_kwargs.items() if key in ACTION_KEYS}
 
     def build(env: gym.Env) -> Predictor:
-        check_spaces(agent.model, env)
-        return agent.model
+        predictor = policy(env)
+        check_spaces(predictor, env)
+        return predictor
 
-    return PolicySpec(spec if spec.startswith(PREFIX) else str(Path(spec)), action_kwargs, build)
+    return PolicySpec(spec, action_kwargs, build)
 
 
 def resolve_policy(spec: str, env_id: str, seed: int = 0) -> PolicySpec:
@@ -78,12 +82,12 @@ def resolve_policy(spec: str, env_id: str, seed: int = 0) -> PolicySpec:
 
 
 def _generator(spec: str, env_id: str) -> PolicySpec:
-    from rn_gym.agents.plan_generator.generator import PlanGenerator, generator_path
+    from rn_gym.agents.plan_generator.generator import PlanGenerator
     from rn_gym.agents.plan_generator.tracker import generator_policy
 
     if task_of(env_id) != "ptp":
         raise ValueError(f"--policy {spec}: a plan generator plans PTP motions, not {task_of(env_id)} ones")
-    generator = PlanGenerator.load(generator_path(spec.removeprefix(GENERATOR)))
+    generator = PlanGenerator.load(Path(spec.removeprefix(GENERATOR)))
     return PolicySpec(spec, {"action_mode": "joint_velocity"}, lambda env: generator_policy(generator, env))
 
 

@@ -1,4 +1,4 @@
-"""The shipped agents: loaded by name with stock SB3, from the source tree and from a built wheel."""
+"""The shipped agents: loaded by name (the SB3 ones with stock SB3), from the source tree and from a built wheel."""
 
 from __future__ import annotations
 
@@ -11,7 +11,14 @@ from pathlib import Path
 import pytest
 from stable_baselines3 import PPO
 
-from rn_gym.agents.pretrained import load_pretrained, pretrained_names, pretrained_path
+from rn_gym.agents.pretrained import (
+    MODEL_FILE,
+    load_pretrained,
+    pretrained_file,
+    pretrained_names,
+    pretrained_path,
+    resolve_model,
+)
 from rn_gym.cli import main
 from rn_gym.evaluation.episodes import evaluate
 
@@ -22,18 +29,36 @@ def test_every_task_has_a_shipped_agent() -> None:
     assert {"inspect", "deploy", "ptp"} <= set(pretrained_names())
 
 
-@pytest.mark.parametrize("name", pretrained_names())
-def test_a_shipped_agent_loads_with_stock_sb3_and_acts_on_its_own_env(name: str) -> None:
+SB3_AGENTS = [name for name in pretrained_names() if pretrained_file(name).name == MODEL_FILE]
+
+
+@pytest.mark.parametrize("name", SB3_AGENTS)
+def test_a_shipped_sb3_agent_loads_with_stock_sb3_and_acts_on_its_own_env(name: str) -> None:
     agent = load_pretrained(name)
+    assert agent.model is not None
     assert isinstance(PPO.load(pretrained_path(name), device="cpu"), PPO)  # no custom_objects
     assert "action_mode" in agent.env_kwargs
     with agent.make_env() as env:
         assert env.unwrapped.action_mode == agent.env_kwargs["action_mode"]
         assert env.observation_space.shape == agent.model.observation_space.shape
-        result = evaluate(agent.model, env, 1, seed=1_000_000)
+        result = evaluate(agent.policy(env), env, 1, seed=1_000_000)
     assert result.episodes[0].length >= 1
     with agent.make_env(model_error=0.2) as env:
         assert env.unwrapped.model_error == 0.2
+
+
+def test_the_shipped_ptp_agent_is_the_plan_generator_and_the_three_phase_clone_keeps_a_name_of_its_own() -> None:
+    """``pretrained:ptp`` plans nothing and acts on PTP through the same evaluator; it has no SB3
+    model, so asking for one (``--init``, ``--model`` as a file) names the problem."""
+    agent = load_pretrained("ptp")
+    assert agent.model is None and agent.env_id == "rn_gym/PTP-v1"
+    with agent.make_env() as env:
+        result = evaluate(agent.policy(env), env, 1, seed=1_000_000)
+    assert result.episodes[0].success and not result.episodes[0].collision
+    assert result.episodes[0].peak_base_deviation_deg < 3.0  # the three_phase clone's is above 6
+    with pytest.raises(ValueError, match="pretrained:ptp is a plan generator, not an SB3 model"):
+        resolve_model("pretrained:ptp")
+    assert load_pretrained("ptp-three-phase").model is not None
 
 
 def test_evaluate_scores_a_shipped_agent_by_name(tmp_path: Path) -> None:
@@ -57,7 +82,7 @@ def test_a_wheel_installed_in_a_fresh_venv_carries_the_shipped_agents(tmp_path: 
     with zipfile.ZipFile(wheel) as archive:
         names = archive.namelist()
     for name in pretrained_names():
-        assert f"rn_gym/agents/pretrained/{name}/model.zip" in names
+        assert f"rn_gym/agents/pretrained/{name}/{pretrained_file(name).name}" in names
     venv = tmp_path / "venv"
     subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
     python = venv / "bin" / "python"
@@ -70,7 +95,8 @@ def test_a_wheel_installed_in_a_fresh_venv_carries_the_shipped_agents(tmp_path: 
     code = (
         "import rn_gym.agents.pretrained as p; assert p.__file__.startswith(%r), p.__file__; "
         "from rn_gym.evaluation.episodes import evaluate; print(sorted(p.pretrained_names())); "
-        "[evaluate(a.model, a.make_env(), 1, seed=1_000_000) for a in map(p.load_pretrained, p.pretrained_names())]"
+        "[evaluate(a.policy(e), e, 1, seed=1_000_000) for a in map(p.load_pretrained, p.pretrained_names()) "
+        "for e in [a.make_env()]]"
     )
     out = subprocess.run(
         [python, "-c", code % site], capture_output=True, text=True, check=True, env={"PATH": ""}, cwd=tmp_path
@@ -89,7 +115,7 @@ def shipped_table(root: Path) -> str:
         "| peak base deviation (deg, mean) |",
         "|---|---|---|---|---|---|---|---|",
     ]
-    files = [(f"`pretrained:{name}`", pretrained_path(name).parent / "evaluation.json") for name in pretrained_names()]
+    files = [(f"`pretrained:{name}`", pretrained_file(name).parent / "evaluation.json") for name in pretrained_names()]
     files += [
         (f"`{path.stem.split('_', 1)[1]}` (analytic)", path)
         for path in sorted((root / "docs/results/test_episodes").glob("*.json"))

@@ -15,11 +15,10 @@ from rn_gym.agents.plan_generator.generator import (
     features,
     fit_generator,
     generator_inputs,
-    generator_path,
     guarded_knots,
     plan_loops,
-    shipped_generators,
 )
+from rn_gym.agents.pretrained import pretrained_file
 from rn_gym.agents.scoring.resolver import resolve_policy
 from rn_gym.control.planning.path_optimization import segment_clearances
 from rn_gym.control.scenarios import paper_scenarios
@@ -149,11 +148,10 @@ RESULTS = Path(__file__).resolve().parents[3] / "docs" / "results" / "optimized_
 
 
 def test_the_shipped_generator_is_the_studys_best_and_meets_the_learned_bound_on_the_test_episodes() -> None:
-    """``generator:ptp`` is the generator study's best, and its committed test-episode rows (scored
+    """``pretrained:ptp`` is the generator study's best, and its committed test-episode rows (scored
     beside the planner by ``rn-gym ptp-study episodes --policy generator:...``) meet the project's
     bound for a learned PTP policy: success, the planner's mean peak within the bound."""
-    assert shipped_generators() == ["ptp"]
-    shipped, kept = generator_path("ptp"), RESULTS / "agent" / "generator" / "generator.npz"
+    shipped, kept = pretrained_file("ptp"), RESULTS / "agent" / "generator" / "generator.npz"
     assert shipped.read_bytes() == kept.read_bytes()
     with (RESULTS / "episodes" / "test_episodes.csv").open() as file:
         rows = list(csv.DictReader(file))

@@ -52,7 +52,7 @@ def main() -> None:
         f"| per step after it (ms, {EPISODES} episodes) |"
     )
     print("|---|---|---|")
-    for spec, name in (("controller:optimized_ptp", "optimized_ptp"), ("generator:ptp", "generator:")):
+    for spec, name in (("controller:optimized_ptp", "optimized_ptp"), ("pretrained:ptp", "generator:")):
         plan_s = np.median([float(r["plan_cpu_s"]) for r in rows if r["controller"].startswith(name)])
         _, step_ms = per_step_ms(spec)
         print(f"| `{spec}` | {plan_s:.2f} | {step_ms:.3f} |")
