@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 import sysconfig
@@ -91,7 +92,8 @@ def test_a_wheel_installed_in_a_fresh_venv_carries_the_shipped_agents(tmp_path: 
     ).stdout.strip()
     dependencies = sysconfig.get_paths()["purelib"]  # a site dir: its own path files (pinocchio's) apply
     (Path(site) / "dependencies.pth").write_text(f"import site; site.addsitedir({dependencies!r})\n")
-    subprocess.run([python, "-m", "pip", "install", "--no-deps", "--no-index", "-q", str(wheel)], check=True)
+    alone = {key: value for key, value in os.environ.items() if key != "PYTHONPATH"}  # no source tree on the path
+    subprocess.run([python, "-m", "pip", "install", "--no-deps", "--no-index", "-q", str(wheel)], check=True, env=alone)
     code = (
         "import rn_gym.agents.pretrained as p; assert p.__file__.startswith(%r), p.__file__; "
         "from rn_gym.evaluation.episodes import evaluate; print(sorted(p.pretrained_names())); "
