@@ -62,6 +62,15 @@ def test_the_shipped_ptp_agent_is_the_plan_generator_and_the_three_phase_clone_k
     assert load_pretrained("ptp-three-phase").model is not None
 
 
+def test_an_rl_run_refuses_to_start_from_the_plan_generator(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    monkeypatch.chdir(tmp_path)
+    assert main(["train", "--algo", "ppo", "--env", "rn_gym/PTP-v1", "--init", "pretrained:ptp"]) == 2
+    assert "pretrained:ptp is a plan generator, not an SB3 model" in capsys.readouterr().err
+    assert not any(tmp_path.iterdir())  # no run folder begun
+
+
 def test_evaluate_scores_a_shipped_agent_by_name(tmp_path: Path) -> None:
     out = tmp_path / "deploy"
     assert main(["evaluate", "--model", "pretrained:deploy", "--episodes", "1", "--out", str(out)]) == 0
