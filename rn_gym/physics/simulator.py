@@ -62,6 +62,23 @@ with _silenced(2):
     from pybullet_utils.bullet_client import BulletClient
 
 
+Limits = tuple[list[float], float]
+"""Per-joint limits as Python floats, and the smallest of them."""
+
+
+def _within(values: list[float], limits: Limits) -> tuple[list[float], float]:
+    """``values`` scaled as a whole so that |v_i| <= limit_i, and the scale (1.0 when within,
+    the values themselves returned); the smallest limit is tried first, which settles almost
+    every call in one pass (:func:`~rn_gym.physics.limits.scale_to_limit` on floats)."""
+    per_joint, smallest = limits
+    if max(map(abs, values)) <= smallest:
+        return values, 1.0
+    ratio = max(map(abs, map(truediv, values, per_joint)))
+    if ratio <= 1.0:
+        return values, 1.0
+    return [v / ratio for v in values], 1.0 / ratio
+
+
 class FreeFloatingSimulator:
     """A pybullet world holding one free-floating space robot, owning its own client.
 
@@ -83,8 +100,9 @@ class FreeFloatingSimulator:
         self.dof = params.dof
         self.velocity_limit = np.array(params.joint_velocity_limit, dtype=float)
         self.torque_limit = np.array(params.joint_torque_limit, dtype=float)
-        self._torque_limit_list = self.torque_limit.tolist()
-        self._velocity_limit_list = self.velocity_limit.tolist()
+        self._torque_limits: Limits = (self.torque_limit.tolist(), float(self.torque_limit.min()))
+        self._speed_limits: Limits = (self.velocity_limit.tolist(), float(self.velocity_limit.min()))
+        self._zeros = [0.0] * self.dof  # the targets and gains a torque command passes by position
         self._mode = p.GUI if mode == "gui" else p.DIRECT
         self._client: BulletClient | None = None
         self._cid: int = -1
@@ -156,7 +174,7 @@ class FreeFloatingSimulator:
         """H* at ``q``; LAPACK's gesv called directly is ``np.linalg.solve`` (the same routine,
         the same result) without its checks, a third of its cost here."""
         size = 6 + self.dof
-        rows = p.calculateMassMatrix(self.body, q, physicsClientId=self.client_id)
+        rows = p.calculateMassMatrix(self.body, q, 0, self.client_id)
         mass = np.fromiter(chain.from_iterable(rows), float, size * size).reshape(size, size)
         m_bb, m_bm = mass[:6, :6], mass[:6, 6:]
         return mass[6:, 6:] - m_bm.T.dot(lapack.dgesv(m_bb, m_bm)[2])
@@ -173,9 +191,10 @@ class FreeFloatingSimulator:
         H* is refreshed once per call.
 
         The hot path of every env: raw pybullet calls with the client id (the BulletClient
-        wrapper costs about 1.5 us a call), passed by position where pybullet takes it so (its
-        keyword parsing costs about 1 us a call), the joint states read once per substep and shared by
-        the command and the servo, and the torque limit checked on Python floats. A callable
+        wrapper costs about 1.5 us a call), passed by position (pybullet's keyword parsing costs
+        about 0.5 us a call; the torque call takes zero targets and gains, which torque control
+        ignores), the joint states read once per substep and shared by the command and the servo,
+        and the limits checked on Python floats, against the smallest limit first. A callable
         command is the package's own and is not checked.
         """
         if not isinstance(substeps, int | np.integer) or substeps < 1:
@@ -187,8 +206,7 @@ class FreeFloatingSimulator:
             cmd, self.last_command_scale = scale_to_limit(
                 check_vector(qdot_cmd, self.dof, "qdot_cmd"), self.velocity_limit
             )
-        body, joints, cid = self.body, self._joints, self.client_id
-        torque_limits, speed_limits = self._torque_limit_list, self._velocity_limit_list
+        body, joints, cid, zeros = self.body, self._joints, self.client_id, self._zeros
         states = p.getJointStates(body, joints, cid)
         gain = self._joint_space_inertia([s[0] for s in states]) / self.dt
         torque_scale = 1.0
@@ -197,19 +215,31 @@ class FreeFloatingSimulator:
                 states = p.getJointStates(body, joints, cid)
             qdot = [s[1] for s in states]
             if command is not None:
-                cmd = command([s[0] for s in states], qdot, self._base_angular_velocity_base(cid))
-                ratio = max(map(abs, map(truediv, cmd.tolist(), speed_limits)))  # scale_to_limit, inlined
-                if ratio > 1.0:
-                    cmd = cmd * (1.0 / ratio)
-                    self.last_command_scale = min(self.last_command_scale, 1.0 / ratio)
-            tau = gain.dot(cmd - qdot).tolist()  # ndarray.dot: half the cost of @ at this size
-            ratio = max(map(abs, map(truediv, tau, torque_limits)))
-            if ratio > 1.0:
-                tau = [t / ratio for t in tau]
-                torque_scale = min(torque_scale, 1.0 / ratio)
-            p.setJointMotorControlArray(body, joints, p.TORQUE_CONTROL, forces=tau, physicsClientId=cid)
+                cmd = self._command_at(command, [s[0] for s in states], qdot)
+            tau, scale = _within(gain.dot(cmd - qdot).tolist(), self._torque_limits)  # ndarray.dot: half of @
+            torque_scale = min(torque_scale, scale)
+            p.setJointMotorControlArray(body, joints, p.TORQUE_CONTROL, zeros, zeros, tau, zeros, zeros, cid)
             p.stepSimulation(cid)
         self.last_torque_scale = torque_scale
+
+    def _command_at(self, command: JointRateCommand, q: list[float], qdot: list[float]) -> np.ndarray:
+        """``command``'s joint rates at the measured ``q``, ``qdot`` and base rate, scaled as a
+        whole to the speed limit (``last_command_scale`` keeps the smallest scale)."""
+        cid = self._cid
+        _, quat = p.getBasePositionAndOrientation(self.body, cid)
+        _, (wx, wy, wz) = p.getBaseVelocity(self.body, cid)
+        r = p.getMatrixFromQuaternion(quat)  # base frame to world, row-major: w_base = r^T w_world
+        w_base = [
+            r[0] * wx + r[3] * wy + r[6] * wz,
+            r[1] * wx + r[4] * wy + r[7] * wz,
+            r[2] * wx + r[5] * wy + r[8] * wz,
+        ]
+        cmd = command(q, qdot, w_base)
+        _, scale = _within(cmd.tolist(), self._speed_limits)
+        if scale < 1.0:
+            self.last_command_scale = min(self.last_command_scale, scale)
+            return cmd * scale
+        return cmd
 
     # ------------------------------------------------------------------ state readers
     def joint_states(self) -> tuple[np.ndarray, np.ndarray]:
