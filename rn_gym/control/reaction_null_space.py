@@ -32,15 +32,19 @@ Eq. (7) stacks both kinds of rows; ``M~wm`` is divided by :data:`INERTIA_PER_JAC
 
 from __future__ import annotations
 
-import functools
 from collections.abc import Sequence
 from dataclasses import dataclass
+from operator import sub
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.linalg import _umath_linalg
 
 from rn_gym.physics.model import SpaceRobotModel
 from rn_gym.physics.params import ARM_JOINTS, WRIST_JOINTS
+
+if TYPE_CHECKING:
+    from rn_gym.physics.simulator import JointRateCommand
 
 
 @dataclass(frozen=True)
@@ -151,47 +155,51 @@ def reactionless_rates(m_wm: np.ndarray, rates: np.ndarray, leftover: np.ndarray
 
 
 def null_space_joint_rates(
-    model: SpaceRobotModel,
-    actuated: Sequence[int],
-    rates: np.ndarray,
-    q: Sequence[float],
-    qdot: Sequence[float],
-    w_base: Sequence[float],
-    absorb_momentum: bool = True,
-) -> np.ndarray:
-    """The held (``null_space``) action mode's law: its joint rates (rad/s, all joints) at one
-    measured state, on the analytic ``model`` only.
+    model: SpaceRobotModel, actuated: Sequence[int], rates: np.ndarray, absorb_momentum: bool = True
+) -> JointRateCommand:
+    """The held (``null_space``) action mode's law for one hold of ``rates`` (of the ``actuated``
+    joints): a command ``command(q, qdot, w_base)`` giving its joint rates (rad/s, all joints) at
+    one measured state, on the analytic ``model`` only.
 
-    ``rates`` (of the ``actuated`` joints) are projected into the reaction null space of
-    ``M~wmA = M~wm[:, actuated]`` at ``q`` (eq. 4, ``P rates``). With ``absorb_momentum`` the
-    actuated joints also take up the whole measured angular momentum
-    ``h = M~w w_base + M~wm qdot`` (base frame, from the measured base rate and joint rates):
-    ``qdot_cmd = P rates + M~wmA^+ h``, with the guarded pseudo-inverse of eq. (4). Since the
-    momentum stays at ``h``, the base rate ``M~w^-1 (h - M~wm qdot_cmd)`` this command leaves is
-    zero: whatever momentum the integrator or the model error put into the base is handed to the
-    arm instead of turning the base on. ``P rates`` alone keeps any such momentum in the base.
+    ``rates`` are projected into the reaction null space of ``M~wmA = M~wm[:, actuated]`` at
+    ``q`` (eq. 4, ``P rates``). With ``absorb_momentum`` the actuated joints also take up the
+    whole measured angular momentum ``h = M~w w_base + M~wm qdot`` (base frame, from the measured
+    base rate and joint rates): ``qdot_cmd = P rates + M~wmA^+ h``, with the guarded
+    pseudo-inverse of eq. (4). Since the momentum stays at ``h``, the base rate
+    ``M~w^-1 (h - M~wm qdot_cmd)`` this command leaves is zero: whatever momentum the integrator
+    or the model error put into the base is handed to the arm instead of turning the base on.
+    ``P rates`` alone keeps any such momentum in the base.
 
-    Called at every physics substep with the package's own measurements: nothing is checked.
+    Evaluated at every physics substep with the package's own measurements, so nothing is
+    checked, and what depends on ``rates`` alone is made here, once per hold: the rates laid
+    over ``[w_base; qdot]``, so that ``h - M~wmA rates`` is one product
+    ``[M~w M~wm] ([w_base; qdot] - [0; rates at the actuated joints])``, and the actuated
+    joints' columns of ``[M~w M~wm]`` as a slice where they are consecutive (a view: a
+    tenth of ``take``'s cost, the same products).
     """
-    angular = model.angular_momentum_map(q)  # [M~w M~wm]
-    # h - M~wmA rates in one product: [M~w M~wm] ([w_base; qdot] - [0; rates at the actuated joints])
-    leftover = [*w_base, *qdot] if absorb_momentum else [0.0] * (3 + model.dof)
-    columns = _columns(tuple(actuated))
+    dof = model.dof
+    columns = [3 + joint for joint in actuated]
+    laid = [0.0] * (3 + dof)
     for column, rate in zip(columns, rates.tolist(), strict=True):
-        leftover[column] -= rate
-    m_wm_actuated = angular.take(columns, axis=1)  # take: a tenth of [:, list]'s cost
-    rates_actuated = reactionless_rates(m_wm_actuated, rates, angular.dot(leftover))
-    if len(columns) == model.dof:  # every joint, in order
-        return rates_actuated
-    qdot_cmd = np.zeros(model.dof)
-    qdot_cmd.put(actuated, rates_actuated)
-    return qdot_cmd
+        laid[column] = rate
+    zeros = None if absorb_momentum else [0.0] * (3 + dof)
+    consecutive = columns == list(range(columns[0], columns[0] + len(columns)))
+    block = slice(columns[0], columns[-1] + 1) if consecutive else None
+    every_joint = len(columns) == dof and consecutive
+    angular_momentum_map = model.angular_momentum_map
 
+    def command(q: Sequence[float], qdot: Sequence[float], w_base: Sequence[float]) -> np.ndarray:
+        angular = angular_momentum_map(q)  # [M~w M~wm]
+        measured = [*w_base, *qdot] if zeros is None else zeros
+        m_wm_actuated = angular[:, block] if block else angular.take(columns, axis=1)
+        rates_actuated = reactionless_rates(m_wm_actuated, rates, angular.dot(list(map(sub, measured, laid))))
+        if every_joint:
+            return rates_actuated
+        qdot_cmd = np.zeros(dof)
+        qdot_cmd.put(actuated, rates_actuated)
+        return qdot_cmd
 
-@functools.cache
-def _columns(actuated: tuple[int, ...]) -> list[int]:
-    """The columns of ``[M~w M~wm]`` that the ``actuated`` joints own (made once per joint set)."""
-    return [3 + joint for joint in actuated]
+    return command
 
 
 _GUARD_SQUARED = INERTIA_GUARD.threshold**2

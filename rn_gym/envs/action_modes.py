@@ -86,10 +86,7 @@ class NullSpaceMode(ActionMode):
     name = "null_space"
 
     def command(self, action: np.ndarray, state: RobotState) -> JointRateCommand:
-        # a partial: called at every substep, it costs less than a closure's frame
-        return functools.partial(
-            null_space_joint_rates, self.actuation.model, self.actuated, action * self.velocity_limit_actuated
-        )
+        return null_space_joint_rates(self.actuation.model, self.actuated, action * self.velocity_limit_actuated)
 
 
 ExpertFactory = Callable[[], Controller]

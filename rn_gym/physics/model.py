@@ -100,10 +100,11 @@ class SpaceRobotModel:
         project's 2-core machine, loaded); either one serving both would move one side's
         results or slow the held mode.
 
-        The hot path of the ``null_space`` action mode: ``q`` (7 floats) is not checked. A fresh
-        C-ordered array: NumPy's small products are twice as fast on those."""
+        The hot path of the ``null_space`` action mode: ``q`` (7 floats) is not checked. Rows of
+        the fresh array pinocchio returns at every call (a view: no copy needed, and its rows are
+        contiguous, so NumPy's products on it are those of a C-ordered copy, to the bit)."""
         self._q_full[7:] = q
-        return np.array(pin.computeCentroidalMap(self.model, self.data, self._q_full)[_ANG, _ANG.start :], order="C")
+        return pin.computeCentroidalMap(self.model, self.data, self._q_full)[_ANG, _ANG.start :]
 
     def base_angular_velocity(self, q: np.ndarray, qdot: np.ndarray) -> np.ndarray:
         """Base angular velocity in the base frame with zero momentum, eq. (3): -M~w^-1 M~wm qdot."""
