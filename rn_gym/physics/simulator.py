@@ -18,10 +18,10 @@ from __future__ import annotations
 
 import os
 import sys
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from itertools import chain
-from operator import truediv
+from operator import sub, truediv
 from typing import Literal, NoReturn
 
 import numpy as np
@@ -35,11 +35,11 @@ from rn_gym.validation import check_rotation, check_vector
 
 BASE = -1  # pybullet's link index of the base
 
-JointRateCommand = Callable[[list[float], list[float], list[float]], np.ndarray]
+JointRateCommand = Callable[[list[float], list[float], list[float]], Sequence[float]]
 """A joint-rate command evaluated at every physics substep on the state measured there:
 ``command(q, qdot, w_base) -> qdot_cmd``, joint angles (rad) and rates (rad/s), the base angular
 velocity in base-frame coordinates (rad/s), as Python floats (cheaper than arrays to make, at
-every substep), and the commanded joint rates (rad/s)."""
+every substep), and the commanded joint rates (rad/s, a list or an array)."""
 
 
 @contextmanager
@@ -66,17 +66,14 @@ Limits = tuple[list[float], float]
 """Per-joint limits as Python floats, and the smallest of them."""
 
 
-def _within(values: list[float], limits: Limits) -> tuple[list[float], float]:
-    """``values`` scaled as a whole so that |v_i| <= limit_i, and the scale (1.0 when within,
-    the values themselves returned); the smallest limit is tried first, which settles almost
-    every call in one pass (:func:`~rn_gym.physics.limits.scale_to_limit` on floats)."""
+def _excess(values: Sequence[float], limits: Limits) -> float:
+    """The largest ``|v_i| / limit_i`` of ``values`` where it is above 1, else 1.0 (as
+    :func:`~rn_gym.physics.limits.scale_to_limit`, on floats): the smallest limit is tried first,
+    which settles almost every call in one pass."""
     per_joint, smallest = limits
     if max(map(abs, values)) <= smallest:
-        return values, 1.0
-    ratio = max(map(abs, map(truediv, values, per_joint)))
-    if ratio <= 1.0:
-        return values, 1.0
-    return [v / ratio for v in values], 1.0 / ratio
+        return 1.0
+    return max(1.0, *map(abs, map(truediv, values, per_joint)))
 
 
 class FreeFloatingSimulator:
@@ -200,12 +197,14 @@ class FreeFloatingSimulator:
         if not isinstance(substeps, int | np.integer) or substeps < 1:
             raise ValueError(f"substeps must be a positive integer, got {substeps!r}")
         command: JointRateCommand | None = None
+        cmd: Sequence[float]
         if callable(qdot_cmd):
-            command, cmd, self.last_command_scale = qdot_cmd, np.zeros(self.dof), 1.0
+            command, cmd, self.last_command_scale = qdot_cmd, self._zeros, 1.0
         else:
-            cmd, self.last_command_scale = scale_to_limit(
+            held, self.last_command_scale = scale_to_limit(
                 check_vector(qdot_cmd, self.dof, "qdot_cmd"), self.velocity_limit
             )
+            cmd = held.tolist()
         body, joints, cid, zeros = self.body, self._joints, self.client_id, self._zeros
         states = p.getJointStates(body, joints, cid)
         gain = self._joint_space_inertia([s[0] for s in states]) / self.dt
@@ -216,13 +215,15 @@ class FreeFloatingSimulator:
             qdot = [s[1] for s in states]
             if command is not None:
                 cmd = self._command_at(command, [s[0] for s in states], qdot)
-            tau, scale = _within(gain.dot(cmd - qdot).tolist(), self._torque_limits)  # ndarray.dot: half of @
-            torque_scale = min(torque_scale, scale)
+            tau = gain.dot(list(map(sub, cmd, qdot))).tolist()
+            if (ratio := _excess(tau, self._torque_limits)) > 1.0:
+                tau = [t / ratio for t in tau]
+                torque_scale = min(torque_scale, 1.0 / ratio)
             p.setJointMotorControlArray(body, joints, p.TORQUE_CONTROL, zeros, zeros, tau, zeros, zeros, cid)
             p.stepSimulation(cid)
         self.last_torque_scale = torque_scale
 
-    def _command_at(self, command: JointRateCommand, q: list[float], qdot: list[float]) -> np.ndarray:
+    def _command_at(self, command: JointRateCommand, q: list[float], qdot: list[float]) -> Sequence[float]:
         """``command``'s joint rates at the measured ``q``, ``qdot`` and base rate, scaled as a
         whole to the speed limit (``last_command_scale`` keeps the smallest scale)."""
         cid = self._cid
@@ -235,10 +236,9 @@ class FreeFloatingSimulator:
             r[2] * wx + r[5] * wy + r[8] * wz,
         ]
         cmd = command(q, qdot, w_base)
-        _, scale = _within(cmd.tolist(), self._speed_limits)
-        if scale < 1.0:
-            self.last_command_scale = min(self.last_command_scale, scale)
-            return cmd * scale
+        if (ratio := _excess(cmd, self._speed_limits)) > 1.0:
+            self.last_command_scale = min(self.last_command_scale, 1.0 / ratio)
+            return [c * (1.0 / ratio) for c in cmd]
         return cmd
 
     # ------------------------------------------------------------------ state readers

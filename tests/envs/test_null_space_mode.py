@@ -108,8 +108,8 @@ def test_the_command_hands_the_measured_momentum_to_the_arm(actuated: tuple[int,
     qdot, w_base, rates = rng.uniform(-0.05, 0.05, 7), rng.uniform(-1e-3, 1e-3, 3), rng.uniform(-1, 1, len(actuated))
     m_w, m_wm = model.interference_inertia(q)
     momentum = m_w @ w_base + m_wm @ qdot
-    corrected = null_space_joint_rates(model, actuated, rates)(q, qdot, w_base)
-    projected = null_space_joint_rates(model, actuated, rates, absorb_momentum=False)(q, qdot, w_base)
+    corrected = np.array(null_space_joint_rates(model, actuated, rates)(q, qdot, w_base))
+    projected = np.array(null_space_joint_rates(model, actuated, rates, absorb_momentum=False)(q, qdot, w_base))
     projector, inverse = reaction_null_space_projector(m_wm[:, list(actuated)])
     assert inverse.fallback is None
     np.testing.assert_allclose(projected[list(actuated)], projector @ rates, atol=1e-12)
