@@ -52,7 +52,7 @@ def check_vector(x: object, n: int, name: str) -> np.ndarray:
         raise ValueError(f"{name} must be {n} numbers, got {type(x).__name__}: {exc}") from None
     if arr.shape != (n,):
         raise ValueError(f"{name} must have shape ({n},), got {arr.shape}")
-    if not np.all(np.isfinite(arr)):
+    if not np.isfinite(arr).all():  # the method: np.all's dispatch costs more than the test at this size
         raise ValueError(f"{name} must be finite, got {arr}")
     return arr
 

@@ -231,21 +231,22 @@ class SpaceRobotEnv(gym.Env[np.ndarray, np.ndarray]):
         return self.sim.clearance(MIN_START_CLEARANCE_M) >= MIN_START_CLEARANCE_M
 
     def _observe(self, state: RobotState, reading: TaskReading) -> np.ndarray:
+        """The observation, clipped to its space by the ufuncs ``clip`` is made of (without its
+        Python wrapper, which costs more than the clipping)."""
         time_left = max(0.0, 1.0 - state.t / self.task.duration)
-        return (
-            np.concatenate(
-                [
-                    np.sin(state.q),
-                    np.cos(state.q),
-                    state.qdot / self.sim.velocity_limit,
-                    state.base_deviation_deg_xyz / ATTITUDE_TOLERANCE_DEG,
-                    np.degrees(state.base_angular_velocity_base) / ATTITUDE_TOLERANCE_DEG,
-                    [time_left],
-                    reading.observation,
-                ]
-            )
-            .astype(np.float32)
-            .clip(self._observation_low, self.layout.high)
+        observation = np.concatenate(
+            [
+                np.sin(state.q),
+                np.cos(state.q),
+                state.qdot / self.sim.velocity_limit,
+                state.base_deviation_deg_xyz / ATTITUDE_TOLERANCE_DEG,
+                np.degrees(state.base_angular_velocity_base) / ATTITUDE_TOLERANCE_DEG,
+                [time_left],
+                reading.observation,
+            ]
+        ).astype(np.float32)
+        return np.minimum(
+            np.maximum(observation, self._observation_low, out=observation), self.layout.high, out=observation
         )
 
     def _info(

@@ -21,7 +21,7 @@ import sys
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from itertools import chain
-from operator import sub, truediv
+from operator import itemgetter, sub, truediv
 from typing import Literal, NoReturn
 
 import numpy as np
@@ -34,6 +34,7 @@ from rn_gym.physics.urdf import urdf_file
 from rn_gym.validation import check_rotation, check_vector
 
 BASE = -1  # pybullet's link index of the base
+_RATE = itemgetter(1)  # a joint's rate in the tuple pybullet's getJointStates gives for it
 
 JointRateCommand = Callable[[list[float], list[float], list[float]], Sequence[float]]
 """A joint-rate command evaluated at every physics substep on the state measured there:
@@ -66,14 +67,10 @@ Limits = tuple[list[float], float]
 """Per-joint limits as Python floats, and the smallest of them."""
 
 
-def _excess(values: Sequence[float], limits: Limits) -> float:
+def _excess(values: Sequence[float], limits: list[float]) -> float:
     """The largest ``|v_i| / limit_i`` of ``values`` where it is above 1, else 1.0 (as
-    :func:`~rn_gym.physics.limits.scale_to_limit`, on floats): the smallest limit is tried first,
-    which settles almost every call in one pass."""
-    per_joint, smallest = limits
-    if max(map(abs, values)) <= smallest:
-        return 1.0
-    return max(1.0, *map(abs, map(truediv, values, per_joint)))
+    :func:`~rn_gym.physics.limits.scale_to_limit`, on floats)."""
+    return max(1.0, *map(abs, map(truediv, values, limits)))
 
 
 class FreeFloatingSimulator:
@@ -99,6 +96,7 @@ class FreeFloatingSimulator:
         self.torque_limit = np.array(params.joint_torque_limit, dtype=float)
         self._torque_limits: Limits = (self.torque_limit.tolist(), float(self.torque_limit.min()))
         self._speed_limits: Limits = (self.velocity_limit.tolist(), float(self.velocity_limit.min()))
+        self._uniform_torque_limit = len(set(self._torque_limits[0])) == 1
         self._zeros = [0.0] * self.dof  # the targets and gains a torque command passes by position
         self._mode = p.GUI if mode == "gui" else p.DIRECT
         self._client: BulletClient | None = None
@@ -156,10 +154,11 @@ class FreeFloatingSimulator:
         q = check_vector(q, self.dof, "q")
         qdot = np.zeros(self.dof) if qdot is None else check_vector(qdot, self.dof, "qdot")
         quat = [0, 0, 0, 1] if base_rotation is None else matrix_to_quaternion(check_rotation(base_rotation))
-        self.client.resetBasePositionAndOrientation(self.body, [0, 0, 0], quat)
-        self.client.resetBaseVelocity(self.body, [0, 0, 0], [0, 0, 0])
-        for j in self._joints:
-            self.client.resetJointState(self.body, j, q[j], qdot[j])
+        cid = self.client_id  # raw calls: the tasks' rejection sampling resets at every draw
+        p.resetBasePositionAndOrientation(self.body, [0, 0, 0], quat, physicsClientId=cid)
+        p.resetBaseVelocity(self.body, [0, 0, 0], [0, 0, 0], physicsClientId=cid)
+        for j, (angle, rate) in enumerate(zip(q.tolist(), qdot.tolist(), strict=True)):
+            p.resetJointState(self.body, j, angle, rate, physicsClientId=cid)
 
     # ------------------------------------------------------------------ stepping
     def joint_space_inertia(self) -> np.ndarray:
@@ -208,24 +207,22 @@ class FreeFloatingSimulator:
         body, joints, cid, zeros = self.body, self._joints, self.client_id, self._zeros
         states = p.getJointStates(body, joints, cid)
         gain = self._joint_space_inertia([s[0] for s in states]) / self.dt
-        torque_scale = 1.0
+        smallest_torque_limit = self._torque_limits[1]
+        self.last_torque_scale = 1.0
         for substep in range(substeps):
             if substep:
                 states = p.getJointStates(body, joints, cid)
-            qdot = [s[1] for s in states]
-            if command is not None:
-                cmd = self._command_at(command, [s[0] for s in states], qdot)
-            tau = gain.dot(list(map(sub, cmd, qdot))).tolist()
-            if (ratio := _excess(tau, self._torque_limits)) > 1.0:
-                tau = [t / ratio for t in tau]
-                torque_scale = min(torque_scale, 1.0 / ratio)
+            error = list(map(sub, cmd, map(_RATE, states))) if command is None else self._command_error(command, states)
+            tau = gain.dot(error).tolist()  # ndarray.dot: half the cost of @ at this size
+            if (largest := max(map(abs, tau))) > smallest_torque_limit:  # one pass when within every limit
+                tau = self._torque_limited(tau, largest)
             p.setJointMotorControlArray(body, joints, p.TORQUE_CONTROL, zeros, zeros, tau, zeros, zeros, cid)
             p.stepSimulation(cid)
-        self.last_torque_scale = torque_scale
 
-    def _command_at(self, command: JointRateCommand, q: list[float], qdot: list[float]) -> Sequence[float]:
-        """``command``'s joint rates at the measured ``q``, ``qdot`` and base rate, scaled as a
-        whole to the speed limit (``last_command_scale`` keeps the smallest scale)."""
+    def _command_error(self, command: JointRateCommand, states: Sequence[Sequence[object]]) -> list[float]:
+        """``command``'s joint rates at the measured joint ``states`` and base rate, scaled as a
+        whole to the speed limit (``last_command_scale`` keeps the smallest scale), less the
+        measured joint rates: what the servo's torque cancels."""
         cid = self._cid
         _, quat = p.getBasePositionAndOrientation(self.body, cid)
         _, (wx, wy, wz) = p.getBaseVelocity(self.body, cid)
@@ -235,11 +232,25 @@ class FreeFloatingSimulator:
             r[1] * wx + r[4] * wy + r[7] * wz,
             r[2] * wx + r[5] * wy + r[8] * wz,
         ]
-        cmd = command(q, qdot, w_base)
-        if (ratio := _excess(cmd, self._speed_limits)) > 1.0:
+        qdot = [s[1] for s in states]
+        cmd = command([s[0] for s in states], qdot, w_base)
+        speed_limits, smallest_speed_limit = self._speed_limits
+        if max(map(abs, cmd)) > smallest_speed_limit and (ratio := _excess(cmd, speed_limits)) > 1.0:
             self.last_command_scale = min(self.last_command_scale, 1.0 / ratio)
-            return [c * (1.0 / ratio) for c in cmd]
-        return cmd
+            cmd = [c * (1.0 / ratio) for c in cmd]
+        return list(map(sub, cmd, qdot))
+
+    def _torque_limited(self, tau: list[float], largest: float) -> list[float]:
+        """``tau``, whose largest magnitude is ``largest``, scaled as a whole to the torque limit
+        (``last_torque_scale`` keeps the smallest scale of the step). Under one limit for every
+        joint the ratio is ``largest / limit``: division is monotonic, so it is the largest
+        ``|tau_i| / limit``, the same float."""
+        torque_limits, smallest = self._torque_limits
+        ratio = largest / smallest if self._uniform_torque_limit else _excess(tau, torque_limits)
+        if ratio <= 1.0:
+            return tau
+        self.last_torque_scale = min(self.last_torque_scale, 1.0 / ratio)
+        return [t / ratio for t in tau]
 
     # ------------------------------------------------------------------ state readers
     def joint_states(self) -> tuple[np.ndarray, np.ndarray]:
@@ -306,9 +317,9 @@ class FreeFloatingSimulator:
     def clearance(self, max_distance: float = 1.0) -> float:
         """Smallest distance (m) between the base and the arm or two non-adjacent arm links;
         negative when they penetrate, ``max_distance`` when nothing is that close."""
-        best = max_distance
+        best, body, cid = max_distance, self.body, self.client_id  # raw calls: at every draw of a start
         for a, b in self._clearance_pairs:
-            points = self.client.getClosestPoints(self.body, self.body, max_distance, linkIndexA=a, linkIndexB=b)
+            points = p.getClosestPoints(body, body, max_distance, a, b, physicsClientId=cid)
             for point in points:
                 best = min(best, point[8])
         return best
@@ -378,5 +389,5 @@ class FreeFloatingSimulator:
 
     def detect_contact(self) -> bool:
         """:meth:`in_contact` for the current pose, without stepping (e.g. right after reset)."""
-        self.client.performCollisionDetection()
+        p.performCollisionDetection(self.client_id)
         return self.in_contact()
