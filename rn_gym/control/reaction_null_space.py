@@ -34,7 +34,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from operator import itemgetter, mul, sub
+from operator import sub
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -137,9 +137,7 @@ def reaction_null_space_projector(m_wm: np.ndarray) -> tuple[np.ndarray, Guarded
     return np.eye(m_wm.shape[1]) - inverse.matrix @ m_wm, inverse
 
 
-def reactionless_rates(
-    m_wm: Sequence[Sequence[float]], rates: Sequence[float], leftover: Sequence[float]
-) -> list[float]:
+def reactionless_rates(m_wm: np.ndarray, rates: np.ndarray, leftover: np.ndarray) -> np.ndarray:
     """Eq. (4) handing over a momentum ``h``: ``P_RNS rates + M~wm^+ h``, in closed form, from
     the momentum that ``rates`` leave over, ``leftover = h - M~wm rates``.
 
@@ -151,16 +149,9 @@ def reactionless_rates(
     ``d = threshold`` below it the same damped least squares as :func:`guarded_pinv`; the guard
     ``sigma_min^2 >= threshold^2`` is the smallest eigenvalue of ``M~wm M~wm^T`` against it,
     tested by Sylvester's criterion on ``M~wm M~wm^T - threshold^2 E``. The hot path of the
-    ``null_space`` action mode, at every physics substep: Python floats throughout (``M~wm`` as
-    its 3 rows), since between pybullet's steps each NumPy call costs several times what it
-    costs alone, more than the arithmetic of these sizes."""
-    a, b, c = m_wm
-    y0, y1, y2 = _guarded_solve((_dot(a, a), _dot(a, b), _dot(a, c), _dot(b, b), _dot(b, c), _dot(c, c)), leftover)
-    return [r + y0 * x + y1 * y + y2 * z for r, x, y, z in zip(rates, a, b, c, strict=True)]
-
-
-def _dot(x: Sequence[float], y: Sequence[float]) -> float:
-    return sum(map(mul, x, y))
+    ``null_space`` action mode: Python floats for the 3x3 algebra, where NumPy's per-call cost
+    exceeds the arithmetic, and ``ndarray.dot``, half the cost of ``@`` on matrices this small."""
+    return rates + np.array(_guarded_solve(m_wm.dot(m_wm.T).tolist(), leftover.tolist())).dot(m_wm)
 
 
 def null_space_joint_rates(
@@ -181,9 +172,11 @@ def null_space_joint_rates(
 
     Evaluated at every physics substep with the package's own measurements, so nothing is
     checked, and what depends on ``rates`` alone is made here, once per hold: the rates laid
-    over ``[w_base; qdot]``, so that ``h - M~wmA rates`` is ``[M~w M~wm]`` times
-    ``[w_base; qdot] - [0; rates at the actuated joints]``. Python floats throughout, as in
-    :func:`reactionless_rates`: the command is a list.
+    over ``[w_base; qdot]``, so that ``h - M~wmA rates`` is one product
+    ``[M~w M~wm] ([w_base; qdot] - [0; rates at the actuated joints])``, and the actuated
+    joints' columns of ``[M~w M~wm]`` as a slice where they are consecutive (a view: a
+    tenth of ``take``'s cost, the same products). The command is a list of Python floats, what
+    the simulator's servo works on.
     """
     dof = model.dof
     columns = [3 + joint for joint in actuated]
@@ -191,16 +184,17 @@ def null_space_joint_rates(
     for column, rate in zip(columns, rates.tolist(), strict=True):
         laid[column] = rate
     zeros = None if absorb_momentum else [0.0] * (3 + dof)
-    rates_list = rates.tolist()
-    pick = itemgetter(*columns)
-    every_joint = columns == list(range(3, 3 + dof))
+    consecutive = columns == list(range(columns[0], columns[0] + len(columns)))
+    block = slice(columns[0], columns[-1] + 1) if consecutive else None
+    every_joint = len(columns) == dof and consecutive
     angular_momentum_map = model.angular_momentum_map
 
     def command(q: Sequence[float], qdot: Sequence[float], w_base: Sequence[float]) -> list[float]:
-        rows = angular_momentum_map(q).tolist()  # [M~w M~wm], by rows
-        left = list(map(sub, [*w_base, *qdot] if zeros is None else zeros, laid))
-        m_wm_actuated = [row[3:] for row in rows] if every_joint else [pick(row) for row in rows]
-        rates_actuated = reactionless_rates(m_wm_actuated, rates_list, [_dot(row, left) for row in rows])
+        angular = angular_momentum_map(q)  # [M~w M~wm]
+        measured = [*w_base, *qdot] if zeros is None else zeros
+        m_wm_actuated = angular[:, block] if block else angular.take(columns, axis=1)
+        leftover = angular.dot(list(map(sub, measured, laid)))
+        rates_actuated = reactionless_rates(m_wm_actuated, rates, leftover).tolist()
         if every_joint:
             return rates_actuated
         qdot_cmd = [0.0] * dof
@@ -214,12 +208,12 @@ def null_space_joint_rates(
 _GUARD_SQUARED = INERTIA_GUARD.threshold**2
 
 
-def _guarded_solve(gram: tuple[float, ...], rhs: Sequence[float]) -> list[float]:
-    """``(gram + d^2 E)^-1 rhs`` for the symmetric 3x3 ``gram = M~wm M~wm^T``, given by its upper
-    triangle row by row: ``d = 0`` when ``gram - threshold^2 E`` is positive definite (its
-    leading minors > 0, Sylvester), else ``d`` the threshold of :data:`INERTIA_GUARD`; by the
-    cofactors, in one call (at every physics substep of the held mode)."""
-    a, b, c, d, e, f = gram
+def _guarded_solve(gram: list[list[float]], rhs: list[float]) -> list[float]:
+    """``(gram + d^2 E)^-1 rhs`` for the symmetric 3x3 ``gram = M~wm M~wm^T``: ``d = 0`` when
+    ``gram - threshold^2 E`` is positive definite (its leading minors > 0, Sylvester), else
+    ``d`` the threshold of :data:`INERTIA_GUARD`; by the cofactors, in one call (at every
+    physics substep of the held mode)."""
+    (a, b, c), (_, d, e), (_, _, f) = gram
     a_low, d_low, f_low = a - _GUARD_SQUARED, d - _GUARD_SQUARED, f - _GUARD_SQUARED
     c00, c01, c02 = d_low * f_low - e * e, c * e - b * f_low, b * e - c * d_low
     exact = a_low > 0 and a_low * d_low - b * b > 0 and a_low * c00 + b * c01 + c * c02 > 0
