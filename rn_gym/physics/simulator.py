@@ -34,7 +34,7 @@ from rn_gym.physics.urdf import urdf_file
 from rn_gym.validation import check_rotation, check_vector
 
 BASE = -1  # pybullet's link index of the base
-_RATE = itemgetter(1)  # a joint's rate in the tuple pybullet's getJointStates gives for it
+_ANGLE, _RATE = itemgetter(0), itemgetter(1)  # a joint's angle and rate in pybullet's getJointStates tuple
 
 JointRateCommand = Callable[[list[float], list[float], list[float]], Sequence[float]]
 """A joint-rate command evaluated at every physics substep on the state measured there:
@@ -206,7 +206,7 @@ class FreeFloatingSimulator:
             cmd = held.tolist()
         body, joints, cid, zeros = self.body, self._joints, self.client_id, self._zeros
         states = p.getJointStates(body, joints, cid)
-        gain = self._joint_space_inertia([s[0] for s in states]) / self.dt
+        gain = self._joint_space_inertia(list(map(_ANGLE, states))) / self.dt
         smallest_torque_limit = self._torque_limits[1]
         self.last_torque_scale = 1.0
         for substep in range(substeps):
@@ -232,8 +232,8 @@ class FreeFloatingSimulator:
             r[1] * wx + r[4] * wy + r[7] * wz,
             r[2] * wx + r[5] * wy + r[8] * wz,
         ]
-        qdot = [s[1] for s in states]
-        cmd = command([s[0] for s in states], qdot, w_base)
+        qdot = list(map(_RATE, states))
+        cmd = command(list(map(_ANGLE, states)), qdot, w_base)
         speed_limits, smallest_speed_limit = self._speed_limits
         if max(map(abs, cmd)) > smallest_speed_limit and (ratio := _excess(cmd, speed_limits)) > 1.0:
             self.last_command_scale = min(self.last_command_scale, 1.0 / ratio)
