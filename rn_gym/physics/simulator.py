@@ -27,7 +27,6 @@ from typing import Literal, NoReturn
 import numpy as np
 from scipy.linalg import lapack
 
-from rn_gym.physics.limits import scale_to_limit
 from rn_gym.physics.params import DEFAULT_ROBOT, RobotParams
 from rn_gym.physics.rotations import matrix_to_quaternion, quaternion_to_matrix, rotation_vector
 from rn_gym.physics.urdf import urdf_file
@@ -195,20 +194,17 @@ class FreeFloatingSimulator:
         """
         if not isinstance(substeps, int | np.integer) or substeps < 1:
             raise ValueError(f"substeps must be a positive integer, got {substeps!r}")
+        self.last_command_scale = self.last_torque_scale = 1.0
         command: JointRateCommand | None = None
         cmd: Sequence[float]
         if callable(qdot_cmd):
-            command, cmd, self.last_command_scale = qdot_cmd, self._zeros, 1.0
+            command, cmd = qdot_cmd, self._zeros
         else:
-            held, self.last_command_scale = scale_to_limit(
-                check_vector(qdot_cmd, self.dof, "qdot_cmd"), self.velocity_limit
-            )
-            cmd = held.tolist()
+            cmd = self._speed_limited(check_vector(qdot_cmd, self.dof, "qdot_cmd").tolist())
         body, joints, cid, zeros = self.body, self._joints, self.client_id, self._zeros
         states = p.getJointStates(body, joints, cid)
         gain = self._joint_space_inertia(list(map(_ANGLE, states))) / self.dt
         smallest_torque_limit = self._torque_limits[1]
-        self.last_torque_scale = 1.0
         for substep in range(substeps):
             if substep:
                 states = p.getJointStates(body, joints, cid)
@@ -233,12 +229,16 @@ class FreeFloatingSimulator:
             r[2] * wx + r[5] * wy + r[8] * wz,
         ]
         qdot = list(map(_RATE, states))
-        cmd = command(list(map(_ANGLE, states)), qdot, w_base)
-        speed_limits, smallest_speed_limit = self._speed_limits
-        if max(map(abs, cmd)) > smallest_speed_limit and (ratio := _excess(cmd, speed_limits)) > 1.0:
-            self.last_command_scale = min(self.last_command_scale, 1.0 / ratio)
-            cmd = [c * (1.0 / ratio) for c in cmd]
-        return list(map(sub, cmd, qdot))
+        return list(map(sub, self._speed_limited(command(list(map(_ANGLE, states)), qdot, w_base)), qdot))
+
+    def _speed_limited(self, cmd: Sequence[float]) -> Sequence[float]:
+        """``cmd`` scaled as a whole to the speed limit (``last_command_scale`` keeps the smallest
+        scale of the step), against the smallest limit first: one pass when within every limit."""
+        speed_limits, smallest = self._speed_limits
+        if max(map(abs, cmd)) <= smallest or (ratio := _excess(cmd, speed_limits)) <= 1.0:
+            return cmd
+        self.last_command_scale = min(self.last_command_scale, 1.0 / ratio)
+        return [c * (1.0 / ratio) for c in cmd]
 
     def _torque_limited(self, tau: list[float], largest: float) -> list[float]:
         """``tau``, whose largest magnitude is ``largest``, scaled as a whole to the torque limit
