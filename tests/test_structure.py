@@ -222,7 +222,7 @@ def test_every_package_is_listed_for_the_wheel() -> None:
 
 
 TESTS = ROOT / "tests"
-REPOSITORY_WIDE_TESTS = ["test_docs.py", "test_readme.py", "test_structure.py"]
+REPOSITORY_WIDE_TESTS = ["test_docs.py", "test_mutations.py", "test_readme.py", "test_structure.py"]
 """The tests of the repository as a whole, on top of ``tests/``; every other sits in a room."""
 
 
