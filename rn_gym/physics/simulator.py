@@ -18,28 +18,28 @@ from __future__ import annotations
 
 import os
 import sys
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from itertools import chain
-from operator import truediv
+from operator import itemgetter, sub, truediv
 from typing import Literal, NoReturn
 
 import numpy as np
 from scipy.linalg import lapack
 
-from rn_gym.physics.limits import scale_to_limit
 from rn_gym.physics.params import DEFAULT_ROBOT, RobotParams
 from rn_gym.physics.rotations import matrix_to_quaternion, quaternion_to_matrix, rotation_vector
 from rn_gym.physics.urdf import urdf_file
 from rn_gym.validation import check_rotation, check_vector
 
 BASE = -1  # pybullet's link index of the base
+_ANGLE, _RATE = itemgetter(0), itemgetter(1)  # a joint's angle and rate in pybullet's getJointStates tuple
 
-JointRateCommand = Callable[[list[float], list[float], list[float]], np.ndarray]
+JointRateCommand = Callable[[list[float], list[float], list[float]], Sequence[float]]
 """A joint-rate command evaluated at every physics substep on the state measured there:
 ``command(q, qdot, w_base) -> qdot_cmd``, joint angles (rad) and rates (rad/s), the base angular
 velocity in base-frame coordinates (rad/s), as Python floats (cheaper than arrays to make, at
-every substep), and the commanded joint rates (rad/s)."""
+every substep), and the commanded joint rates (rad/s, a list or an array)."""
 
 
 @contextmanager
@@ -60,6 +60,16 @@ def _silenced(fd: int) -> Iterator[None]:
 with _silenced(2):
     import pybullet as p
     from pybullet_utils.bullet_client import BulletClient
+
+
+Limits = tuple[list[float], float]
+"""Per-joint limits as Python floats, and the smallest of them."""
+
+
+def _excess(values: Sequence[float], limits: list[float]) -> float:
+    """The largest ``|v_i| / limit_i`` of ``values`` where it is above 1, else 1.0 (as
+    :func:`~rn_gym.physics.limits.scale_to_limit`, on floats)."""
+    return max(1.0, *map(abs, map(truediv, values, limits)))
 
 
 class FreeFloatingSimulator:
@@ -83,8 +93,10 @@ class FreeFloatingSimulator:
         self.dof = params.dof
         self.velocity_limit = np.array(params.joint_velocity_limit, dtype=float)
         self.torque_limit = np.array(params.joint_torque_limit, dtype=float)
-        self._torque_limit_list = self.torque_limit.tolist()
-        self._velocity_limit_list = self.velocity_limit.tolist()
+        self._torque_limits: Limits = (self.torque_limit.tolist(), float(self.torque_limit.min()))
+        self._speed_limits: Limits = (self.velocity_limit.tolist(), float(self.velocity_limit.min()))
+        self._uniform_torque_limit = len(set(self._torque_limits[0])) == 1
+        self._zeros = [0.0] * self.dof  # the targets and gains a torque command passes by position
         self._mode = p.GUI if mode == "gui" else p.DIRECT
         self._client: BulletClient | None = None
         self._cid: int = -1
@@ -141,10 +153,11 @@ class FreeFloatingSimulator:
         q = check_vector(q, self.dof, "q")
         qdot = np.zeros(self.dof) if qdot is None else check_vector(qdot, self.dof, "qdot")
         quat = [0, 0, 0, 1] if base_rotation is None else matrix_to_quaternion(check_rotation(base_rotation))
-        self.client.resetBasePositionAndOrientation(self.body, [0, 0, 0], quat)
-        self.client.resetBaseVelocity(self.body, [0, 0, 0], [0, 0, 0])
-        for j in self._joints:
-            self.client.resetJointState(self.body, j, q[j], qdot[j])
+        cid = self.client_id  # raw calls: the tasks' rejection sampling resets at every draw
+        p.resetBasePositionAndOrientation(self.body, [0, 0, 0], quat, physicsClientId=cid)
+        p.resetBaseVelocity(self.body, [0, 0, 0], [0, 0, 0], physicsClientId=cid)
+        for j, (angle, rate) in enumerate(zip(q.tolist(), qdot.tolist(), strict=True)):
+            p.resetJointState(self.body, j, angle, rate, physicsClientId=cid)
 
     # ------------------------------------------------------------------ stepping
     def joint_space_inertia(self) -> np.ndarray:
@@ -156,7 +169,7 @@ class FreeFloatingSimulator:
         """H* at ``q``; LAPACK's gesv called directly is ``np.linalg.solve`` (the same routine,
         the same result) without its checks, a third of its cost here."""
         size = 6 + self.dof
-        rows = p.calculateMassMatrix(self.body, q, physicsClientId=self.client_id)
+        rows = p.calculateMassMatrix(self.body, q, 0, self.client_id)
         mass = np.fromiter(chain.from_iterable(rows), float, size * size).reshape(size, size)
         m_bb, m_bm = mass[:6, :6], mass[:6, 6:]
         return mass[6:, 6:] - m_bm.T.dot(lapack.dgesv(m_bb, m_bm)[2])
@@ -173,43 +186,71 @@ class FreeFloatingSimulator:
         H* is refreshed once per call.
 
         The hot path of every env: raw pybullet calls with the client id (the BulletClient
-        wrapper costs about 1.5 us a call), passed by position where pybullet takes it so (its
-        keyword parsing costs about 1 us a call), the joint states read once per substep and shared by
-        the command and the servo, and the torque limit checked on Python floats. A callable
+        wrapper costs about 1.5 us a call), passed by position (pybullet's keyword parsing costs
+        about 0.5 us a call; the torque call takes zero targets and gains, which torque control
+        ignores), the joint states read once per substep and shared by the command and the servo,
+        and the limits checked on Python floats, against the smallest limit first. A callable
         command is the package's own and is not checked.
         """
         if not isinstance(substeps, int | np.integer) or substeps < 1:
             raise ValueError(f"substeps must be a positive integer, got {substeps!r}")
+        self.last_command_scale = self.last_torque_scale = 1.0
         command: JointRateCommand | None = None
+        cmd: Sequence[float]
         if callable(qdot_cmd):
-            command, cmd, self.last_command_scale = qdot_cmd, np.zeros(self.dof), 1.0
+            command, cmd = qdot_cmd, self._zeros
         else:
-            cmd, self.last_command_scale = scale_to_limit(
-                check_vector(qdot_cmd, self.dof, "qdot_cmd"), self.velocity_limit
-            )
-        body, joints, cid = self.body, self._joints, self.client_id
-        torque_limits, speed_limits = self._torque_limit_list, self._velocity_limit_list
+            cmd = self._speed_limited(check_vector(qdot_cmd, self.dof, "qdot_cmd").tolist())
+        body, joints, cid, zeros = self.body, self._joints, self.client_id, self._zeros
         states = p.getJointStates(body, joints, cid)
-        gain = self._joint_space_inertia([s[0] for s in states]) / self.dt
-        torque_scale = 1.0
+        gain = self._joint_space_inertia(list(map(_ANGLE, states))) / self.dt
+        smallest_torque_limit = self._torque_limits[1]
         for substep in range(substeps):
             if substep:
                 states = p.getJointStates(body, joints, cid)
-            qdot = [s[1] for s in states]
-            if command is not None:
-                cmd = command([s[0] for s in states], qdot, self._base_angular_velocity_base(cid))
-                ratio = max(map(abs, map(truediv, cmd.tolist(), speed_limits)))  # scale_to_limit, inlined
-                if ratio > 1.0:
-                    cmd = cmd * (1.0 / ratio)
-                    self.last_command_scale = min(self.last_command_scale, 1.0 / ratio)
-            tau = gain.dot(cmd - qdot).tolist()  # ndarray.dot: half the cost of @ at this size
-            ratio = max(map(abs, map(truediv, tau, torque_limits)))
-            if ratio > 1.0:
-                tau = [t / ratio for t in tau]
-                torque_scale = min(torque_scale, 1.0 / ratio)
-            p.setJointMotorControlArray(body, joints, p.TORQUE_CONTROL, forces=tau, physicsClientId=cid)
+            error = list(map(sub, cmd, map(_RATE, states))) if command is None else self._command_error(command, states)
+            tau = gain.dot(error).tolist()  # ndarray.dot: half the cost of @ at this size
+            if (largest := max(map(abs, tau))) > smallest_torque_limit:  # one pass when within every limit
+                tau = self._torque_limited(tau, largest)
+            p.setJointMotorControlArray(body, joints, p.TORQUE_CONTROL, zeros, zeros, tau, zeros, zeros, cid)
             p.stepSimulation(cid)
-        self.last_torque_scale = torque_scale
+
+    def _command_error(self, command: JointRateCommand, states: Sequence[Sequence[object]]) -> list[float]:
+        """``command``'s joint rates at the measured joint ``states`` and base rate, scaled as a
+        whole to the speed limit (``last_command_scale`` keeps the smallest scale), less the
+        measured joint rates: what the servo's torque cancels."""
+        cid = self._cid
+        _, quat = p.getBasePositionAndOrientation(self.body, cid)
+        _, (wx, wy, wz) = p.getBaseVelocity(self.body, cid)
+        r = p.getMatrixFromQuaternion(quat)  # base frame to world, row-major: w_base = r^T w_world
+        w_base = [
+            r[0] * wx + r[3] * wy + r[6] * wz,
+            r[1] * wx + r[4] * wy + r[7] * wz,
+            r[2] * wx + r[5] * wy + r[8] * wz,
+        ]
+        qdot = list(map(_RATE, states))
+        return list(map(sub, self._speed_limited(command(list(map(_ANGLE, states)), qdot, w_base)), qdot))
+
+    def _speed_limited(self, cmd: Sequence[float]) -> Sequence[float]:
+        """``cmd`` scaled as a whole to the speed limit (``last_command_scale`` keeps the smallest
+        scale of the step), against the smallest limit first: one pass when within every limit."""
+        speed_limits, smallest = self._speed_limits
+        if max(map(abs, cmd)) <= smallest or (ratio := _excess(cmd, speed_limits)) <= 1.0:
+            return cmd
+        self.last_command_scale = min(self.last_command_scale, 1.0 / ratio)
+        return [c * (1.0 / ratio) for c in cmd]
+
+    def _torque_limited(self, tau: list[float], largest: float) -> list[float]:
+        """``tau``, whose largest magnitude is ``largest``, scaled as a whole to the torque limit
+        (``last_torque_scale`` keeps the smallest scale of the step). Under one limit for every
+        joint the ratio is ``largest / limit``: division is monotonic, so it is the largest
+        ``|tau_i| / limit``, the same float."""
+        torque_limits, smallest = self._torque_limits
+        ratio = largest / smallest if self._uniform_torque_limit else _excess(tau, torque_limits)
+        if ratio <= 1.0:
+            return tau
+        self.last_torque_scale = min(self.last_torque_scale, 1.0 / ratio)
+        return [t / ratio for t in tau]
 
     # ------------------------------------------------------------------ state readers
     def joint_states(self) -> tuple[np.ndarray, np.ndarray]:
@@ -276,9 +317,9 @@ class FreeFloatingSimulator:
     def clearance(self, max_distance: float = 1.0) -> float:
         """Smallest distance (m) between the base and the arm or two non-adjacent arm links;
         negative when they penetrate, ``max_distance`` when nothing is that close."""
-        best = max_distance
+        best, body, cid = max_distance, self.body, self.client_id  # raw calls: at every draw of a start
         for a, b in self._clearance_pairs:
-            points = self.client.getClosestPoints(self.body, self.body, max_distance, linkIndexA=a, linkIndexB=b)
+            points = p.getClosestPoints(body, body, max_distance, a, b, physicsClientId=cid)
             for point in points:
                 best = min(best, point[8])
         return best
@@ -348,5 +389,5 @@ class FreeFloatingSimulator:
 
     def detect_contact(self) -> bool:
         """:meth:`in_contact` for the current pose, without stepping (e.g. right after reset)."""
-        self.client.performCollisionDetection()
+        p.performCollisionDetection(self.client_id)
         return self.in_contact()
