@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import functools
 import os
 import subprocess
 import sys
@@ -94,6 +95,7 @@ def swapped_weights() -> None:
     from rn_gym.envs.space_robot_env import SpaceRobotEnv
 
     def swap(original: Callable) -> Callable:
+        @functools.wraps(original)  # the same signature: the envs' argument checks see the real one
         def init(self: SpaceRobotEnv, *args: object, **kwargs: object) -> None:
             original(self, *args, **kwargs)
             task, attitude, action = self.weights
