@@ -25,7 +25,7 @@ difference from the expert through the held mode is what learning adds.
 from __future__ import annotations
 
 import functools
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from typing import Any
 
 import gymnasium as gym
@@ -35,13 +35,10 @@ from rn_gym.agents.pretrained import PretrainedAgent, load_pretrained, pretraine
 from rn_gym.baselines import controllers_for, expert_for
 from rn_gym.envs import action_mode_of, task_of
 from rn_gym.envs.choices import PAPER_SCENARIO
-from rn_gym.evaluation.episodes import EVALUATION_SEED, Evaluation, Predictor, evaluate, run_policy_episode
+from rn_gym.evaluation.episodes import EVALUATION_SEED, Evaluation, PolicyFactory, evaluate, run_policy_episode
 from rn_gym.evaluation.statistics import bootstrap_ci, paired_difference
 from rn_gym.policies import ControllerPolicy
 from rn_gym.util.progress import progress_bar
-
-PolicyFactory = Callable[[gym.Env], Predictor]
-"""What builds a policy for an env."""
 
 FEEDFORWARD, HELD, LEARNED = "feedforward", "held null_space mode", "learned"
 

@@ -11,7 +11,6 @@ episode (rates, ``model_error``, the robot, the reward) is the evaluation's, com
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -22,7 +21,7 @@ from rn_gym.agents.pretrained import PREFIX, load_pretrained
 from rn_gym.agents.scoring.evaluate import check_spaces, load_agent
 from rn_gym.baselines import check_controller_task
 from rn_gym.envs import task_of
-from rn_gym.evaluation.episodes import Predictor
+from rn_gym.evaluation.episodes import PolicyFactory, Predictor
 from rn_gym.policies import ControllerPolicy, RandomPolicy, ZeroPolicy
 
 CONTROLLER = "controller:"
@@ -40,7 +39,7 @@ class PolicySpec:
 
     name: str
     action_kwargs: dict[str, Any]
-    build: Callable[[gym.Env], Predictor]
+    build: PolicyFactory
 
 
 def _learned(spec: str, env_id: str) -> PolicySpec:

@@ -89,6 +89,11 @@ class Predictor(Protocol):
     ) -> tuple[np.ndarray, Any]: ...
 
 
+PolicyFactory = Callable[[gym.Env], Predictor]
+"""A policy made for an env (a module-level function or a ``functools.partial`` of one is
+picklable, for worker processes)."""
+
+
 @dataclass(frozen=True)
 class EpisodeMetrics:
     """One episode: success, return, length (steps), peak base deviation (total and largest

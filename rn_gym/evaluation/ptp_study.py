@@ -28,7 +28,7 @@ from rn_gym.baselines import OptimizedPTP, controllers_for
 from rn_gym.control.references import GoalReference
 from rn_gym.control.scenarios import paper_scenarios
 from rn_gym.envs.choices import RANDOM_SCENARIO
-from rn_gym.evaluation.episodes import EVALUATION_SEED, Predictor
+from rn_gym.evaluation.episodes import EVALUATION_SEED, PolicyFactory, Predictor
 from rn_gym.evaluation.figures import save_figures
 from rn_gym.evaluation.paper.scenario_runner import common_metrics, run_scenario
 from rn_gym.evaluation.paper_bounds import (
@@ -47,8 +47,6 @@ from rn_gym.validation import check_integer
 if TYPE_CHECKING:
     import gymnasium as gym
 
-PolicyFactory = Callable[["gym.Env"], Predictor]
-"""A policy made for an env (picklable, for worker processes)."""
 PTP_ENV = "rn_gym/PTP-v1"
 PLANNER = OptimizedPTP.name
 REFERENCE = "three_phase"  # the paper's PTP, which the planner is measured against
