@@ -20,9 +20,8 @@ from typing import TYPE_CHECKING, Any
 
 import gymnasium as gym
 
-from rn_gym.agents.scoring.evaluate import load_agent
+from rn_gym.agents.scoring.evaluate import load_agent, run_env
 from rn_gym.agents.training.run_folder import read_record
-from rn_gym.envs import check_env_kwargs
 from rn_gym.validation import UsageError
 
 if TYPE_CHECKING:
@@ -112,6 +111,5 @@ def load_pretrained(name: str) -> PretrainedAgent:
     if path.name == MODEL_FILE:
         agent = load_agent(path)
         return PretrainedAgent(name, agent.model, agent.env_id, dict(agent.env_kwargs), path)
-    record = read_record(path.parent)
-    env_kwargs = check_env_kwargs(record.get("env_kwargs"), "env_kwargs")
-    return PretrainedAgent(name, None, str(record["env_id"]), dict(env_kwargs), path)
+    env_id, env_kwargs = run_env(read_record(path.parent), path.parent)
+    return PretrainedAgent(name, None, env_id, dict(env_kwargs), path)

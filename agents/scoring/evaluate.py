@@ -37,6 +37,15 @@ class TrainedAgent:
     env_kwargs: dict[str, Any]
 
 
+def run_env(record: dict[str, Any], run_dir: Path) -> tuple[str, dict[str, Any]]:
+    """The env id and arguments that ``record``, the ``config.yaml`` of ``run_dir``, holds;
+    ``ValueError`` naming the file unless it records an env id."""
+    env_id, env_kwargs = record.get("env_id"), check_env_kwargs(record.get("env_kwargs"), "env_kwargs")
+    if not isinstance(env_id, str):
+        raise ValueError(f"{run_dir / CONFIG} records no env_id")
+    return env_id, env_kwargs
+
+
 def load_agent(path: Path) -> TrainedAgent:
     """The model of a run folder (its ``best_model.zip``, else its latest model: interrupted,
     final or newest checkpoint) or a model ``.zip`` inside a run folder; the algorithm and the env
@@ -49,9 +58,7 @@ def load_agent(path: Path) -> TrainedAgent:
     record = read_record(run_dir)
     if path.is_dir():
         path = run_dir / BEST_MODEL if (run_dir / BEST_MODEL).is_file() else latest_model(run_dir)
-    env_id, env_kwargs = record.get("env_id"), check_env_kwargs(record.get("env_kwargs"), "env_kwargs")
-    if not isinstance(env_id, str):
-        raise ValueError(f"{run_dir / CONFIG} records no env_id")
+    env_id, env_kwargs = run_env(record, run_dir)
     from rn_gym.agents.algos import use_policy_threads
 
     use_policy_threads()

@@ -42,24 +42,41 @@ class PolicySpec:
     build: PolicyFactory
 
 
-def _learned(spec: str, env_id: str) -> PolicySpec:
+@dataclass(frozen=True)
+class LearnedPolicy:
+    """A learned policy by name (a shipped agent, a run folder or a model zip): the name as given
+    (a path normalised), the file it was loaded from, the env (id and arguments) it was trained
+    on, and what builds it for an env of that id."""
+
+    name: str
+    path: Path
+    env_id: str
+    env_kwargs: dict[str, Any]
+    policy: PolicyFactory
+
+
+def load_learned(spec: str) -> LearnedPolicy:
+    """The learned policy ``spec`` names: ``pretrained:<name>`` (an SB3 model or a plan
+    generator), else a run folder or a model zip; ``ValueError`` naming the problem."""
     if spec.startswith(PREFIX):
         agent = load_pretrained(spec.removeprefix(PREFIX))
-        trained_on, env_kwargs, policy = agent.env_id, agent.env_kwargs, agent.policy
-    else:
-        run = load_agent(Path(spec))
-        trained_on, env_kwargs, policy = run.env_id, run.env_kwargs, lambda env: run.model
-        spec = str(Path(spec))
-    if trained_on != env_id:
-        raise ValueError(f"--policy {spec} was trained on {trained_on}, not {env_id}")
-    action_kwargs = {key: value for key, value in env_kwargs.items() if key in ACTION_KEYS}
+        return LearnedPolicy(spec, agent.path, agent.env_id, agent.env_kwargs, agent.policy)
+    run = load_agent(Path(spec))
+    return LearnedPolicy(str(Path(spec)), run.path, run.env_id, run.env_kwargs, lambda env: run.model)
+
+
+def _learned(spec: str, env_id: str) -> PolicySpec:
+    learned = load_learned(spec)
+    if learned.env_id != env_id:
+        raise ValueError(f"--policy {learned.name} was trained on {learned.env_id}, not {env_id}")
+    action_kwargs = {key: value for key, value in learned.env_kwargs.items() if key in ACTION_KEYS}
 
     def build(env: gym.Env) -> Predictor:
-        predictor = policy(env)
+        predictor = learned.policy(env)
         check_spaces(predictor, env)
         return predictor
 
-    return PolicySpec(spec, action_kwargs, build)
+    return PolicySpec(learned.name, action_kwargs, build)
 
 
 def resolve_policy(spec: str, env_id: str, seed: int = 0) -> PolicySpec:

@@ -4,7 +4,6 @@ demos``) and filmed (``rn-gym enjoy``)."""
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 from typing import Any
 
 from rn_gym.cli.options import (
@@ -35,13 +34,10 @@ def _specs_and_env(
         return args.policy, args.env, env_kwargs
     if args.controller is not None:
         return [f"{CONTROLLER}{args.controller}"], args.env, env_kwargs
-    from rn_gym.agents.pretrained import PREFIX, load_pretrained
-    from rn_gym.agents.scoring.evaluate import load_agent
-    from rn_gym.agents.scoring.resolver import ACTION_KEYS
+    from rn_gym.agents.scoring.resolver import ACTION_KEYS, load_learned
 
     with refusing():
-        shipped = args.model.startswith(PREFIX)
-        agent = load_pretrained(args.model.removeprefix(PREFIX)) if shipped else load_agent(Path(args.model))
+        agent = load_learned(args.model)
     print(f"--model {args.model}: {agent.path}, trained on {agent.env_id}")
     episode = {key: value for key, value in agent.env_kwargs.items() if key not in ACTION_KEYS}
     return [args.model], args.env or agent.env_id, {**episode, **env_kwargs}
