@@ -19,15 +19,12 @@ import gymnasium as gym
 
 from rn_gym.agents.pretrained import PREFIX, load_pretrained
 from rn_gym.agents.scoring.evaluate import check_spaces, load_agent
+from rn_gym.agents.scoring.spellings import CONTROLLER, GENERATOR, POLICY_SPECS
 from rn_gym.baselines import check_controller_task
 from rn_gym.envs import task_of
 from rn_gym.evaluation.episodes import PolicyFactory, Predictor
 from rn_gym.policies import ControllerPolicy, RandomPolicy, ZeroPolicy
 
-CONTROLLER = "controller:"
-GENERATOR = "generator:"
-POLICY_SPECS = "controller:<name>, zero, random, pretrained:<name>, generator:<file>, a run folder or a model zip"
-"""The spellings of a policy (``--policy``)."""
 ACTION_KEYS = ("action_mode", "residual_scale")
 """The env kwargs that belong to a policy rather than to the episode."""
 

@@ -28,7 +28,7 @@ def _specs_and_env(
     """The ``--policy`` specs, the env id and the env arguments: ``--controller NAME`` is
     ``--policy controller:NAME``, and ``--model RUN`` is ``--policy RUN`` on the env of its run
     and the episode arguments of its run, ``--env-kwargs`` replacing those it names."""
-    from rn_gym.agents.scoring.resolver import CONTROLLER
+    from rn_gym.agents.scoring.spellings import CONTROLLER
 
     if args.policy is not None:
         return args.policy, args.env, env_kwargs

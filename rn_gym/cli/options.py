@@ -16,7 +16,7 @@ from collections.abc import Callable
 from typing import Any, NoReturn
 
 from rn_gym import ENV_IDS
-from rn_gym.agents.scoring.resolver import POLICY_SPECS
+from rn_gym.agents.scoring.spellings import POLICY_SPECS
 from rn_gym.evaluation.episodes import EVALUATION_SEED
 from rn_gym.util import flags
 from rn_gym.validation import refusing
