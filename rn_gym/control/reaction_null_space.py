@@ -183,7 +183,7 @@ def null_space_joint_rates(
     laid = [0.0] * (3 + dof)
     for column, rate in zip(columns, rates.tolist(), strict=True):
         laid[column] = rate
-    zeros = None if absorb_momentum else [0.0] * (3 + dof)
+    unmeasured = [0.0] * (3 + dof)  # without absorb_momentum: the rates projected, no momentum handed over
     consecutive = columns == list(range(columns[0], columns[0] + len(columns)))
     block = slice(columns[0], columns[-1] + 1) if consecutive else None
     every_joint = len(columns) == dof and consecutive
@@ -191,7 +191,7 @@ def null_space_joint_rates(
 
     def command(q: Sequence[float], qdot: Sequence[float], w_base: Sequence[float]) -> list[float]:
         angular = angular_momentum_map(q)  # [M~w M~wm]
-        measured = [*w_base, *qdot] if zeros is None else zeros
+        measured = [*w_base, *qdot] if absorb_momentum else unmeasured
         m_wm_actuated = angular[:, block] if block else angular.take(columns, axis=1)
         leftover = angular.dot(list(map(sub, measured, laid)))
         rates_actuated = reactionless_rates(m_wm_actuated, rates, leftover).tolist()
