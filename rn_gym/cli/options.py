@@ -52,7 +52,8 @@ def command(sub: Subparsers, name: str, summary: str, func: Handler) -> argparse
 
 def add_env(parser: argparse.ArgumentParser, help: str = "the env", **how: Any) -> None:
     """``--env``, one of the registered env ids; ``how`` says whether it is required or set."""
-    parser.add_argument("--env", choices=ENV_IDS, help=help, **{"default": None, **how})
+    options: dict[str, Any] = {"default": None, **how}
+    parser.add_argument("--env", choices=ENV_IDS, help=help, **options)
 
 
 def add_episodes(parser: argparse.ArgumentParser, episodes: int, seed: int = TEST_SEED, note: str = "") -> None:
