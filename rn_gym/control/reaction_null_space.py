@@ -34,12 +34,12 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from operator import sub
 from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.linalg import _umath_linalg
 
+from rn_gym.control.held_kernel import held_joint_rates
 from rn_gym.physics.model import SpaceRobotModel
 from rn_gym.physics.params import ARM_JOINTS, WRIST_JOINTS
 
@@ -59,6 +59,7 @@ class Guard:
 JACOBIAN_GUARD = Guard(0.05, "rad/s per rad/s")
 INERTIA_GUARD = Guard(0.5, "N m s")
 INERTIA_PER_JACOBIAN_GUARD = INERTIA_GUARD.threshold / JACOBIAN_GUARD.threshold
+_GUARD_SQUARED = INERTIA_GUARD.threshold**2
 """Scale (N m s) dividing ``M~wm`` in eq. (7)'s stacked matrix, so one guard watches both blocks."""
 
 N_DEPENDENT_MIN = 3  # eq. (5) cancels a 3-D reaction: at least 3 dependent joints
@@ -137,23 +138,6 @@ def reaction_null_space_projector(m_wm: np.ndarray) -> tuple[np.ndarray, Guarded
     return np.eye(m_wm.shape[1]) - inverse.matrix @ m_wm, inverse
 
 
-def reactionless_rates(m_wm: np.ndarray, rates: np.ndarray, leftover: np.ndarray) -> np.ndarray:
-    """Eq. (4) handing over a momentum ``h``: ``P_RNS rates + M~wm^+ h``, in closed form, from
-    the momentum that ``rates`` leave over, ``leftover = h - M~wm rates``.
-
-    For a 3xn ``M~wm`` (rows of full rank expected), with the guarded inverse of
-    :func:`reaction_null_space_projector`,
-    ``P_RNS rates + M~wm^+ h = rates + M~wm^T (M~wm M~wm^T + d^2 E)^-1 leftover``: one 3x3
-    solve in place of an SVD. ``V diag(s / (s^2 + d^2)) U^T = A^T (A A^T + d^2 E)^-1``, so
-    ``d = 0`` while ``sigma_min >= INERTIA_GUARD.threshold`` gives the exact pseudo-inverse and
-    ``d = threshold`` below it the same damped least squares as :func:`guarded_pinv`; the guard
-    ``sigma_min^2 >= threshold^2`` is the smallest eigenvalue of ``M~wm M~wm^T`` against it,
-    tested by Sylvester's criterion on ``M~wm M~wm^T - threshold^2 E``. The hot path of the
-    ``null_space`` action mode: Python floats for the 3x3 algebra, where NumPy's per-call cost
-    exceeds the arithmetic, and ``ndarray.dot``, half the cost of ``@`` on matrices this small."""
-    return rates + np.array(_guarded_solve(m_wm.dot(m_wm.T).tolist(), leftover.tolist())).dot(m_wm)
-
-
 def null_space_joint_rates(
     model: SpaceRobotModel, actuated: Sequence[int], rates: np.ndarray, absorb_momentum: bool = True
 ) -> JointRateCommand:
@@ -170,64 +154,33 @@ def null_space_joint_rates(
     or the model error put into the base is handed to the arm instead of turning the base on.
     ``P rates`` alone keeps any such momentum in the base.
 
+    In closed form, from the momentum that ``rates`` leave over, ``h - M~wmA rates``:
+    ``P rates + M~wmA^+ h = rates + M~wmA^T (M~wmA M~wmA^T + d^2 E)^-1 (h - M~wmA rates)``, one
+    3x3 solve in place of an SVD. ``V diag(s / (s^2 + d^2)) U^T = A^T (A A^T + d^2 E)^-1``, so
+    ``d = 0`` while ``sigma_min >= INERTIA_GUARD.threshold`` gives the exact pseudo-inverse and
+    ``d = threshold`` below it the same damped least squares as :func:`guarded_pinv`; the guard
+    ``sigma_min^2 >= threshold^2`` is the smallest eigenvalue of ``M~wmA M~wmA^T`` against it.
+
     Evaluated at every physics substep with the package's own measurements, so nothing is
-    checked, and what depends on ``rates`` alone is made here, once per hold: the rates laid
-    over ``[w_base; qdot]``, so that ``h - M~wmA rates`` is one product
-    ``[M~w M~wm] ([w_base; qdot] - [0; rates at the actuated joints])``, and the actuated
-    joints' columns of ``[M~w M~wm]`` as a slice where they are consecutive (a view: a
-    tenth of ``take``'s cost, the same products). The command is a list of Python floats, what
-    the simulator's servo works on.
+    checked; what depends on ``rates`` alone is made here, once per hold, and the arithmetic of
+    one substep is one compiled call (:func:`rn_gym.control.held_kernel.held_joint_rates`). The
+    command is a list of Python floats, what the simulator's servo works on.
     """
     dof = model.dof
-    columns = [3 + joint for joint in actuated]
-    laid = [0.0] * (3 + dof)
-    for column, rate in zip(columns, rates.tolist(), strict=True):
-        laid[column] = rate
-    unmeasured = [0.0] * (3 + dof)  # without absorb_momentum: the rates projected, no momentum handed over
-    consecutive = columns == list(range(columns[0], columns[0] + len(columns)))
-    block = slice(columns[0], columns[-1] + 1) if consecutive else None
-    every_joint = len(columns) == dof and consecutive
+    columns = np.array([3 + joint for joint in actuated])
+    laid = np.zeros(3 + dof)
+    laid[columns] = rates
+    rates = np.array(rates, dtype=float)
+    unmeasured = (0.0,) * (3 + dof)  # without absorb_momentum: the rates projected, no momentum handed over
+    out = np.zeros(dof)  # the joints not actuated stay at zero
     angular_momentum_map = model.angular_momentum_map
 
     def command(q: Sequence[float], qdot: Sequence[float], w_base: Sequence[float]) -> list[float]:
-        angular = angular_momentum_map(q)  # [M~w M~wm]
-        measured = [*w_base, *qdot] if absorb_momentum else unmeasured
-        m_wm_actuated = angular[:, block] if block else angular.take(columns, axis=1)
-        leftover = angular.dot(list(map(sub, measured, laid)))
-        rates_actuated = reactionless_rates(m_wm_actuated, rates, leftover).tolist()
-        if every_joint:
-            return rates_actuated
-        qdot_cmd = [0.0] * dof
-        for joint, rate in zip(actuated, rates_actuated, strict=True):
-            qdot_cmd[joint] = rate
-        return qdot_cmd
+        measured = (*w_base, *qdot) if absorb_momentum else unmeasured
+        held_joint_rates(angular_momentum_map(q), measured, laid, columns, rates, _GUARD_SQUARED, out)
+        return out.tolist()
 
     return command
-
-
-_GUARD_SQUARED = INERTIA_GUARD.threshold**2
-
-
-def _guarded_solve(gram: list[list[float]], rhs: list[float]) -> list[float]:
-    """``(gram + d^2 E)^-1 rhs`` for the symmetric 3x3 ``gram = M~wm M~wm^T``: ``d = 0`` when
-    ``gram - threshold^2 E`` is positive definite (its leading minors > 0, Sylvester), else
-    ``d`` the threshold of :data:`INERTIA_GUARD`; by the cofactors, in one call (at every
-    physics substep of the held mode)."""
-    (a, b, c), (_, d, e), (_, _, f) = gram
-    a_low, d_low, f_low = a - _GUARD_SQUARED, d - _GUARD_SQUARED, f - _GUARD_SQUARED
-    c00, c01, c02 = d_low * f_low - e * e, c * e - b * f_low, b * e - c * d_low
-    exact = a_low > 0 and a_low * d_low - b * b > 0 and a_low * c00 + b * c01 + c * c02 > 0
-    damping = 0.0 if exact else _GUARD_SQUARED
-    a, d, f = a + damping, d + damping, f + damping
-    c00, c01, c02 = d * f - e * e, c * e - b * f, b * e - c * d
-    c11, c12, c22 = a * f - c * c, b * c - a * e, a * d - b * b
-    det = a * c00 + b * c01 + c * c02
-    x, y, z = rhs
-    return [
-        (c00 * x + c01 * y + c02 * z) / det,
-        (c01 * x + c11 * y + c12 * z) / det,
-        (c02 * x + c12 * y + c22 * z) / det,
-    ]
 
 
 def compensation_map(m_wm: np.ndarray, split: JointSplit) -> tuple[np.ndarray, GuardedInverse]:

@@ -11,17 +11,54 @@ Conventions, kept throughout rn-gym:
 from __future__ import annotations
 
 from collections.abc import Sequence
+from functools import cached_property
 from pathlib import Path
 
+import numba
 import numpy as np
 import pinocchio as pin
 
 from rn_gym.physics.params import DEFAULT_ROBOT, RobotParams
-from rn_gym.physics.urdf import write_urdf
+from rn_gym.physics.urdf import urdf_text, write_urdf
 from rn_gym.validation import check_vector
 
 _NB = 6  # free-flyer velocity size (pinocchio: linear first, then angular)
 _LIN, _ANG = slice(0, 3), slice(3, 6)
+
+
+@numba.njit(cache=True)
+def _base_eliminated(mass: np.ndarray, n_base: int) -> np.ndarray:
+    """``M_mm - M_bm^T M_bb^-1 M_bm`` of a symmetric positive definite ``mass`` whose first
+    ``n_base`` rows and columns are the base's, by the Cholesky factor ``L`` of ``M_bb``:
+    ``Y = L^-1 M_bm``, then ``M_mm - Y^T Y``. Compiled (numba): the simulator's servo makes one
+    at every control step, where NumPy and LAPACK's per-call costs exceeded the arithmetic."""
+    n = mass.shape[0]
+    factor = np.zeros((n_base, n_base))
+    for j in range(n_base):
+        pivot = mass[j, j]
+        for k in range(j):
+            pivot -= factor[j, k] * factor[j, k]
+        factor[j, j] = np.sqrt(pivot)
+        for i in range(j + 1, n_base):
+            entry = mass[i, j]
+            for k in range(j):
+                entry -= factor[i, k] * factor[j, k]
+            factor[i, j] = entry / factor[j, j]
+    y = np.empty((n_base, n - n_base))
+    for c in range(n - n_base):
+        for i in range(n_base):
+            entry = mass[i, n_base + c]
+            for k in range(i):
+                entry -= factor[i, k] * y[k, c]
+            y[i, c] = entry / factor[i, i]
+    joint = np.empty((n - n_base, n - n_base))
+    for r in range(n - n_base):
+        for c in range(r, n - n_base):
+            entry = mass[n_base + r, n_base + c]
+            for k in range(n_base):
+                entry -= y[k, r] * y[k, c]
+            joint[r, c] = joint[c, r] = entry
+    return joint
 
 
 def skew(v: np.ndarray) -> np.ndarray:
@@ -34,14 +71,19 @@ class SpaceRobotModel:
 
     def __init__(self, params: RobotParams = DEFAULT_ROBOT) -> None:
         self.params = params
-        self.urdf_path: Path = write_urdf(params)
-        self.model = pin.buildModelFromUrdf(str(self.urdf_path), pin.JointModelFreeFlyer())
+        self.model = pin.buildModelFromXML(urdf_text(params), pin.JointModelFreeFlyer())
         self.dof = params.dof
         self._q_full = pin.neutral(self.model)
         self._joint_ids = [self.model.getJointId(j.name) for j in params.joints]
         tool = pin.SE3(np.eye(3), np.array(params.tool_xyz_link7))
         self._tool_frame = self.model.addFrame(pin.Frame("tool", self._joint_ids[-1], tool, pin.FrameType.OP_FRAME))
         self.data = self.model.createData()
+
+    @cached_property
+    def urdf_path(self) -> Path:
+        """The robot's URDF as a file (the collision model reads one), written when first asked
+        for: a model made for a per-episode robot (the simulator's servo) writes nothing."""
+        return write_urdf(self.params)
 
     @classmethod
     def default(cls) -> SpaceRobotModel:
@@ -113,9 +155,12 @@ class SpaceRobotModel:
 
     def free_floating_joint_inertia(self, q: np.ndarray) -> np.ndarray:
         """H* (7x7): joint-space inertia with the base free and the momentum zero (Schur complement)."""
-        mass = self.mass_matrix(q)
-        m_bb, m_bm = mass[:_NB, :_NB], mass[:_NB, _NB:]
-        return mass[_NB:, _NB:] - m_bm.T @ np.linalg.solve(m_bb, m_bm)
+        return self.joint_inertia_base_free(check_vector(q, self.dof, "q"))
+
+    def joint_inertia_base_free(self, q: np.ndarray | Sequence[float]) -> np.ndarray:
+        """H* of :meth:`free_floating_joint_inertia` at an unchecked ``q`` (7 floats): for the
+        simulator's servo, which makes one at every control step."""
+        return _base_eliminated(self._mass_matrix(q), _NB)
 
     # ------------------------------------------------------------------ kinematics
     def _kinematics(self, q: np.ndarray) -> None:

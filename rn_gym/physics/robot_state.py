@@ -50,8 +50,4 @@ class RobotState:
 
 def read_state(sim: FreeFloatingSimulator, t: float) -> RobotState:
     """The state of ``sim`` at time ``t``."""
-    q, qdot = sim.joint_states()
-    base_position, base_rotation = sim.base_pose()
-    tool_position, tool_rotation = sim.tool_pose()
-    w_base = base_rotation.T @ sim.base_twist()[1]
-    return RobotState(t, q, qdot, base_position, base_rotation, w_base, tool_position, tool_rotation)
+    return RobotState(t, *sim.robot_reading())

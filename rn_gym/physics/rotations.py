@@ -8,12 +8,6 @@ import numpy as np
 import pinocchio as pin
 
 
-def quaternion_to_matrix(quat_xyzw: tuple[float, ...] | np.ndarray) -> np.ndarray:
-    """Rotation matrix of a unit quaternion in pybullet's [x, y, z, w] order."""
-    x, y, z, w = quat_xyzw
-    return pin.Quaternion(w, x, y, z).normalized().toRotationMatrix()
-
-
 def matrix_to_quaternion(rotation: np.ndarray) -> np.ndarray:
     """Unit quaternion [x, y, z, w] of a rotation matrix."""
     return pin.Quaternion(rotation).coeffs().copy()

@@ -8,7 +8,10 @@ frame is the base's inertial frame, which our URDF makes the base link's frame.
 The joint-velocity servo models the arm's joint-level hardware. It is a dead-beat torque servo
 on the free-floating joint-space inertia H* of the *simulated* robot,
 ``tau = H* (qdot_cmd - qdot) / dt``, with H* refreshed once per :meth:`step` call (it changes
-slowly). It tracks commands far better than pybullet's velocity motors, whose residual error
+slowly), made by pinocchio from the simulated robot's own parameters (the same URDF pybullet
+loads; it equals the Schur complement of pybullet's ``calculateMassMatrix`` to rounding, a test
+holds them together, at a fraction of its cost: pybullet hands its 13x13 matrix over as Python
+floats). It tracks commands far better than pybullet's velocity motors, whose residual error
 would otherwise set the residual reaction. Commands above the joint speed limit, and torques
 above the torque limit, are scaled down as a whole vector, which keeps a reactionless command
 reactionless. Controllers must never use this class's internals: they read the analytic model.
@@ -20,22 +23,22 @@ import os
 import sys
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
-from itertools import chain
-from operator import itemgetter, sub, truediv
+from operator import itemgetter, truediv
 from typing import Literal, NoReturn
 
+import numba
 import numpy as np
-from scipy.linalg import lapack
 
+from rn_gym.physics.model import SpaceRobotModel
 from rn_gym.physics.params import DEFAULT_ROBOT, RobotParams
-from rn_gym.physics.rotations import matrix_to_quaternion, quaternion_to_matrix, rotation_vector
+from rn_gym.physics.rotations import matrix_to_quaternion, rotation_vector
 from rn_gym.physics.urdf import urdf_file
 from rn_gym.validation import check_rotation, check_vector
 
 BASE = -1  # pybullet's link index of the base
 _ANGLE, _RATE = itemgetter(0), itemgetter(1)  # a joint's angle and rate in pybullet's getJointStates tuple
 
-JointRateCommand = Callable[[list[float], list[float], list[float]], Sequence[float]]
+JointRateCommand = Callable[[Sequence[float], Sequence[float], Sequence[float]], Sequence[float]]
 """A joint-rate command evaluated at every physics substep on the state measured there:
 ``command(q, qdot, w_base) -> qdot_cmd``, joint angles (rad) and rates (rad/s), the base angular
 velocity in base-frame coordinates (rad/s), as Python floats (cheaper than arrays to make, at
@@ -62,6 +65,17 @@ with _silenced(2):
     from pybullet_utils.bullet_client import BulletClient
 
 
+def _rotation_matrix(quat_xyzw: Sequence[float]) -> np.ndarray:
+    """Rotation matrix of a pybullet quaternion [x, y, z, w], by pybullet's own conversion."""
+    return np.array(p.getMatrixFromQuaternion(quat_xyzw)).reshape(3, 3)
+
+
+def _rotated_transposed(r: Sequence[float], x: float, y: float, z: float) -> list[float]:
+    """``R^T v`` of the row-major 3x3 ``r`` (pybullet's ``getMatrixFromQuaternion``) and
+    ``v = (x, y, z)``, on Python floats (cheaper than arrays, at every physics substep)."""
+    return [r[0] * x + r[3] * y + r[6] * z, r[1] * x + r[4] * y + r[7] * z, r[2] * x + r[5] * y + r[8] * z]
+
+
 Limits = tuple[list[float], float]
 """Per-joint limits as Python floats, and the smallest of them."""
 
@@ -70,6 +84,27 @@ def _excess(values: Sequence[float], limits: list[float]) -> float:
     """The largest ``|v_i| / limit_i`` of ``values`` where it is above 1, else 1.0 (as
     :func:`~rn_gym.physics.limits.scale_to_limit`, on floats)."""
     return max(1.0, *map(abs, map(truediv, values, limits)))
+
+
+@numba.njit(cache=True)
+def _servo_torques(
+    gain: np.ndarray, cmd: Sequence[float], qdot: tuple[float, ...], torque_limit: np.ndarray, tau: np.ndarray
+) -> float:
+    """The servo's torques ``tau = gain (cmd - qdot)`` written into ``tau``, scaled as a whole to
+    the torque limit; returns the ratio they were divided by, the largest ``|tau_i| / limit_i``
+    where it is above 1, else 1.0. Compiled (numba): at every physics substep, where NumPy's
+    per-call cost exceeded the arithmetic of the 7x7 product."""
+    ratio = 1.0
+    for i in range(tau.size):
+        torque = 0.0
+        for j in range(tau.size):
+            torque += gain[i, j] * (cmd[j] - qdot[j])
+        tau[i] = torque
+        ratio = max(ratio, abs(torque) / torque_limit[i])
+    if ratio > 1.0:
+        for i in range(tau.size):
+            tau[i] /= ratio
+    return ratio
 
 
 class FreeFloatingSimulator:
@@ -93,10 +128,9 @@ class FreeFloatingSimulator:
         self.dof = params.dof
         self.velocity_limit = np.array(params.joint_velocity_limit, dtype=float)
         self.torque_limit = np.array(params.joint_torque_limit, dtype=float)
-        self._torque_limits: Limits = (self.torque_limit.tolist(), float(self.torque_limit.min()))
         self._speed_limits: Limits = (self.velocity_limit.tolist(), float(self.velocity_limit.min()))
-        self._uniform_torque_limit = len(set(self._torque_limits[0])) == 1
         self._zeros = [0.0] * self.dof  # the targets and gains a torque command passes by position
+        self._tau = np.zeros(self.dof)  # the servo's torques, written at every substep
         self._mode = p.GUI if mode == "gui" else p.DIRECT
         self._client: BulletClient | None = None
         self._cid: int = -1
@@ -124,7 +158,8 @@ class FreeFloatingSimulator:
     def _load(self, params: RobotParams) -> int:
         """The robot of ``params`` in a new pybullet world of its own (see :meth:`rebuild`)."""
         self.close()
-        self._tool_xyz_link7 = np.array(params.tool_xyz_link7)
+        self._tool_xyz_link7 = tuple(map(float, params.tool_xyz_link7))
+        self._servo_model = SpaceRobotModel(params)  # the simulated robot's H*, for the servo
         with _silenced(1):
             self._client = BulletClient(self._mode)
         self._cid = self._client._client
@@ -161,18 +196,9 @@ class FreeFloatingSimulator:
 
     # ------------------------------------------------------------------ stepping
     def joint_space_inertia(self) -> np.ndarray:
-        """H* (7x7) of the simulated robot: Schur complement of the base block of pybullet's
-        mass matrix (whose velocity order is [w_base, v_base, qdot])."""
-        return self._joint_space_inertia(self.joint_states()[0].tolist())
-
-    def _joint_space_inertia(self, q: list[float]) -> np.ndarray:
-        """H* at ``q``; LAPACK's gesv called directly is ``np.linalg.solve`` (the same routine,
-        the same result) without its checks, a third of its cost here."""
-        size = 6 + self.dof
-        rows = p.calculateMassMatrix(self.body, q, 0, self.client_id)
-        mass = np.fromiter(chain.from_iterable(rows), float, size * size).reshape(size, size)
-        m_bb, m_bm = mass[:6, :6], mass[:6, 6:]
-        return mass[6:, 6:] - m_bm.T.dot(lapack.dgesv(m_bb, m_bm)[2])
+        """H* (7x7) of the simulated robot at its joint angles: the Schur complement of the base
+        block of its mass matrix."""
+        return self._servo_model.joint_inertia_base_free(self.joint_states()[0])
 
     def step(self, qdot_cmd: np.ndarray | JointRateCommand, substeps: int = 1) -> None:
         """Servo the joints to ``qdot_cmd`` (rad/s) for ``substeps`` physics steps.
@@ -189,47 +215,42 @@ class FreeFloatingSimulator:
         wrapper costs about 1.5 us a call), passed by position (pybullet's keyword parsing costs
         about 0.5 us a call; the torque call takes zero targets and gains, which torque control
         ignores), the joint states read once per substep and shared by the command and the servo,
-        and the limits checked on Python floats, against the smallest limit first. A callable
+        the speed limit checked on Python floats, against the smallest limit first, and the
+        servo's torques and their limit in one compiled call (:func:`_servo_torques`). A callable
         command is the package's own and is not checked.
         """
         if not isinstance(substeps, int | np.integer) or substeps < 1:
             raise ValueError(f"substeps must be a positive integer, got {substeps!r}")
         self.last_command_scale = self.last_torque_scale = 1.0
         command: JointRateCommand | None = None
-        cmd: Sequence[float]
+        cmd: tuple[float, ...] = ()
         if callable(qdot_cmd):
-            command, cmd = qdot_cmd, self._zeros
+            command = qdot_cmd
         else:
-            cmd = self._speed_limited(check_vector(qdot_cmd, self.dof, "qdot_cmd").tolist())
+            cmd = tuple(self._speed_limited(check_vector(qdot_cmd, self.dof, "qdot_cmd").tolist()))
         body, joints, cid, zeros = self.body, self._joints, self.client_id, self._zeros
         states = p.getJointStates(body, joints, cid)
-        gain = self._joint_space_inertia(list(map(_ANGLE, states))) / self.dt
-        smallest_torque_limit = self._torque_limits[1]
+        gain = self._servo_model.joint_inertia_base_free(list(map(_ANGLE, states))) / self.dt
+        torque_limit, tau = self.torque_limit, self._tau
         for substep in range(substeps):
             if substep:
                 states = p.getJointStates(body, joints, cid)
-            error = list(map(sub, cmd, map(_RATE, states))) if command is None else self._command_error(command, states)
-            tau = gain.dot(error).tolist()  # ndarray.dot: half the cost of @ at this size
-            if (largest := max(map(abs, tau))) > smallest_torque_limit:  # one pass when within every limit
-                tau = self._torque_limited(tau, largest)
-            p.setJointMotorControlArray(body, joints, p.TORQUE_CONTROL, zeros, zeros, tau, zeros, zeros, cid)
+            qdot = tuple(map(_RATE, states))
+            if command is not None:
+                cmd = self._commanded(command, states, qdot)
+            if (ratio := _servo_torques(gain, cmd, qdot, torque_limit, tau)) > 1.0:
+                self.last_torque_scale = min(self.last_torque_scale, 1.0 / ratio)
+            p.setJointMotorControlArray(body, joints, p.TORQUE_CONTROL, zeros, zeros, tau.tolist(), zeros, zeros, cid)
             p.stepSimulation(cid)
 
-    def _command_error(self, command: JointRateCommand, states: Sequence[Sequence[object]]) -> list[float]:
-        """``command``'s joint rates at the measured joint ``states`` and base rate, scaled as a
-        whole to the speed limit (``last_command_scale`` keeps the smallest scale), less the
-        measured joint rates: what the servo's torque cancels."""
-        cid = self._cid
-        _, quat = p.getBasePositionAndOrientation(self.body, cid)
-        _, (wx, wy, wz) = p.getBaseVelocity(self.body, cid)
-        r = p.getMatrixFromQuaternion(quat)  # base frame to world, row-major: w_base = r^T w_world
-        w_base = [
-            r[0] * wx + r[3] * wy + r[6] * wz,
-            r[1] * wx + r[4] * wy + r[7] * wz,
-            r[2] * wx + r[5] * wy + r[8] * wz,
-        ]
-        qdot = list(map(_RATE, states))
-        return list(map(sub, self._speed_limited(command(list(map(_ANGLE, states)), qdot, w_base)), qdot))
+    def _commanded(
+        self, command: JointRateCommand, states: Sequence[Sequence[object]], qdot: tuple[float, ...]
+    ) -> tuple[float, ...]:
+        """``command``'s joint rates at the measured joint ``states`` (rates ``qdot``) and base
+        rate, scaled as a whole to the speed limit (``last_command_scale`` keeps the smallest
+        scale)."""
+        w_base = self._base_angular_velocity_base(self._cid)
+        return tuple(self._speed_limited(command(list(map(_ANGLE, states)), qdot, w_base)))
 
     def _speed_limited(self, cmd: Sequence[float]) -> Sequence[float]:
         """``cmd`` scaled as a whole to the speed limit (``last_command_scale`` keeps the smallest
@@ -240,28 +261,16 @@ class FreeFloatingSimulator:
         self.last_command_scale = min(self.last_command_scale, 1.0 / ratio)
         return [c * (1.0 / ratio) for c in cmd]
 
-    def _torque_limited(self, tau: list[float], largest: float) -> list[float]:
-        """``tau``, whose largest magnitude is ``largest``, scaled as a whole to the torque limit
-        (``last_torque_scale`` keeps the smallest scale of the step). Under one limit for every
-        joint the ratio is ``largest / limit``: division is monotonic, so it is the largest
-        ``|tau_i| / limit``, the same float."""
-        torque_limits, smallest = self._torque_limits
-        ratio = largest / smallest if self._uniform_torque_limit else _excess(tau, torque_limits)
-        if ratio <= 1.0:
-            return tau
-        self.last_torque_scale = min(self.last_torque_scale, 1.0 / ratio)
-        return [t / ratio for t in tau]
-
     # ------------------------------------------------------------------ state readers
     def joint_states(self) -> tuple[np.ndarray, np.ndarray]:
         """Joint angles (rad) and rates (rad/s)."""
         states = p.getJointStates(self.body, self._joints, self.client_id)
-        return np.array([s[0] for s in states]), np.array([s[1] for s in states])
+        return np.fromiter(map(_ANGLE, states), float, self.dof), np.fromiter(map(_RATE, states), float, self.dof)
 
     def base_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """Base CoM position (world) and base rotation matrix (base frame to world)."""
         pos, quat = p.getBasePositionAndOrientation(self.body, self.client_id)
-        return np.array(pos), quaternion_to_matrix(quat)
+        return np.array(pos), _rotation_matrix(quat)
 
     def base_twist(self) -> tuple[np.ndarray, np.ndarray]:
         """Base CoM linear velocity and base angular velocity, both in world coordinates."""
@@ -274,9 +283,29 @@ class FreeFloatingSimulator:
 
     def _base_angular_velocity_base(self, cid: int) -> list[float]:
         _, quat = p.getBasePositionAndOrientation(self.body, cid)
-        _, (wx, wy, wz) = p.getBaseVelocity(self.body, cid)
-        r = p.getMatrixFromQuaternion(quat)  # base frame to world, row-major: w_base = r^T w_world
-        return [r[0] * wx + r[3] * wy + r[6] * wz, r[1] * wx + r[4] * wy + r[7] * wz, r[2] * wx + r[5] * wy + r[8] * wz]
+        _, w_world = p.getBaseVelocity(self.body, cid)
+        return _rotated_transposed(p.getMatrixFromQuaternion(quat), *w_world)  # base frame to world, transposed
+
+    def robot_reading(self) -> tuple[np.ndarray, ...]:
+        """Everything :func:`~rn_gym.physics.robot_state.read_state` reads, in one pass of raw
+        calls (the readers above, one call each, cost half as much again): joint angles and
+        rates, base position (world), base rotation (base frame to world), base angular
+        velocity (base frame), tool position and rotation (world)."""
+        body, cid = self.body, self.client_id
+        states = p.getJointStates(body, self._joints, cid)
+        position, quat = p.getBasePositionAndOrientation(body, cid)
+        _, w_world = p.getBaseVelocity(body, cid)
+        base = p.getMatrixFromQuaternion(quat)
+        tool_position, tool = self._tool_frame(cid)
+        return (
+            np.fromiter(map(_ANGLE, states), float, self.dof),
+            np.fromiter(map(_RATE, states), float, self.dof),
+            np.array(position),
+            np.array(base).reshape(3, 3),
+            np.array(_rotated_transposed(base, *w_world)),
+            np.array(tool_position),
+            np.array(tool).reshape(3, 3),
+        )
 
     def attitude_deviation(self, rotation_ref: np.ndarray) -> np.ndarray:
         """Base rotation since ``rotation_ref`` as a rotation vector (deg) on the reference base
@@ -286,9 +315,21 @@ class FreeFloatingSimulator:
 
     def tool_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """Tool (hand camera) position and rotation matrix, world coordinates."""
-        state = p.getLinkState(self.body, self.dof - 1, 0, 1, self.client_id)  # no velocity, forward kinematics
-        rot = quaternion_to_matrix(state[5])
-        return np.array(state[4]) + rot @ self._tool_xyz_link7, rot
+        position, rotation = self._tool_frame(self.client_id)
+        return np.array(position), np.array(rotation).reshape(3, 3)
+
+    def _tool_frame(self, cid: int) -> tuple[list[float], Sequence[float]]:
+        """The tool's position (world) and rotation matrix (row-major) as Python floats: link 7's
+        frame by forward kinematics (no velocity) and the tool offset rotated into the world."""
+        link = p.getLinkState(self.body, self.dof - 1, 0, 1, cid)
+        r = p.getMatrixFromQuaternion(link[5])
+        (x, y, z), (ox, oy, oz) = link[4], self._tool_xyz_link7
+        position = [
+            x + r[0] * ox + r[1] * oy + r[2] * oz,
+            y + r[3] * ox + r[4] * oy + r[5] * oz,
+            z + r[6] * ox + r[7] * oy + r[8] * oz,
+        ]
+        return position, r
 
     def link_frame_positions(self) -> np.ndarray:
         """7x3 world positions of the link frames, i.e. of the joint origins."""
@@ -305,7 +346,7 @@ class FreeFloatingSimulator:
             self.body, self._joints, computeLinkVelocity=True, computeForwardKinematics=True
         )
         for link, s in zip(self.params.links, states, strict=True):
-            bodies.append((link, np.array(s[0]), quaternion_to_matrix(s[1]), np.array(s[6]), np.array(s[7])))
+            bodies.append((link, np.array(s[0]), _rotation_matrix(s[1]), np.array(s[6]), np.array(s[7])))
         linear_world, angular_world = np.zeros(3), np.zeros(3)
         for link, p_com_world, rot_world, v_com_world, w_world in bodies:
             inertia_world = rot_world @ np.diag(link.inertia_diag) @ rot_world.T
@@ -381,8 +422,8 @@ class FreeFloatingSimulator:
         Not ``removeBody`` and a new load in the same world: pybullet keeps the inverse-dynamics
         tree behind ``calculateMassMatrix`` per body, keyed on the body's memory address, and
         never drops it, so a robot allocated where a removed one lived was served the removed
-        robot's mass matrix (hence its servo's H*): an episode then depended on the robots
-        before it. A new world keeps nothing of them (in ``gui`` mode, a new window)."""
+        robot's mass matrix: an episode then depended on the robots before it (while the servo
+        read that matrix). A new world keeps nothing of them (in ``gui`` mode, a new window)."""
         _ = self.client  # a closed simulator stays closed
         self.body = self._load(params)
         self.params = params

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from rn_gym.baselines import CONTROLLERS, ControlInput, Controller, RNSDeploy, RNSInspection
+from rn_gym.control.held_kernel import held_joint_rates
 from rn_gym.control.reaction_null_space import (
     FOLD_SPLIT,
     INERTIA_GUARD,
@@ -23,7 +24,6 @@ from rn_gym.control.reaction_null_space import (
     null_space_direction,
     partitioned_compensation,
     reaction_null_space_projector,
-    reactionless_rates,
 )
 from rn_gym.control.scenarios import paper_scenarios
 from rn_gym.physics.model import SpaceRobotModel
@@ -378,16 +378,27 @@ def test_readme_states_the_guards() -> None:
 
 
 @pytest.mark.parametrize("sigma_min", [30.0, 0.6, 0.4, 1e-3], ids=["regular", "above", "below", "singular"])
-def test_the_closed_form_is_the_guarded_projection_handing_over_a_momentum(sigma_min: float) -> None:
-    """``reactionless_rates`` (one 3x3 solve) is ``P rates + M~wm^+ h`` with the SVD inverse of
-    eq. (4), on either side of the guard: exact above it, the same damped least squares below."""
+@pytest.mark.parametrize("actuated", [tuple(range(7)), (0, 2, 3, 5)], ids=["all joints", "joints 1, 3, 4, 6"])
+def test_the_held_kernel_is_the_guarded_projection_handing_over_the_momentum(
+    sigma_min: float, actuated: tuple[int, ...]
+) -> None:
+    """The held mode's compiled substep (one 3x3 solve) is ``P rates + M~wmA^+ h`` with the SVD
+    inverse of eq. (4), ``h = M~w w_base + M~wm qdot``, on either side of the guard: exact above
+    it, the same damped least squares below; the joints not actuated are left at zero."""
     rng = np.random.default_rng(0)
     u, _ = np.linalg.qr(rng.normal(size=(3, 3)))
-    v, _ = np.linalg.qr(rng.normal(size=(7, 3)))
-    m_wm = u @ np.diag([400.0, 40.0, sigma_min]) @ v.T
-    rates, momentum = rng.uniform(-1, 1, 7), rng.uniform(-5, 5, 3)
-    projector, inverse = reaction_null_space_projector(m_wm)
+    v, _ = np.linalg.qr(rng.normal(size=(len(actuated), 3)))
+    m_wm = rng.normal(scale=50.0, size=(3, 7))
+    m_wm[:, list(actuated)] = u @ np.diag([400.0, 40.0, sigma_min]) @ v.T
+    angular = np.hstack([np.diag([900.0, 1100.0, 700.0]), m_wm])  # [M~w M~wm]
+    w_base, qdot, rates = rng.uniform(-1e-3, 1e-3, 3), rng.uniform(-0.1, 0.1, 7), rng.uniform(-1, 1, len(actuated))
+    columns = np.array([3 + joint for joint in actuated])
+    laid = np.zeros(10)
+    laid[columns] = rates
+    out = np.zeros(7)
+    held_joint_rates(angular, (*w_base, *qdot), laid, columns, rates, INERTIA_GUARD.threshold**2, out)
+    projector, inverse = reaction_null_space_projector(m_wm[:, list(actuated)])
     assert (inverse.fallback is None) == (sigma_min >= INERTIA_GUARD.threshold)
-    expected = projector @ rates + inverse.matrix @ momentum
-    got = reactionless_rates(m_wm, rates, momentum - m_wm @ rates)
-    np.testing.assert_allclose(got, expected, rtol=0, atol=1e-9 * max(1.0, np.abs(expected).max()))
+    expected = projector @ rates + inverse.matrix @ (angular @ np.concatenate([w_base, qdot]))
+    np.testing.assert_allclose(out[list(actuated)], expected, rtol=0, atol=1e-9 * max(1.0, np.abs(expected).max()))
+    assert not np.delete(out, list(actuated)).any()

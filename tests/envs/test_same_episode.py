@@ -14,6 +14,7 @@ import rn_gym  # noqa: F401 - registers the envs
 from rn_gym.envs.model_error import perturbed_robot
 from rn_gym.physics.params import DEFAULT_ROBOT
 from rn_gym.physics.simulator import FreeFloatingSimulator
+from tests.physics.test_model import pybullet_joint_space_inertia
 
 ENV_ID, KWARGS, SEED, STEPS = "rn_gym/Inspect-v1", {"model_error": 0.2, "action_mode": "null_space"}, 7, 40
 
@@ -61,11 +62,13 @@ def test_a_perturbed_episode_is_the_same_after_other_work_as_in_a_fresh_process(
 def test_a_rebuilt_robot_gets_its_own_mass_matrix() -> None:
     """pybullet keys ``calculateMassMatrix``'s inverse-dynamics tree on the body's address: a
     robot rebuilt where another lived must not be served the other's (measured: from about the
-    30th rebuild on, most were, until each rebuild got a world of its own)."""
+    30th rebuild on, most were, until each rebuild got a world of its own); nor may the servo's
+    own H*."""
     rng = np.random.default_rng(1)
     with FreeFloatingSimulator(DEFAULT_ROBOT, 240.0) as sim:
         for _ in range(60):
             params = perturbed_robot(DEFAULT_ROBOT, 0.2, rng)
             sim.rebuild(params)
             with FreeFloatingSimulator(params, 240.0) as fresh:
+                np.testing.assert_array_equal(pybullet_joint_space_inertia(sim), pybullet_joint_space_inertia(fresh))
                 np.testing.assert_array_equal(sim.joint_space_inertia(), fresh.joint_space_inertia())

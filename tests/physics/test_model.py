@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 import numpy as np
+import pybullet as p
 import pytest
 
+from rn_gym.envs.model_error import perturbed_robot
 from rn_gym.physics.model import SpaceRobotModel
+from rn_gym.physics.params import DEFAULT_ROBOT
 from rn_gym.physics.rotations import axis_angle_matrix, matrix_to_quaternion
 from rn_gym.physics.simulator import FreeFloatingSimulator
 
@@ -127,12 +130,29 @@ def test_generalized_jacobian_folds_in_the_base_reaction_of_eq3(
     np.testing.assert_allclose(jw_star, jw - np.linalg.solve(m_w, m_wm), atol=1e-12)
 
 
-def test_free_floating_joint_inertia_matches_pybullet(
-    model: SpaceRobotModel, sim_240: FreeFloatingSimulator, rng: np.random.Generator
-) -> None:
-    q = random_q(rng)
-    sim_240.reset(q)
-    np.testing.assert_allclose(model.free_floating_joint_inertia(q), sim_240.joint_space_inertia(), rtol=1e-9)
+def pybullet_joint_space_inertia(sim: FreeFloatingSimulator) -> np.ndarray:
+    """H* of ``sim``'s robot at its joint angles from pybullet itself: the Schur complement of
+    the base block of ``calculateMassMatrix`` (velocity order [w_base, v_base, qdot])."""
+    mass = np.array(p.calculateMassMatrix(sim.body, sim.joint_states()[0].tolist(), physicsClientId=sim.client_id))
+    return mass[6:, 6:] - mass[6:, :6] @ np.linalg.solve(mass[:6, :6], mass[:6, 6:])
+
+
+@pytest.mark.parametrize("model_error", [0.0, 0.2])
+def test_the_servos_joint_inertia_is_pybullets_own(model_error: float, rng: np.random.Generator) -> None:
+    """The servo's H* (pinocchio on the simulated robot's parameters) is the one pybullet's own
+    mass matrix gives, for the nominal and a perturbed robot, to rounding; and the analytic
+    model's, for the nominal one."""
+    params = perturbed_robot(DEFAULT_ROBOT, model_error, rng) if model_error else DEFAULT_ROBOT
+    with FreeFloatingSimulator(params, 240.0) as sim:
+        for _ in range(5):
+            q = random_q(rng)
+            sim.reset(q)
+            expected = pybullet_joint_space_inertia(sim)
+            np.testing.assert_allclose(
+                sim.joint_space_inertia(), expected, rtol=1e-12, atol=1e-12 * np.abs(expected).max()
+            )
+            if not model_error:
+                np.testing.assert_allclose(SpaceRobotModel(params).free_floating_joint_inertia(q), expected, rtol=1e-9)
 
 
 @pytest.mark.parametrize(

@@ -14,7 +14,7 @@ from rn_gym.control.scenarios import paper_scenarios
 from rn_gym.physics.model import SpaceRobotModel
 from rn_gym.physics.params import DEFAULT_ROBOT
 from rn_gym.physics.rotations import axis_angle_matrix
-from rn_gym.physics.simulator import FreeFloatingSimulator
+from rn_gym.physics.simulator import FreeFloatingSimulator, _servo_torques
 from tests.readme_blocks import check_block
 
 Q0 = paper_scenarios().inspect.q_start
@@ -192,6 +192,21 @@ def test_a_saturated_servo_keeps_the_command_direction(sim_240: FreeFloatingSimu
     assert sim_240.last_torque_scale < 0.5
     qdot = sim_240.joint_states()[1]
     assert qdot @ cmd / (np.linalg.norm(qdot) * np.linalg.norm(cmd)) > 1 - 1e-4
+
+
+@pytest.mark.parametrize("size", [0.1, 10.0], ids=["within the limit", "beyond it"])
+def test_the_compiled_servo_is_the_dead_beat_law_scaled_as_a_whole(size: float) -> None:
+    """The servo's compiled substep is ``tau = gain (cmd - qdot)``, divided as a whole by the
+    largest ``|tau_i| / limit_i`` where that is above 1 (the ratio returned, else 1.0)."""
+    rng = np.random.default_rng(0)
+    gain = rng.normal(size=(7, 7)) * 100.0
+    cmd, qdot, limit = rng.uniform(-size, size, 7), rng.uniform(-0.1, 0.1, 7), rng.uniform(20.0, 60.0, 7)
+    tau = np.zeros(7)
+    ratio = _servo_torques(gain, tuple(cmd), tuple(qdot), limit, tau)
+    expected = gain @ (cmd - qdot)
+    assert ratio == pytest.approx(max(1.0, np.max(np.abs(expected) / limit)), rel=1e-12)
+    assert (ratio > 1.0) == (size > 1.0)
+    np.testing.assert_allclose(tau, expected / ratio, rtol=1e-12, atol=1e-9)
 
 
 def test_attitude_deviation_is_a_rotation_vector_in_the_reference_frame(sim_240: FreeFloatingSimulator) -> None:
