@@ -6,6 +6,7 @@ envs: [rn_gym/Inspect-v1, rn_gym/Deploy-v1, rn_gym/PTP-v1]
 seeds: 1
 methods:
   controllers: {policy: controllers}
+  shipped: {policy: pretrained}  # the task's shipped agent (pretrained:<task>), in its own action mode
   zero: {policy: zero}
   random: {policy: random}
   ppo:
@@ -14,16 +15,24 @@ methods:
   sac:
     algo: sac
     params: {n_timesteps: 600, learning_starts: 300, eval_freq: 600, n_eval_episodes: 1}
+  # on PTP the imitation methods learn from the planner, as in configs/benchmark.yaml (its first
+  # training episodes planned once, then read from the plan cache)
   bc:
     algo: bc
     params: {n_demos: 2, epochs: 2, max_grad_steps: 100}
     action_mode: null_space
-    envs: {rn_gym/PTP-v1: {action_mode: joint_velocity}}
+    envs:
+      rn_gym/PTP-v1:
+        action_mode: joint_velocity
+        params: &planner_expert
+          expert: optimized_ptp
+          expert_options: {duration: 25.0, settle_gain: 8.0, margin: 0.05, warm_start: true, betas: [10.0, 30.0], pace: uniform}
+          episode_pool: 2
   dagger:
     algo: dagger
     params: {n_demos: 1, n_rounds: 1, episodes_per_round: 1, epochs: 2, max_grad_steps: 100}
     action_mode: null_space
-    envs: {rn_gym/PTP-v1: {action_mode: joint_velocity}}
+    envs: {rn_gym/PTP-v1: {action_mode: joint_velocity, params: *planner_expert}}
   ppo_finetune:
     algo: ppo
     config: ppo_finetune

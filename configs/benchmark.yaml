@@ -10,6 +10,7 @@ envs: [rn_gym/Inspect-v1, rn_gym/Deploy-v1, rn_gym/PTP-v1]
 seeds: 3
 methods:
   controllers: {policy: controllers}
+  shipped: {policy: pretrained}  # the task's shipped agent (pretrained:<task>), in its own action mode
   zero: {policy: zero}
   random: {policy: random}
   ppo: {algo: ppo, seeds: 5}  # configs/ppo.yaml: 300,000 env steps
@@ -17,18 +18,27 @@ methods:
     algo: sac
     params: {n_timesteps: 30000}
   # the imitation methods act in the held null-space mode on Inspect and Deploy, as the shipped
-  # agents do; on PTP that mode blocks every method (0% success), so they act in joint_velocity
+  # agents do; on PTP that mode blocks every method (0% success), so they act in joint_velocity.
+  # On PTP they learn from the planner, optimized_ptp, with the options of its plan pool, on the
+  # pool's training episodes (seeds 3,000,000 on): with RN_GYM_PLAN_CACHE on
+  # docs/results/optimized_ptp/pool/plans every plan is read, not made
   bc:
     algo: bc
     action_mode: null_space
-    envs: {rn_gym/PTP-v1: {action_mode: joint_velocity}}
+    envs:
+      rn_gym/PTP-v1:
+        action_mode: joint_velocity
+        params: &planner_expert
+          expert: optimized_ptp
+          expert_options: {duration: 25.0, settle_gain: 8.0, margin: 0.05, warm_start: true, betas: [10.0, 30.0], pace: uniform}
+          episode_pool: 100
   dagger:
     algo: dagger
     action_mode: null_space
     envs:
       rn_gym/Inspect-v1: {seeds: 5}
       rn_gym/Deploy-v1: {seeds: 5}
-      rn_gym/PTP-v1: {action_mode: joint_velocity}
+      rn_gym/PTP-v1: {action_mode: joint_velocity, params: *planner_expert}
   # PPO fine-tuned from the DAgger clone of the same seed (configs/ppo_finetune.yaml, its
   # 100,000 steps halved)
   ppo_finetune:

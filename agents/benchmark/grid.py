@@ -9,6 +9,7 @@ The file::
     seeds: 3                  # each method's seeds (0, 1, 2) unless it gives its own
     methods:
       controllers: {policy: controllers}     # each analytic controller of the env's task
+      shipped: {policy: pretrained}          # the env task's shipped agent, pretrained:<task>
       zero: {policy: zero}
       random: {policy: random}
       ppo: {algo: ppo, seeds: 5, params: {n_timesteps: 200000}}
@@ -16,7 +17,7 @@ The file::
       ppo_finetune: {algo: ppo, config: ppo_finetune, init: dagger}
       sac_from_clone: {algo: sac, init: dagger, demos: dagger, action_mode: null_space}
 
-A method is a fixed ``policy`` (``controllers``, ``zero``, ``random``, ``pretrained:<name>``),
+A method is a fixed ``policy`` (``controllers``, ``pretrained``, ``zero``, ``random``, ``pretrained:<name>``),
 only evaluated, or an ``algo`` (an RL algorithm of :data:`~rn_gym.agents.algos.ALGOS` or an
 imitation method of :data:`~rn_gym.agents.algos.IMITATION`) trained with the hyperparameters of
 ``configs/<config>.yaml`` (default: the algorithm's), ``params`` overrides, an ``action_mode``,
@@ -55,9 +56,10 @@ GRID_KEYS = ("evaluation", "env_kwargs", "envs", "seeds", "methods")
 EVALUATION_KEYS = ("episodes", "seed", "scenario")
 METHOD_KEYS = ("policy", "algo", "config", "params", "action_mode", "init", "demos", "seeds", "envs")
 ENV_OVERRIDE_KEYS = ("params", "seeds", "action_mode")
-FIXED_POLICIES = ("controllers", "zero", "random")
+FIXED_POLICIES = ("controllers", "pretrained", "zero", "random")
 """The ``policy`` values besides ``pretrained:<name>``; ``controllers`` stands for each analytic
-controller of the env's task, run as the method ``controller:<name>``."""
+controller of the env's task, run as the method ``controller:<name>``, and ``pretrained`` for the
+task's shipped agent, run as the method ``pretrained:<task>`` (in its own action mode)."""
 SEEDED_POLICIES = ("random",)
 """The fixed policies whose actions depend on a seed; every other one is one run."""
 NAME = re.compile(r"[A-Za-z0-9][-\w]*")
@@ -290,12 +292,16 @@ def _trained_config(
 
 def _policy_runs(name: str, policy: str, seeds: tuple[int, ...], env_id: str, grid: dict[str, Any]) -> list[RunSpec]:
     """The runs of the fixed-policy method ``name``: one per controller of the env's task for
-    ``controllers``, one per seed for a seeded policy, else one."""
+    ``controllers``, the task's shipped agent for ``pretrained``, one per seed for a seeded
+    policy, else one."""
     if policy == "controllers":
         return [
             _spec(env_id, f"controller:{c}", 0, "policy", grid, policy=f"controller:{c}")
             for c in controllers_for(task_of(env_id))
         ]
+    if policy == "pretrained":
+        shipped = f"pretrained:{task_of(env_id)}"
+        return [_spec(env_id, shipped, 0, "policy", grid, policy=shipped)]
     if policy.startswith("pretrained:"):
         from rn_gym.agents.scoring.resolver import resolve_policy
 
@@ -392,7 +398,7 @@ def _spec(env_id: str, method: str, seed: int, kind: str, grid: dict[str, Any], 
             **draft.describe(),
         }
     )
-    label = method.removeprefix("controller:")
+    label = method.removeprefix("controller:").replace(":", "-")  # a file name: pretrained-ptp
     return RunSpec(f"{env_id.split('/')[-1]}_{label}_seed{seed}_{digest}", env_id, method, seed, kind, **fields)
 
 

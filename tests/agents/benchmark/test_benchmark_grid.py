@@ -12,7 +12,9 @@ import yaml
 from rn_gym.agents.benchmark.driver import list_runs, runs_to_do
 from rn_gym.agents.benchmark.grid import load_grid
 from rn_gym.agents.benchmark.store import summary_path
-from rn_gym.baselines import controllers_for
+from rn_gym.agents.plan_generator.study import GENERATOR_EXPERT_OPTIONS
+from rn_gym.baselines import controllers_for, expert_for
+from rn_gym.envs import task_of
 from tests.cli.test_cli import assert_refused, run_cli
 
 TINY_PPO = {"n_timesteps": 256, "n_envs": 1, "n_steps": 128, "batch_size": 64, "eval_freq": 256, "n_eval_episodes": 1}
@@ -191,3 +193,31 @@ def test_a_grid_that_is_not_yaml_is_refused_with_its_line_and_column(
     code, err = run_cli(["benchmark", str(grid), "--out", str(tmp_path / "out")], capsys)
     assert_refused(code, err, f"{grid} is not valid YAML at line 4, column 4")
     assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("name", ["benchmark", "benchmark-quick"])
+def test_the_imitation_methods_learn_ptp_from_the_planner_on_its_plan_pool(name: str) -> None:
+    """On PTP the imitation methods of the shipped grids learn from ``optimized_ptp`` with the
+    options of its plan pool, on the pool's training episodes (so the pool's plans are read, not
+    made), and the runs that start from them inherit that expert; on the other tasks they learn
+    from the task's expert."""
+    grid = load_grid(name)
+    imitation = [run for run in grid.runs if run.kind != "policy" and run.config.algo in ("bc", "dagger")]
+    assert {run.method for run in imitation} == {"bc", "dagger"}
+    for run in imitation:
+        if run.env_id == "rn_gym/PTP-v1":
+            assert run.config.expert == "optimized_ptp" and run.config.episode_pool > 0
+            assert run.config.expert_options == GENERATOR_EXPERT_OPTIONS
+        else:
+            assert run.config.expert == expert_for(task_of(run.env_id))
+    started = [run for run in grid.runs if run.env_id == "rn_gym/PTP-v1" and run.init]
+    assert started and all(grid.run(run.init).method == "dagger" for run in started)
+
+
+def test_the_shipped_agents_are_one_run_per_env_in_their_own_name(tmp_path: Path) -> None:
+    """``policy: pretrained`` is each env task's shipped agent, one run named ``pretrained:<task>``."""
+    grid = load_grid(write_grid(tmp_path, {**GRID, "methods": {"shipped": {"policy": "pretrained"}}}))
+    assert [(run.env_id, run.method, run.policy) for run in grid.runs] == [
+        ("rn_gym/Inspect-v1", "pretrained:inspect", "pretrained:inspect"),
+        ("rn_gym/Deploy-v1", "pretrained:deploy", "pretrained:deploy"),
+    ]
