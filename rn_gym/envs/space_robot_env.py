@@ -125,6 +125,9 @@ class SpaceRobotEnv(gym.Env[np.ndarray, np.ndarray]):
         self.action_space = gym.spaces.Box(-1.0, 1.0, (len(self.task.actuated_joints),), np.float32)
         self.observation_space = gym.spaces.Box(-self.layout.high, self.layout.high, dtype=np.float32)
         self._observation_low = -self.layout.high
+        self._observation_buffer = np.zeros(self.layout.size)  # what _observe writes, field by field
+        self._observation_fields = {name: self._observation_buffer[at] for name, at in self.layout.slices.items()}
+        self._task_fields = self._observation_buffer[self.layout.slices["time_left"].stop :]
         self._state: RobotState | None = None
         self._peak_deviation_deg = 0.0
         self._steps = 0
@@ -231,20 +234,21 @@ class SpaceRobotEnv(gym.Env[np.ndarray, np.ndarray]):
         return self.sim.clearance(MIN_START_CLEARANCE_M) >= MIN_START_CLEARANCE_M
 
     def _observe(self, state: RobotState, reading: TaskReading) -> np.ndarray:
-        """The observation, clipped to its space by the ufuncs ``clip`` is made of (without its
-        Python wrapper, which costs more than the clipping)."""
-        time_left = max(0.0, 1.0 - state.t / self.task.duration)
-        observation = np.concatenate(
-            [
-                np.sin(state.q),
-                np.cos(state.q),
-                state.qdot / self.sim.velocity_limit,
-                state.base_deviation_deg_xyz / ATTITUDE_TOLERANCE_DEG,
-                np.degrees(state.base_angular_velocity_base) / ATTITUDE_TOLERANCE_DEG,
-                [time_left],
-                reading.observation,
-            ]
-        ).astype(np.float32)
+        """The observation: each field written into its slice of the layout (views of one float64
+        buffer, by the ufuncs' ``out``: no array per field, no joining), then cast to float32 and
+        clipped to its space by the ufuncs ``clip`` is made of (without its Python wrapper, which
+        costs more than the clipping)."""
+        field = self._observation_fields
+        np.sin(state.q, out=field["joint_sin"])
+        np.cos(state.q, out=field["joint_cos"])
+        np.divide(state.qdot, self.sim.velocity_limit, out=field["joint_velocity"])
+        np.divide(state.base_deviation_deg_xyz, ATTITUDE_TOLERANCE_DEG, out=field["base_deviation"])
+        np.divide(
+            np.degrees(state.base_angular_velocity_base), ATTITUDE_TOLERANCE_DEG, out=field["base_angular_velocity"]
+        )
+        field["time_left"][0] = max(0.0, 1.0 - state.t / self.task.duration)
+        self._task_fields[:] = reading.observation
+        observation = self._observation_buffer.astype(np.float32)
         return np.minimum(
             np.maximum(observation, self._observation_low, out=observation), self.layout.high, out=observation
         )
