@@ -65,9 +65,14 @@ with _silenced(2):
     from pybullet_utils.bullet_client import BulletClient
 
 
+def _matrix(row_major: Sequence[float]) -> np.ndarray:
+    """The 3x3 array of a row-major 9-tuple (pybullet's ``getMatrixFromQuaternion``)."""
+    return np.array(row_major).reshape(3, 3)
+
+
 def _rotation_matrix(quat_xyzw: Sequence[float]) -> np.ndarray:
     """Rotation matrix of a pybullet quaternion [x, y, z, w], by pybullet's own conversion."""
-    return np.array(p.getMatrixFromQuaternion(quat_xyzw)).reshape(3, 3)
+    return _matrix(p.getMatrixFromQuaternion(quat_xyzw))
 
 
 def _rotated_transposed(r: Sequence[float], x: float, y: float, z: float) -> list[float]:
@@ -301,10 +306,10 @@ class FreeFloatingSimulator:
             np.fromiter(map(_ANGLE, states), float, self.dof),
             np.fromiter(map(_RATE, states), float, self.dof),
             np.array(position),
-            np.array(base).reshape(3, 3),
+            _matrix(base),
             np.array(_rotated_transposed(base, *w_world)),
             np.array(tool_position),
-            np.array(tool).reshape(3, 3),
+            _matrix(tool),
         )
 
     def attitude_deviation(self, rotation_ref: np.ndarray) -> np.ndarray:
@@ -316,7 +321,7 @@ class FreeFloatingSimulator:
     def tool_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """Tool (hand camera) position and rotation matrix, world coordinates."""
         position, rotation = self._tool_frame(self.client_id)
-        return np.array(position), np.array(rotation).reshape(3, 3)
+        return np.array(position), _matrix(rotation)
 
     def _tool_frame(self, cid: int) -> tuple[list[float], Sequence[float]]:
         """The tool's position (world) and rotation matrix (row-major) as Python floats: link 7's
