@@ -164,7 +164,8 @@ def null_space_joint_rates(
     Evaluated at every physics substep with the package's own measurements, so nothing is
     checked; what depends on ``rates`` alone is made here, once per hold, and the arithmetic of
     one substep is one compiled call (:func:`rn_gym.control.held_kernel.held_joint_rates`). The
-    command is a list of Python floats, what the simulator's servo works on.
+    command's rates are one array, rewritten at every call: the simulator's servo reads them at
+    once.
     """
     dof = model.dof
     columns = np.array([3 + joint for joint in actuated])
@@ -175,10 +176,10 @@ def null_space_joint_rates(
     out = np.zeros(dof)  # the joints not actuated stay at zero
     angular_momentum_map = model.angular_momentum_map
 
-    def command(q: Sequence[float], qdot: Sequence[float], w_base: Sequence[float]) -> list[float]:
+    def command(q: Sequence[float], qdot: Sequence[float], w_base: Sequence[float]) -> np.ndarray:
         measured = (*w_base, *qdot) if absorb_momentum else unmeasured
         held_joint_rates(angular_momentum_map(q), measured, laid, columns, rates, _GUARD_SQUARED, out)
-        return out.tolist()
+        return out
 
     return command
 

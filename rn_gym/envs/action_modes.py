@@ -26,6 +26,7 @@ from rn_gym.envs.paper_tasks.task import Task
 from rn_gym.physics.model import SpaceRobotModel
 from rn_gym.physics.robot_state import RobotState
 from rn_gym.physics.simulator import JointRateCommand
+from rn_gym.validation import check_vector
 
 
 @dataclass(frozen=True)
@@ -59,15 +60,16 @@ class ActionMode(ABC):
         """Start an episode at ``state``, after the task's ``begin``."""
 
     @abstractmethod
-    def command(self, action: np.ndarray, state: RobotState) -> np.ndarray | JointRateCommand:
-        """Joint rates (rad/s, all joints) for the clipped ``action`` at ``state``: an array held
-        for the control step, or a command the simulator re-evaluates at every physics substep."""
+    def command(self, action: np.ndarray, state: RobotState) -> list[float] | JointRateCommand:
+        """Joint rates (rad/s, all joints) for the checked and clipped ``action`` at ``state``:
+        finite rates held for the control step, or a command the simulator re-evaluates at
+        every physics substep (what :meth:`FreeFloatingSimulator.servo` takes, unchecked)."""
 
-    def held(self, rates: np.ndarray) -> np.ndarray:
-        """The actuated joints' ``rates`` as the all-joint array held for the step (others 0)."""
+    def held(self, rates: np.ndarray) -> list[float]:
+        """The actuated joints' ``rates`` as the all-joint rates held for the step (others 0)."""
         qdot = np.zeros(self.actuation.model.dof)
         qdot.put(self.actuated, rates)  # ndarray.put: a fifth of the cost of qdot[list] = rates
-        return qdot
+        return qdot.tolist()
 
 
 class JointVelocityMode(ActionMode):
@@ -75,7 +77,7 @@ class JointVelocityMode(ActionMode):
 
     name = "joint_velocity"
 
-    def command(self, action: np.ndarray, state: RobotState) -> np.ndarray:
+    def command(self, action: np.ndarray, state: RobotState) -> list[float]:
         return self.held(action * self.velocity_limit_actuated)
 
 
@@ -122,9 +124,11 @@ class ResidualMode(ActionMode):
         self._controller = self.expert()
         self._controller.reset(self.actuation.task.control_input(state))
 
-    def command(self, action: np.ndarray, state: RobotState) -> np.ndarray:
-        rates = action * self.velocity_limit_actuated
-        return self.held(self.scale * rates + self.expert_action(state) * self.velocity_limit_actuated)
+    def command(self, action: np.ndarray, state: RobotState) -> list[float]:
+        """The rates, checked: the expert's are a controller's output, not the env's own."""
+        rates = self.scale * (action * self.velocity_limit_actuated)
+        rates = rates + self.expert_action(state) * self.velocity_limit_actuated
+        return self.held(check_vector(rates, len(self.actuated), "the residual mode's joint rates"))
 
     def expert_action(self, state: RobotState) -> np.ndarray:
         """The expert controller's action at ``state``, asked at the middle of the hold."""

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from rn_gym.envs.paper_tasks.task import ATTITUDE_TOLERANCE_DEG, Task
@@ -55,3 +57,43 @@ class ObservationLayout:
     @property
     def size(self) -> int:
         return len(self.high)
+
+
+@numba.njit(cache=True)
+def write_observation(
+    q: np.ndarray,
+    qdot: np.ndarray,
+    velocity_limit: np.ndarray,
+    base_deviation_deg_xyz: np.ndarray,
+    base_angular_velocity_base: np.ndarray,
+    time_left: float,
+    task_fields: np.ndarray,
+    high: np.ndarray,
+    out: np.ndarray,
+) -> None:
+    """The observation written into the float32 ``out``, clipped to ``[-high, high]``: the fields
+    of :data:`COMMON_OBSERVATION_FIELDS` in their order and scaling (sin and cos of the joint
+    angles, joint rates over ``velocity_limit``, base deviation over the ETS-VII tolerance, base
+    rate in deg/s over it, ``time_left``), then ``task_fields``. Each value is made in float64 and
+    rounded to float32 once, as NumPy's ufuncs and ``astype`` did; compiled (numba): one call at
+    every env step where the ufuncs were ten, each costing more than its arithmetic."""
+    k = 0
+    n = q.size
+    for i in range(n):
+        out[k + i] = math.sin(q[i])
+        out[k + n + i] = math.cos(q[i])
+        out[k + 2 * n + i] = qdot[i] / velocity_limit[i]
+    k += 3 * n
+    for i in range(3):
+        out[k + i] = base_deviation_deg_xyz[i] / ATTITUDE_TOLERANCE_DEG
+        out[k + 3 + i] = base_angular_velocity_base[i] * (180.0 / math.pi) / ATTITUDE_TOLERANCE_DEG
+    k += 6
+    out[k] = time_left
+    k += 1
+    for i in range(task_fields.size):
+        out[k + i] = task_fields[i]
+    for i in range(out.size):  # NaN stays NaN, as with np.maximum and np.minimum
+        if out[i] < -high[i]:
+            out[i] = -high[i]
+        elif out[i] > high[i]:
+            out[i] = high[i]

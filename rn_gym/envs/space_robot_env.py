@@ -24,7 +24,7 @@ import numpy as np
 from rn_gym.envs.action_modes import ACTION_MODES, DEFAULT_ACTION_MODE, Actuation
 from rn_gym.envs.choices import CAMERAS, PAPER_SCENARIO, RANDOM_SCENARIO, SCENARIOS, check_choice
 from rn_gym.envs.docstrings import fill_shared_sections
-from rn_gym.envs.layout import ObservationLayout
+from rn_gym.envs.layout import ObservationLayout, write_observation
 from rn_gym.envs.model_error import perturbed_robot
 from rn_gym.envs.paper_tasks.task import (
     ATTITUDE_TOLERANCE_DEG,
@@ -124,10 +124,6 @@ class SpaceRobotEnv(gym.Env[np.ndarray, np.ndarray]):
         self._action_mode = ACTION_MODES[action_mode].for_env(actuation, residual_scale)
         self.action_space = gym.spaces.Box(-1.0, 1.0, (len(self.task.actuated_joints),), np.float32)
         self.observation_space = gym.spaces.Box(-self.layout.high, self.layout.high, dtype=np.float32)
-        self._observation_low = -self.layout.high
-        self._observation_buffer = np.zeros(self.layout.size)  # what _observe writes, field by field
-        self._observation_fields = {name: self._observation_buffer[at] for name, at in self.layout.slices.items()}
-        self._task_fields = self._observation_buffer[self.layout.slices["time_left"].stop :]
         self._state: RobotState | None = None
         self._peak_deviation_deg = 0.0
         self._steps = 0
@@ -157,7 +153,10 @@ class SpaceRobotEnv(gym.Env[np.ndarray, np.ndarray]):
         if self._state is None:
             raise RuntimeError("call reset() before step()")
         action = np.minimum(np.maximum(check_vector(action, len(self._action_mode.actuated), "action"), -1.0), 1.0)
-        self.sim.step(self._action_mode.command(action, self._state), self.substeps)
+        state = self._state
+        self.sim.servo(
+            self._action_mode.command(action, state), self.substeps, (state.q.tolist(), tuple(state.qdot.tolist()))
+        )
         self._steps += 1
         state = self._state = read_state(self.sim, self._steps * self.control_dt)
         collision = self.sim.in_contact()
@@ -234,24 +233,21 @@ class SpaceRobotEnv(gym.Env[np.ndarray, np.ndarray]):
         return self.sim.clearance(MIN_START_CLEARANCE_M) >= MIN_START_CLEARANCE_M
 
     def _observe(self, state: RobotState, reading: TaskReading) -> np.ndarray:
-        """The observation: each field written into its slice of the layout (views of one float64
-        buffer, by the ufuncs' ``out``: no array per field, no joining), then cast to float32 and
-        clipped to its space by the ufuncs ``clip`` is made of (without its Python wrapper, which
-        costs more than the clipping)."""
-        field = self._observation_fields
-        np.sin(state.q, out=field["joint_sin"])
-        np.cos(state.q, out=field["joint_cos"])
-        np.divide(state.qdot, self.sim.velocity_limit, out=field["joint_velocity"])
-        np.divide(state.base_deviation_deg_xyz, ATTITUDE_TOLERANCE_DEG, out=field["base_deviation"])
-        np.divide(
-            np.degrees(state.base_angular_velocity_base), ATTITUDE_TOLERANCE_DEG, out=field["base_angular_velocity"]
+        """The observation of the layout, in one compiled call
+        (:func:`~rn_gym.envs.layout.write_observation`)."""
+        observation = np.empty(self.layout.size, dtype=np.float32)
+        write_observation(
+            state.q,
+            state.qdot,
+            self.sim.velocity_limit,
+            state.base_deviation_deg_xyz,
+            state.base_angular_velocity_base,
+            max(0.0, 1.0 - state.t / self.task.duration),
+            reading.observation,
+            self.layout.high,
+            observation,
         )
-        field["time_left"][0] = max(0.0, 1.0 - state.t / self.task.duration)
-        self._task_fields[:] = reading.observation
-        observation = self._observation_buffer.astype(np.float32)
-        return np.minimum(
-            np.maximum(observation, self._observation_low, out=observation), self.layout.high, out=observation
-        )
+        return observation
 
     def _info(
         self, state: RobotState, reading: TaskReading, collision: bool, terms: dict[str, float]

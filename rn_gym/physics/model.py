@@ -10,6 +10,7 @@ Conventions, kept throughout rn-gym:
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from functools import cached_property
 from pathlib import Path
@@ -59,6 +60,98 @@ def _base_eliminated(mass: np.ndarray, n_base: int) -> np.ndarray:
                 entry -= y[k, r] * y[k, c]
             joint[r, c] = joint[c, r] = entry
     return joint
+
+
+_CHAIN_COLUMNS = 22  # per body: placement rotation (9), translation (3), axis (3), mass, CoM (3), inertia (3)
+
+
+@numba.njit(cache=True)
+def _chain_momentum_map(q: tuple[float, ...], chain: np.ndarray, frames: np.ndarray) -> np.ndarray:
+    """``[M~w M~wm]`` (3 x (3 + dof), base frame) of a serial chain on a free base at the origin,
+    unrotated: the angular momentum about the system CoM per unit base angular velocity and per
+    unit joint rate (the base's translation adds none about the CoM).
+
+    Row ``b`` of ``chain`` is body ``b`` (0 the base, ``i`` the link of joint ``i``): its
+    placement in its parent's frame (rotation row-major, translation), its joint's unit axis in
+    its own frame, its mass, CoM and principal inertias on its own axes (the URDF's inertial
+    frames are unrotated); ``frames`` (bodies x 16) is scratch. Per generalized rate moving body
+    ``b`` at ``omega_b`` with CoM velocity ``v_b`` the column is
+    ``sum_b R_b I_b R_b^T omega_b + m_b (c_b - c) x v_b``: base rate ``e_k`` moves every body,
+    ``omega_b = e_k``, ``v_b = e_k x c_b``; joint ``j`` (axis ``z_j`` through ``p_j``) the bodies
+    after it, ``omega_b = z_j``, ``v_b = z_j x (c_b - p_j)``. Compiled (numba), on scalars: the
+    held mode asks it at every physics substep, where pinocchio's centroidal map cost more in
+    its binding than in its arithmetic."""
+    bodies = chain.shape[0]
+    # frames[b]: rotation (9, row-major), origin (3), CoM (3), unused (1)
+    frames[0, :] = 0.0
+    frames[0, 0] = frames[0, 4] = frames[0, 8] = 1.0
+    for k in range(3):
+        frames[0, 12 + k] = chain[0, 16 + k]
+    for b in range(1, bodies):
+        x, y, z = chain[b, 12], chain[b, 13], chain[b, 14]
+        c, s = math.cos(q[b - 1]), math.sin(q[b - 1])
+        t = 1.0 - c
+        turn = (
+            c + x * x * t, x * y * t - z * s, x * z * t + y * s,
+            y * x * t + z * s, c + y * y * t, y * z * t - x * s,
+            z * x * t - y * s, z * y * t + x * s, c + z * z * t,
+        )  # fmt: skip
+        for i in range(3):
+            fixed0 = fixed1 = fixed2 = 0.0
+            position = frames[b - 1, 9 + i]
+            for m in range(3):
+                parent = frames[b - 1, 3 * i + m]
+                fixed0 += parent * chain[b, 3 * m]
+                fixed1 += parent * chain[b, 3 * m + 1]
+                fixed2 += parent * chain[b, 3 * m + 2]
+                position += parent * chain[b, 9 + m]
+            frames[b, 9 + i] = position
+            for k in range(3):
+                frames[b, 3 * i + k] = fixed0 * turn[k] + fixed1 * turn[3 + k] + fixed2 * turn[6 + k]
+        for i in range(3):
+            frames[b, 12 + i] = frames[b, 9 + i]
+            for k in range(3):
+                frames[b, 12 + i] += frames[b, 3 * i + k] * chain[b, 16 + k]
+    total = cx = cy = cz = 0.0
+    for b in range(bodies):
+        mass = chain[b, 15]
+        total += mass
+        cx, cy, cz = cx + mass * frames[b, 12], cy + mass * frames[b, 13], cz + mass * frames[b, 14]
+    cx, cy, cz = cx / total, cy / total, cz / total
+    out = np.zeros((3, bodies + 2))
+    for column in range(bodies + 2):
+        first = 0 if column < 3 else column - 2  # the first body the rate moves
+        if column < 3:
+            wx, wy, wz = 1.0 if column == 0 else 0.0, 1.0 if column == 1 else 0.0, 1.0 if column == 2 else 0.0
+            px = py = pz = 0.0
+        else:  # the joint's axis: its body's rotation times its own axis, which the turn keeps
+            r = frames[first]
+            ax, ay, az = chain[first, 12], chain[first, 13], chain[first, 14]
+            wx, wy, wz = (
+                r[0] * ax + r[1] * ay + r[2] * az,
+                r[3] * ax + r[4] * ay + r[5] * az,
+                r[6] * ax + r[7] * ay + r[8] * az,
+            )
+            px, py, pz = frames[first, 9], frames[first, 10], frames[first, 11]
+        lx = ly = lz = 0.0
+        for b in range(first, bodies):
+            r = frames[b]
+            mass = chain[b, 15]
+            ex, ey, ez = frames[b, 12] - px, frames[b, 13] - py, frames[b, 14] - pz
+            vx, vy, vz = wy * ez - wz * ey, wz * ex - wx * ez, wx * ey - wy * ex
+            rx, ry, rz = frames[b, 12] - cx, frames[b, 13] - cy, frames[b, 14] - cz
+            lx += mass * (ry * vz - rz * vy)
+            ly += mass * (rz * vx - rx * vz)
+            lz += mass * (rx * vy - ry * vx)
+            # R diag(I) R^T omega
+            bx = (r[0] * wx + r[3] * wy + r[6] * wz) * chain[b, 19]
+            by = (r[1] * wx + r[4] * wy + r[7] * wz) * chain[b, 20]
+            bz = (r[2] * wx + r[5] * wy + r[8] * wz) * chain[b, 21]
+            lx += r[0] * bx + r[1] * by + r[2] * bz
+            ly += r[3] * bx + r[4] * by + r[5] * bz
+            lz += r[6] * bx + r[7] * by + r[8] * bz
+        out[0, column], out[1, column], out[2, column] = lx, ly, lz
+    return out
 
 
 def skew(v: np.ndarray) -> np.ndarray:
@@ -128,25 +221,53 @@ class SpaceRobotModel:
 
     def angular_momentum_map(self, q: np.ndarray | Sequence[float]) -> np.ndarray:
         """``[M~w M~wm]`` (3x10) of eq. (2), so that l = [M~w M~wm] [w_base; qdot], base frame:
-        the angular rows of pinocchio's centroidal momentum map with the base at the origin,
-        unrotated. They are the Schur complement of eq. (1)'s linear block (p = 0) without
+        the angular momentum about the CoM per unit base rate and joint rate, with the base at
+        the origin, unrotated, by the chain's kinematics (:func:`_chain_momentum_map`, compiled;
+        the angular rows of pinocchio's centroidal momentum map, to rounding: a test holds them
+        together). They are the Schur complement of eq. (1)'s linear block (p = 0) without
         forming it: moving the base at fixed w_base and qdot translates the whole robot, which
-        adds no angular momentum about its CoM, so the base-translation columns are zero. Equal
-        to :meth:`interference_inertia` to rounding (1e-13 on entries up to 2,500), not to the
-        last bit, and a test holds them to each other (1e-11).
+        adds no angular momentum about its CoM. Equal to :meth:`interference_inertia` to
+        rounding (1e-13 on entries up to 2,500), not to the last bit, and a test holds them to
+        each other (1e-11).
 
         Two owners of one quantity, on purpose: the CRBA's Schur complement
         (:meth:`interference_inertia`) is what the controllers and the planner read, whose
-        figures follow the last bit, and the same 3x10 from it costs about three times this
-        map's at every physics substep of the held mode (measured 20 us against 6.5 us on the
-        project's 2-core machine, loaded); either one serving both would move one side's
+        figures follow the last bit, and the same 3x10 from it costs several times this map's at
+        every physics substep of the held mode; either one serving both would move one side's
         results or slow the held mode.
 
-        The hot path of the ``null_space`` action mode: ``q`` (7 floats) is not checked. Rows of
-        the fresh array pinocchio returns at every call (a view: no copy needed, and its rows are
-        contiguous, so NumPy's products on it are those of a C-ordered copy, to the bit)."""
-        self._q_full[7:] = q
-        return pin.computeCentroidalMap(self.model, self.data, self._q_full)[_ANG, _ANG.start :]
+        The hot path of the ``null_space`` action mode: ``q`` (7 floats) is not checked; a fresh
+        array at every call."""
+        return _chain_momentum_map(tuple(q), self._chain, self._chain_frames)
+
+    @cached_property
+    def _chain(self) -> np.ndarray:
+        """The rows :func:`_chain_momentum_map` reads, from pinocchio's model of the URDF: each
+        body's placement in its parent, its joint's axis, its mass, CoM and principal inertias
+        (the URDF's inertias are diagonal on unrotated inertial frames: checked here)."""
+        if list(self.model.parents) != [0, *range(self.dof + 1)]:
+            raise ValueError("the momentum map's kernel reads a serial chain on a free base")
+        chain = np.zeros((self.dof + 1, _CHAIN_COLUMNS))
+        chain[0, :9] = np.eye(3).ravel()  # the base: at the origin, unrotated
+        for body in range(self.dof + 1):
+            joint = body + 1  # pinocchio's joint 1 is the free flyer that carries the base
+            if body:
+                placement = self.model.jointPlacements[joint]
+                chain[body, :9], chain[body, 9:12] = placement.rotation.ravel(), placement.translation
+                chain[body, 12:15] = self.params.joints[body - 1].axis
+            inertia = self.model.inertias[joint]
+            if np.count_nonzero(inertia.inertia - np.diag(np.diag(inertia.inertia))):
+                raise ValueError(f"body {body}'s inertia is not diagonal on its own axes")
+            chain[body, 15], chain[body, 16:19], chain[body, 19:22] = (
+                inertia.mass,
+                inertia.lever,
+                np.diag(inertia.inertia),
+            )
+        return chain
+
+    @cached_property
+    def _chain_frames(self) -> np.ndarray:
+        return np.zeros((self.dof + 1, 16))  # scratch of _chain_momentum_map
 
     def base_angular_velocity(self, q: np.ndarray, qdot: np.ndarray) -> np.ndarray:
         """Base angular velocity in the base frame with zero momentum, eq. (3): -M~w^-1 M~wm qdot."""

@@ -23,7 +23,7 @@ import os
 import sys
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
-from operator import itemgetter, truediv
+from operator import itemgetter
 from typing import Literal, NoReturn
 
 import numba
@@ -38,7 +38,7 @@ from rn_gym.validation import check_rotation, check_vector
 BASE = -1  # pybullet's link index of the base
 _ANGLE, _RATE = itemgetter(0), itemgetter(1)  # a joint's angle and rate in pybullet's getJointStates tuple
 
-JointRateCommand = Callable[[Sequence[float], Sequence[float], Sequence[float]], Sequence[float]]
+JointRateCommand = Callable[[Sequence[float], Sequence[float], Sequence[float]], Sequence[float] | np.ndarray]
 """A joint-rate command evaluated at every physics substep on the state measured there:
 ``command(q, qdot, w_base) -> qdot_cmd``, joint angles (rad) and rates (rad/s), the base angular
 velocity in base-frame coordinates (rad/s), as Python floats (cheaper than arrays to make, at
@@ -81,35 +81,38 @@ def _rotated_transposed(r: Sequence[float], x: float, y: float, z: float) -> lis
     return [r[0] * x + r[3] * y + r[6] * z, r[1] * x + r[4] * y + r[7] * z, r[2] * x + r[5] * y + r[8] * z]
 
 
-Limits = tuple[list[float], float]
-"""Per-joint limits as Python floats, and the smallest of them."""
-
-
-def _excess(values: Sequence[float], limits: list[float]) -> float:
-    """The largest ``|v_i| / limit_i`` of ``values`` where it is above 1, else 1.0 (as
-    :func:`~rn_gym.physics.limits.scale_to_limit`, on floats)."""
-    return max(1.0, *map(abs, map(truediv, values, limits)))
-
-
 @numba.njit(cache=True)
 def _servo_torques(
-    gain: np.ndarray, cmd: Sequence[float], qdot: tuple[float, ...], torque_limit: np.ndarray, tau: np.ndarray
-) -> float:
-    """The servo's torques ``tau = gain (cmd - qdot)`` written into ``tau``, scaled as a whole to
-    the torque limit; returns the ratio they were divided by, the largest ``|tau_i| / limit_i``
-    where it is above 1, else 1.0. Compiled (numba): at every physics substep, where NumPy's
-    per-call cost exceeded the arithmetic of the 7x7 product."""
-    ratio = 1.0
-    for i in range(tau.size):
+    gain: np.ndarray,
+    cmd: np.ndarray,
+    qdot: tuple[float, ...],
+    speed_limit: np.ndarray,
+    torque_limit: np.ndarray,
+    tau: np.ndarray,
+) -> tuple[float, float]:
+    """The servo's torques ``tau = gain (cmd' - qdot)`` written into ``tau``, where ``cmd'`` is
+    ``cmd`` scaled as a whole to the speed limit, and ``tau`` then scaled as a whole to the
+    torque limit; returns the two ratios divided by, each the largest ``|x_i| / limit_i`` where
+    it is above 1, else 1.0 (as :func:`~rn_gym.physics.limits.scale_to_limit`). Compiled
+    (numba): at every physics substep, where NumPy's (or Python's) per-call cost exceeded the
+    arithmetic of the 7x7 product."""
+    n = tau.size
+    speed_ratio = 1.0
+    for j in range(n):
+        speed_ratio = max(speed_ratio, abs(cmd[j] / speed_limit[j]))
+    scale = 1.0 / speed_ratio
+    torque_ratio = 1.0
+    for i in range(n):
         torque = 0.0
-        for j in range(tau.size):
-            torque += gain[i, j] * (cmd[j] - qdot[j])
+        for j in range(n):
+            rate = cmd[j] * scale if speed_ratio > 1.0 else cmd[j]
+            torque += gain[i, j] * (rate - qdot[j])
         tau[i] = torque
-        ratio = max(ratio, abs(torque) / torque_limit[i])
-    if ratio > 1.0:
-        for i in range(tau.size):
-            tau[i] /= ratio
-    return ratio
+        torque_ratio = max(torque_ratio, abs(torque) / torque_limit[i])
+    if torque_ratio > 1.0:
+        for i in range(n):
+            tau[i] /= torque_ratio
+    return speed_ratio, torque_ratio
 
 
 class FreeFloatingSimulator:
@@ -133,7 +136,6 @@ class FreeFloatingSimulator:
         self.dof = params.dof
         self.velocity_limit = np.array(params.joint_velocity_limit, dtype=float)
         self.torque_limit = np.array(params.joint_torque_limit, dtype=float)
-        self._speed_limits: Limits = (self.velocity_limit.tolist(), float(self.velocity_limit.min()))
         self._zeros = [0.0] * self.dof  # the targets and gains a torque command passes by position
         self._tau = np.zeros(self.dof)  # the servo's torques, written at every substep
         self._mode = p.GUI if mode == "gui" else p.DIRECT
@@ -214,57 +216,60 @@ class FreeFloatingSimulator:
         re-projected into the reaction null space as the arm moves). Either way each substep's
         command is scaled as a whole vector to the speed limit (``last_command_scale``: the
         smallest scale of the call) and its torque to the torque limit (``last_torque_scale``);
-        H* is refreshed once per call.
+        H* is refreshed once per call. An array is checked (a callable command is the package's
+        own and is not); :meth:`servo` is the same step on a command that needs no check.
+        """
+        if not isinstance(substeps, int | np.integer) or substeps < 1:
+            raise ValueError(f"substeps must be a positive integer, got {substeps!r}")
+        self.servo(qdot_cmd if callable(qdot_cmd) else check_vector(qdot_cmd, self.dof, "qdot_cmd").tolist(), substeps)
+
+    def servo(
+        self,
+        qdot_cmd: Sequence[float] | JointRateCommand,
+        substeps: int,
+        measured: tuple[list[float], tuple[float, ...]] | None = None,
+    ) -> None:
+        """:meth:`step` on a command the package made itself, unchecked: the joint rates (rad/s,
+        ``dof`` finite floats) or a callable command, and ``substeps >= 1``;
+        ``measured``: the joint angles and rates as last read (an env's state after its step),
+        which spares reading them again at the start.
 
         The hot path of every env: raw pybullet calls with the client id (the BulletClient
         wrapper costs about 1.5 us a call), passed by position (pybullet's keyword parsing costs
         about 0.5 us a call; the torque call takes zero targets and gains, which torque control
         ignores), the joint states read once per substep and shared by the command and the servo,
-        the speed limit checked on Python floats, against the smallest limit first, and the
-        servo's torques and their limit in one compiled call (:func:`_servo_torques`). A callable
-        command is the package's own and is not checked.
+        and the command's speed limit, the servo's torques and their limit in one compiled call
+        (:func:`_servo_torques`).
         """
-        if not isinstance(substeps, int | np.integer) or substeps < 1:
-            raise ValueError(f"substeps must be a positive integer, got {substeps!r}")
         self.last_command_scale = self.last_torque_scale = 1.0
         command: JointRateCommand | None = None
-        cmd: tuple[float, ...] = ()
+        cmd = np.empty(0)
         if callable(qdot_cmd):
             command = qdot_cmd
         else:
-            cmd = tuple(self._speed_limited(check_vector(qdot_cmd, self.dof, "qdot_cmd").tolist()))
+            cmd = np.array(qdot_cmd, dtype=float)
         body, joints, cid, zeros = self.body, self._joints, self.client_id, self._zeros
-        states = p.getJointStates(body, joints, cid)
-        gain = self._servo_model.joint_inertia_base_free(list(map(_ANGLE, states))) / self.dt
-        torque_limit, tau = self.torque_limit, self._tau
+        if measured is None:
+            states = p.getJointStates(body, joints, cid)
+            measured = list(map(_ANGLE, states)), tuple(map(_RATE, states))
+        q, qdot = measured
+        gain = self._servo_model.joint_inertia_base_free(q) / self.dt
+        speed_limit, torque_limit, tau = self.velocity_limit, self.torque_limit, self._tau
         for substep in range(substeps):
             if substep:
                 states = p.getJointStates(body, joints, cid)
-            qdot = tuple(map(_RATE, states))
+                qdot = tuple(map(_RATE, states))
+                if command is not None:
+                    q = list(map(_ANGLE, states))
             if command is not None:
-                cmd = self._commanded(command, states, qdot)
-            if (ratio := _servo_torques(gain, cmd, qdot, torque_limit, tau)) > 1.0:
-                self.last_torque_scale = min(self.last_torque_scale, 1.0 / ratio)
+                cmd = np.asarray(command(q, qdot, self._base_angular_velocity_base(cid)), dtype=float)
+            speed_ratio, torque_ratio = _servo_torques(gain, cmd, qdot, speed_limit, torque_limit, tau)
+            if speed_ratio > 1.0:
+                self.last_command_scale = min(self.last_command_scale, 1.0 / speed_ratio)
+            if torque_ratio > 1.0:
+                self.last_torque_scale = min(self.last_torque_scale, 1.0 / torque_ratio)
             p.setJointMotorControlArray(body, joints, p.TORQUE_CONTROL, zeros, zeros, tau.tolist(), zeros, zeros, cid)
             p.stepSimulation(cid)
-
-    def _commanded(
-        self, command: JointRateCommand, states: Sequence[Sequence[object]], qdot: tuple[float, ...]
-    ) -> tuple[float, ...]:
-        """``command``'s joint rates at the measured joint ``states`` (rates ``qdot``) and base
-        rate, scaled as a whole to the speed limit (``last_command_scale`` keeps the smallest
-        scale)."""
-        w_base = self._base_angular_velocity_base(self._cid)
-        return tuple(self._speed_limited(command(list(map(_ANGLE, states)), qdot, w_base)))
-
-    def _speed_limited(self, cmd: Sequence[float]) -> Sequence[float]:
-        """``cmd`` scaled as a whole to the speed limit (``last_command_scale`` keeps the smallest
-        scale of the step), against the smallest limit first: one pass when within every limit."""
-        speed_limits, smallest = self._speed_limits
-        if max(map(abs, cmd)) <= smallest or (ratio := _excess(cmd, speed_limits)) <= 1.0:
-            return cmd
-        self.last_command_scale = min(self.last_command_scale, 1.0 / ratio)
-        return [c * (1.0 / ratio) for c in cmd]
 
     # ------------------------------------------------------------------ state readers
     def joint_states(self) -> tuple[np.ndarray, np.ndarray]:
@@ -302,14 +307,18 @@ class FreeFloatingSimulator:
         _, w_world = p.getBaseVelocity(body, cid)
         base = p.getMatrixFromQuaternion(quat)
         tool_position, tool = self._tool_frame(cid)
+        # one array, read through views: an array per quantity costs more than the reading
+        w_base = _rotated_transposed(base, *w_world)
+        values = np.array([*map(_ANGLE, states), *map(_RATE, states), *position, *base, *w_base, *tool_position, *tool])
+        n = self.dof
         return (
-            np.fromiter(map(_ANGLE, states), float, self.dof),
-            np.fromiter(map(_RATE, states), float, self.dof),
-            np.array(position),
-            _matrix(base),
-            np.array(_rotated_transposed(base, *w_world)),
-            np.array(tool_position),
-            _matrix(tool),
+            values[:n],
+            values[n : 2 * n],
+            values[2 * n : 2 * n + 3],
+            values[2 * n + 3 : 2 * n + 12].reshape(3, 3),
+            values[2 * n + 12 : 2 * n + 15],
+            values[2 * n + 15 : 2 * n + 18],
+            values[2 * n + 18 :].reshape(3, 3),
         )
 
     def attitude_deviation(self, rotation_ref: np.ndarray) -> np.ndarray:

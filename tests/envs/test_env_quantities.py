@@ -320,3 +320,33 @@ def test_a_failure_ending_charges_full_cost_even_when_the_task_was_going_well() 
         cost, _ = task_cost_and_error(env, raw, start)
     assert terminated and not info["collision"] and cost < 0.01
     assert info["reward_task"] == pytest.approx(-0.7 * (cost + 199 * 1.0), rel=1e-7)  # 200 steps at 20 Hz
+
+
+def test_the_compiled_observation_is_the_layouts_fields_rounded_once_and_clipped() -> None:
+    """``write_observation`` against the fields written one NumPy call each, cast to float32 and
+    clipped: values far beyond the bounds (clipped), a NaN (kept), the rest to the last bit."""
+    from rn_gym.envs.layout import write_observation
+
+    with gym.make("rn_gym/PTP-v1") as env:
+        layout, limit = env.unwrapped.layout, env.unwrapped.sim.velocity_limit
+    rng = np.random.default_rng(5)
+    q, qdot = rng.uniform(-20.0, 20.0, 7), rng.uniform(-30.0, 30.0, 7)
+    deviation, rate = np.array([1e5, -3.0, 0.02]), np.array([-40.0, 1e-3, np.nan])
+    task_fields = rng.uniform(-40.0, 40.0, layout.size - layout.slices["time_left"].stop)
+    expected = np.concatenate(
+        [
+            np.sin(q),
+            np.cos(q),
+            qdot / limit,
+            deviation / TOLERANCE_DEG,
+            np.degrees(rate) / TOLERANCE_DEG,
+            [0.25],
+            task_fields,
+        ]
+    ).astype(np.float32)
+    expected = np.minimum(np.maximum(expected, -layout.high), layout.high)
+    observation = np.empty(layout.size, dtype=np.float32)
+    write_observation(q, qdot, limit, deviation, rate, 0.25, task_fields, layout.high, observation)
+    np.testing.assert_array_equal(observation, expected)
+    assert np.isnan(observation[layout.slices["base_angular_velocity"]][2])
+    assert (observation == layout.high).any() and (observation == -layout.high).any()

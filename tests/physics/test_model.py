@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pinocchio as pin
 import pybullet as p
 import pytest
 
@@ -60,6 +61,20 @@ def test_the_centroidal_momentum_map_is_the_interference_inertia(
         q = random_q(rng)
         m_w, m_wm = model.interference_inertia(q)
         np.testing.assert_allclose(model.angular_momentum_map(q), np.hstack([m_w, m_wm]), rtol=0, atol=1e-11)
+
+
+@pytest.mark.parametrize("model_error", [0.0, 0.3], ids=["nominal", "perturbed"])
+def test_the_compiled_momentum_map_is_pinocchios_centroidal_map(model_error: float, rng: np.random.Generator) -> None:
+    """The chain's kinematics (compiled) against pinocchio's centroidal momentum map, the base at
+    the origin unrotated: its angular rows without the base-translation columns, to rounding."""
+    params = perturbed_robot(DEFAULT_ROBOT, model_error, rng) if model_error else DEFAULT_ROBOT
+    model = SpaceRobotModel(params)
+    q_full = pin.neutral(model.model)
+    for _ in range(20):
+        q = random_q(rng)
+        q_full[7:] = q
+        expected = pin.computeCentroidalMap(model.model, model.data, q_full)[3:, 3:]
+        np.testing.assert_allclose(model.angular_momentum_map(q), expected, rtol=0, atol=1e-13 * np.abs(expected).max())
 
 
 def test_eq6_parts_match_the_links_momenta_in_pybullet(

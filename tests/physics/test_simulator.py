@@ -194,19 +194,22 @@ def test_a_saturated_servo_keeps_the_command_direction(sim_240: FreeFloatingSimu
     assert qdot @ cmd / (np.linalg.norm(qdot) * np.linalg.norm(cmd)) > 1 - 1e-4
 
 
-@pytest.mark.parametrize("size", [0.1, 10.0], ids=["within the limit", "beyond it"])
+@pytest.mark.parametrize("size", [0.1, 10.0], ids=["within the limits", "beyond them"])
 def test_the_compiled_servo_is_the_dead_beat_law_scaled_as_a_whole(size: float) -> None:
-    """The servo's compiled substep is ``tau = gain (cmd - qdot)``, divided as a whole by the
-    largest ``|tau_i| / limit_i`` where that is above 1 (the ratio returned, else 1.0)."""
+    """The servo's compiled substep scales the command as a whole to the speed limit (by the
+    largest ``|cmd_i| / limit_i`` where that is above 1), takes ``tau = gain (cmd - qdot)`` and
+    scales it as a whole to the torque limit; it returns both ratios (1.0 when within)."""
     rng = np.random.default_rng(0)
     gain = rng.normal(size=(7, 7)) * 100.0
-    cmd, qdot, limit = rng.uniform(-size, size, 7), rng.uniform(-0.1, 0.1, 7), rng.uniform(20.0, 60.0, 7)
+    cmd, qdot = rng.uniform(-size, size, 7), rng.uniform(-0.1, 0.1, 7)
+    speed_limit, torque_limit = rng.uniform(0.5, 1.5, 7), rng.uniform(20.0, 60.0, 7)
     tau = np.zeros(7)
-    ratio = _servo_torques(gain, tuple(cmd), tuple(qdot), limit, tau)
-    expected = gain @ (cmd - qdot)
-    assert ratio == pytest.approx(max(1.0, np.max(np.abs(expected) / limit)), rel=1e-12)
-    assert (ratio > 1.0) == (size > 1.0)
-    np.testing.assert_allclose(tau, expected / ratio, rtol=1e-12, atol=1e-9)
+    speed_ratio, torque_ratio = _servo_torques(gain, cmd, tuple(qdot), speed_limit, torque_limit, tau)
+    assert speed_ratio == pytest.approx(max(1.0, np.max(np.abs(cmd) / speed_limit)), rel=1e-15)
+    expected = gain @ (cmd / speed_ratio - qdot)
+    assert torque_ratio == pytest.approx(max(1.0, np.max(np.abs(expected) / torque_limit)), rel=1e-12)
+    assert (speed_ratio > 1.0) == (torque_ratio > 1.0) == (size > 1.0)
+    np.testing.assert_allclose(tau, expected / torque_ratio, rtol=1e-12, atol=1e-9)
 
 
 def test_attitude_deviation_is_a_rotation_vector_in_the_reference_frame(sim_240: FreeFloatingSimulator) -> None:
@@ -281,3 +284,30 @@ def test_bad_substeps_are_refused(sim_240: FreeFloatingSimulator, bad: object) -
     sim_240.reset(Q0)
     with pytest.raises(ValueError, match="substeps"):
         sim_240.step(np.zeros(7), bad)  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize("callable_command", [False, True], ids=["held rates", "a command of the state"])
+def test_a_servo_handed_the_measured_joint_state_steps_as_one_that_reads_it(callable_command: bool) -> None:
+    """``servo(..., measured)`` does not read the joint state at the start: handed what is there,
+    it leaves the world as ``step`` does, to the last bit; handed other rates, it acts on them."""
+    rates = [0.05, -0.04, 0.03, 0.02, -0.1, 0.1, 0.2]
+
+    def following(q: object, qdot: object, w_base: object) -> list[float]:
+        return [rate * (1.0 + 0.1 * angle) for rate, angle in zip(rates, q, strict=True)]  # type: ignore[call-overload]
+
+    command = following if callable_command else rates
+    with (
+        FreeFloatingSimulator(physics_hz=240.0) as reading,
+        FreeFloatingSimulator(physics_hz=240.0) as handed,
+        FreeFloatingSimulator(physics_hz=240.0) as misled,
+    ):
+        for sim in (reading, handed, misled):
+            sim.reset(Q0, np.full(7, 0.05))
+        for _ in range(3):
+            q, qdot = handed.joint_states()
+            reading.step(command if callable_command else np.array(rates), 12)  # type: ignore[arg-type]
+            handed.servo(command, 12, (q.tolist(), tuple(qdot.tolist())))
+            misled.servo(command, 12, (q.tolist(), (0.0,) * 7))
+        for read, given in zip(reading.robot_reading(), handed.robot_reading(), strict=True):
+            np.testing.assert_array_equal(given, read)
+        assert not np.array_equal(misled.joint_states()[1], reading.joint_states()[1])

@@ -101,14 +101,20 @@ class FoldIntegration:
         self.times = _sample_times(duration, step)
         self.q = np.empty((len(self.times), len(q_from)))
         self.qdot = np.empty_like(self.q)
+        self.m_wm = np.empty((len(self.times), 3, len(q_from)))  # M~wm at each sample
         self.samples = 1  # the samples integrated so far
         self.fallbacks: set[str] = set()
-        self.q[0], self.qdot[0] = q_from, self.rate(0.0, q_from)
+        self.q[0] = q_from
+        self._sample(0, 0.0)
 
     def rate(self, t: float, q: np.ndarray) -> np.ndarray:
         """Eq. (5)'s joint rates at ``q`` with joint 4 at its quintic's rate at ``t``."""
+        return self._rate(t, self.model.arm_interference_inertia(q))
+
+    def _rate(self, t: float, m_wm: np.ndarray) -> np.ndarray:
+        """:meth:`rate` at a configuration whose ``M~wm`` is ``m_wm``."""
         qdot, inverse = partitioned_compensation(
-            self.model.arm_interference_inertia(q), FOLD_SPLIT, np.array([self.delta4 * quintic(t, self.duration)[1]])
+            m_wm, FOLD_SPLIT, np.array([self.delta4 * quintic(t, self.duration)[1]])
         )
         if inverse.fallback:
             self.fallbacks.add(inverse.fallback.split(":")[0])
@@ -124,8 +130,13 @@ class FoldIntegration:
             k3 = self.rate(t + h / 2, q + h / 2 * k2)
             k4 = self.rate(t + h, q + h * k3)
             self.q[i + 1] = q + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-            self.qdot[i + 1] = self.rate(t + h, self.q[i + 1])
+            self._sample(i + 1, t + h)
             self.samples = i + 2
+
+    def _sample(self, i: int, t: float) -> None:
+        """The rates at sample ``i`` (time ``t``), whose angles are integrated, and its ``M~wm``."""
+        self.m_wm[i] = self.model.arm_interference_inertia(self.q[i])
+        self.qdot[i] = self._rate(t, self.m_wm[i])
 
     @property
     def fallback(self) -> str | None:

@@ -20,7 +20,6 @@ from rn_gym.envs.paper_tasks.task import (
 )
 from rn_gym.envs.space_robot_env import SpaceRobotEnv
 from rn_gym.physics.robot_state import RobotState
-from rn_gym.physics.rotations import rotation_angle
 
 START_SPREAD_DEG = 10.0  # random starts: the paper's start plus uniform +-10 deg per joint
 ANGLE_RANGE_RAD = (np.pi / 2, np.pi)  # random rotation angles
@@ -69,10 +68,10 @@ class InspectTask(Task):
         if np.degrees(np.arccos(min(1.0, abs(axis_world @ tool_rotation[:, 2])))) < MIN_AXIS_TO_JOINT7_DEG:
             return False
         q, dt = np.array(q_start, dtype=float), self.duration / ROLLOUT_STEPS
+        w_base = axis_world * angle / self.duration
         for _ in range(ROLLOUT_STEPS):
-            _, m_wm = self.model.interference_inertia(q)
+            m_wm = self.model.arm_interference_inertia(q)
             _, jw = self.model.tool_jacobian(q)
-            w_base = axis_world * angle / self.duration
             qdot, (inverse_d, inverse_i) = inspection_rates(jw, m_wm, INSPECTION_SPLIT, w_base)
             if inverse_d.sigma_min < MIN_SIGMA_COMPENSATION or inverse_i.sigma_min < MIN_SIGMA_INSPECTION:
                 return False
@@ -84,12 +83,9 @@ class InspectTask(Task):
         self.reference = self.attitude
 
     def read(self, state: RobotState, time_up: bool) -> TaskReading:
-        error_world = self.attitude.error_world(state.t, state.tool_rotation_world)
-        w_ref_world = self.attitude.angular_velocity_world(state.t)
-        error_rad = rotation_angle(error_world)
-        rotation_to_base = state.base_rotation_world.T
+        tracking, error_rad = self.attitude.tracking_base(state.t, state.tool_rotation_world, state.base_rotation_world)
         return TaskReading(
-            np.concatenate([rotation_to_base @ error_world, rotation_to_base @ w_ref_world]),
+            tracking,
             error=math.degrees(error_rad),
             cost=error_rad / np.pi,
             goal_met=time_up and math.degrees(error_rad) <= SUCCESS_ERROR_DEG,

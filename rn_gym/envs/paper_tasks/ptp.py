@@ -7,7 +7,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from rn_gym.control.planning.joint_paths import FOLD_Q4, reactionless_fold
+from rn_gym.control.planning.joint_paths import FOLD_Q4, FoldIntegration
 from rn_gym.control.reaction_null_space import FOLD_SPLIT
 from rn_gym.control.references import GoalReference
 from rn_gym.control.scenarios import paper_scenarios
@@ -52,14 +52,17 @@ class PTPTask(Task):
     def fold_is_clear(self, q: np.ndarray, is_clear: Callable[[np.ndarray], bool]) -> bool:
         """Whether ``q`` and its reactionless fold (the paper's phase 1: joint 4 to ``FOLD_Q4``,
         joints 1-3 compensating by eq. 5, wrist fixed; coarsely integrated on the nominal model)
-        keep the clearance, with ``M~wmD`` of joints 1-3 away from singular."""
-        fold = reactionless_fold(self.model, q, FOLD_Q4, self.duration / 3, step=FOLD_SCREEN_STEP_S)
+        keep the clearance, with ``M~wmD`` of joints 1-3 away from singular. The fold is
+        integrated only as far as it stays clear: a draw is turned down at its first bad sample,
+        the samples before it being those of the whole fold, bit for bit."""
+        fold = FoldIntegration(self.model, q, FOLD_Q4, self.duration / 3, step=FOLD_SCREEN_STEP_S)
         dependent = list(FOLD_SPLIT.dependent)
-        return all(
-            np.linalg.svd(self.model.interference_inertia(q_k)[1][:, dependent], compute_uv=False)[-1] >= MIN_SIGMA_FOLD
-            and is_clear(q_k)
-            for q_k in fold.q
-        )
+        for k in range(len(fold.times)):
+            fold.advance(k + 1)
+            sigma_min = np.linalg.svd(fold.m_wm[k][:, dependent], compute_uv=False)[-1]
+            if not (sigma_min >= MIN_SIGMA_FOLD and is_clear(fold.q[k])):
+                return False
+        return True
 
     def begin(self, state: RobotState) -> None:
         self.reference = GoalReference(self.q_goal)
