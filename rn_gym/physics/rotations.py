@@ -5,7 +5,9 @@ The SO(3) exp and log come twice, on purpose: pinocchio's (:func:`rotation_vecto
 (:func:`so3_exp`, :func:`so3_log`, numba) for the compiled kernels that make the envs'
 per-step quantities (the base deviation, the inspection's orientation error) in one call each,
 where a NumPy or pinocchio call per operation cost more than the arithmetic. A test holds the
-two to each other (1e-12, near 0 and near pi included).
+compiled ones to the rotation they invert (1e-15, or 1e-13 of the angle) and to pinocchio's
+(1e-15 for the exp; 1e-11 of the angle for the log, whose pinocchio form strays about 5e-12 just
+below pi), near 0 and near pi included.
 """
 
 from __future__ import annotations
